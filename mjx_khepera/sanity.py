@@ -9,7 +9,9 @@ import argparse
 import json
 import sys
 
-PENETRATION_BOUND_M = 2e-3  # the check's bound (validity.max_penetration_m's default)
+from mjx_khepera.config.experiment import ValidityConfig
+
+PENETRATION_BOUND_M = ValidityConfig().max_penetration_m  # the check's bound, the same as a run's
 
 
 def build_parser() -> argparse.ArgumentParser:

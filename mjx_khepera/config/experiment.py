@@ -34,7 +34,8 @@ PAPER_OBSTACLES = (
 class OptimiserConfig:
     """Paper Table 1 and Section III; see `pde.PDEParams` for the optimiser's own choices."""
 
-    algorithm: str = "pde"  # a registered algorithm (mjx_khepera.evolution.algorithms): PDE-EMO, es, weighted_de
+    algorithm: str = "pde"  # a registered algorithm (mjx_khepera.evolution.algorithms): pde, es, weighted_de,
+    # evosax_open_es, evosax_cma_es, evosax_snes (the evosax extra)
     generations: int = 100  # Table 1
     population: int = 30  # Table 1
     repeats: int = 10  # Table 1: "Number of Repeated Simulations", run as one batch
@@ -147,8 +148,10 @@ class ValidityConfig:
 
     max_diverged_fraction: float = 0.01  # of the evolution's member evaluations, and of the test episodes
     # m: the deepest the body may go into a wall or obstacle in the recorded test paths (python -m
-    # mjx_khepera.sanity's bound)
-    max_penetration_m: float = 0.002
+    # mjx_khepera.sanity's bound). Webots' averaged pushes leave a robot driving into a corner up to one step's
+    # advance inside each wall: 10 rad/s x 7.5 mm x 32 ms x 1.1 (slip) = 2.6 mm (2.2-2.6 mm measured in every run
+    # of 2026-12-16, tests/sim/test_kinematics.py); deeper means a robot going through a box. Was 2 mm.
+    max_penetration_m: float = 0.003
     min_test_episodes: int = 1  # a rate over no episode means nothing
 
     def validate(self, path: str) -> None:

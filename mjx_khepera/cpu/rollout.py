@@ -81,13 +81,14 @@ def _chunk(batch: _Batch, start: int, stop: int) -> _Batch:
 
 def _reset(rng: np.random.Generator, batch: _Batch, cfg: EnvConfig) -> _Physics:
     """Start poses: the world's, or like env.random_pose where random_start (the first of RANDOM_START_CANDIDATES
-    uniform poses that lies outside the success zone)."""
+    uniform poses that env.start_allowed)."""
     size, count = batch.world.start_pose.shape[0], env.RANDOM_START_CANDIDATES
-    margin = cfg.arena.half - cfg.robot.body_radius - 0.02
+    margin = cfg.arena.half - cfg.robot.body_radius - env.START_CLEARANCE_M
     xy = rng.uniform(-margin, margin, (size, count, 2))
     heading = rng.uniform(-np.pi, np.pi, (size, count, 1))
-    outside = np.sum((xy - batch.world.source_xy[:, None, 0]) ** 2, -1) > batch.params.success_radius[:, None] ** 2
-    first = np.argmax(outside, -1)
+    w = batch.world
+    allowed = env.start_allowed(np, xy, w.source_xy[:, :1], w.obstacle_xy, batch.params.success_radius[:, None], cfg)
+    first = np.argmax(allowed, -1)
     random = np.concatenate([xy, heading], -1)[np.arange(size), first]
     qpos = np.where(batch.world.random_start[:, None], random, batch.world.start_pose)
     return _Physics(qpos, np.zeros((size, 2)), np.zeros((size, 3)), np.zeros(size, bool))
@@ -128,7 +129,8 @@ def _drive(rng: np.random.Generator, stepper: Stepper, batch: _Batch, physics: _
             qpos, qvel, warmstart = physics_step(stepper, batch.models, batch.mocap, qpos, move / dt, warmstart, dt)
             encoders.append(wheels)
         else:
-            qpos, blocked = resolve(stepper, batch.models, batch.mocap, qpos, qpos + move, cfg.robot.wall_contact)
+            moved, (mode, radius) = qpos + move, (cfg.robot.wall_contact, cfg.robot.body_radius)
+            qpos, blocked = resolve(stepper, batch.models, batch.mocap, batch.boxes, qpos, moved, mode, radius)
             encoders.append(np.where(blocked[:, None], 0.0, wheels))
     finite = np.all(np.isfinite(qpos), -1) & np.all(np.isfinite(qvel), -1)
     outside = np.any(np.abs(qpos[:, :2]) > cfg.arena.half, -1)

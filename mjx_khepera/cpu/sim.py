@@ -24,8 +24,8 @@ from mujoco import rollout as mj_rollout
 
 from mjx_khepera.config import EnvConfig
 from mjx_khepera.cpu.cores import MODES, available_cores
-from mjx_khepera.sim.arena import compile_model
-from mjx_khepera.sim.env import ROBOT_GEOM
+from mjx_khepera.sim.arena import box_clearance, compile_model
+from mjx_khepera.sim.env import ROBOT_GEOM, wedged
 
 _MOCAP = int(mujoco.mjtState.mjSTATE_MOCAP_POS)
 _QPOS, _QVEL = slice(1, 4), slice(4, 7)  # in a FULLPHYSICS state: time, qpos (3), qvel (3)
@@ -150,15 +150,21 @@ def close_sim(sim: CpuSim) -> None:
         stepper.rollout.close()
 
 
+NEAR_M = 1e-3  # a move whose body clears every box by more than this asks MuJoCo nothing (it has no contact)
+
+
 def resolve(
-    stepper: Stepper, models: list, mocap: np.ndarray, qpos: np.ndarray, moved: np.ndarray, mode: str
-) -> tuple[np.ndarray, np.ndarray]:
+    stepper: Stepper, models: list, mocap: np.ndarray, boxes: np.ndarray, qpos: np.ndarray, moved: np.ndarray,
+    mode: str, radius: float,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """env.resolve for a batch with MuJoCo C's collision detection: the poses (B, 3) after kinematic moves from qpos
-    to moved against each world's walls (obstacle centres mocap (B, 1, 3 n)), and which moves were blocked."""
+    to moved against each world's walls (obstacle centres mocap (B, 1, 3 n), the same as boxes (B, 4 + n, 4)),
+    and which moves were blocked. Only the worlds whose body (radius) comes near a box ask MuJoCo, one by one."""
     model, data = models[0], stepper.datas[0]
     robot = model.geom(ROBOT_GEOM).id
     out, blocked = moved.copy(), np.zeros(moved.shape[0], bool)
-    for i in range(moved.shape[0]):
+    near = box_clearance(moved[:, :2], boxes) < radius + NEAR_M  # the others touch nothing
+    for i in np.flatnonzero(near):
         data.qpos[:] = moved[i]
         data.mocap_pos[:] = mocap[i, 0].reshape(-1, 3)
         mujoco.mj_kinematics(model, data)
@@ -169,8 +175,11 @@ def resolve(
         if mode == "stop":
             out[i, :2], blocked[i] = qpos[i, :2], True
             continue
-        pushes = [(-1.0 if c.geom[0] == robot else 1.0) * -c.dist * c.frame[:2] for c in touching]
-        out[i, :2] += np.mean(pushes, axis=0)  # Webots averages the pushes
+        pushes = np.array([(-1.0 if c.geom[0] == robot else 1.0) * -c.dist * c.frame[:2] for c in touching])
+        if not wedged(np, np.ones(len(pushes), bool), pushes):
+            out[i, :2] += np.mean(pushes, axis=0)  # Webots averages the pushes
+        else:
+            out[i, :2] = qpos[i, :2]
     return out, blocked
 
 

@@ -71,3 +71,29 @@ register(
         "weighted-sum DE (baseline)",
     )
 )
+
+
+def _evosax_installed(open_es: bool):
+    def check(optimiser: OptimiserConfig, path: str) -> None:
+        try:
+            baselines.library.evosax_module()
+        except ImportError as error:
+            raise ConfigError(f"{path}.algorithm: {optimiser.algorithm} {error}") from None
+        if open_es:
+            _even_population(optimiser, path)
+
+    return check
+
+
+# evosax's implementations (an optional extra) on the same genome and budget; es_sigma is each one's initial
+# search width and es_learning_rate OpenAI-ES's Adam step, so evosax_open_es with the defaults is our es.
+for _name, _label in (("open_es", "OpenAI-ES"), ("cma_es", "CMA-ES"), ("snes", "SNES")):
+    register(
+        AlgorithmEntry(
+            f"evosax_{_name}",
+            baselines.EVOSAX[_name],
+            lambda o: baselines.LibraryESParams(o.es_sigma, o.es_learning_rate),
+            f"evosax {_label} (baseline)",
+            _evosax_installed(_name == "open_es"),
+        )
+    )

@@ -174,11 +174,11 @@ def arena_boxes(xp, arena: ArenaConfig, obstacle_xy):
     return xp.concatenate([walls, obstacles], axis=-2)
 
 
-def box_clearance(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+def box_clearance(points, boxes, xp=np):
     """Distance (m) from each point (..., 2) to the nearest box surface, 0 inside; boxes (..., B, 4) as in
     `arena_boxes`, broadcast against the points' leading axes."""
-    gap = np.maximum(np.abs(points[..., None, :] - boxes[..., :2]) - boxes[..., 2:], 0.0)
-    return np.sqrt((gap**2).sum(-1)).min(-1)
+    gap = xp.maximum(xp.abs(points[..., None, :] - boxes[..., :2]) - boxes[..., 2:], 0.0)
+    return xp.sqrt((gap**2).sum(-1)).min(-1)
 
 
 def mjx_model(cfg: EnvConfig) -> mjx.Model:

@@ -8,7 +8,8 @@ vmaps. Write for one robot in one world; `rollout.py` vmaps at the edge.
 The drive is Webots' kinematic one (kinematics.py). At walls and obstacles (`cfg.robot.wall_contact`), MuJoCo's
 collision detection (MJX's kinematics and collision stages) is run at the moved pose, then:
 - "slide": the robot is pushed back out along each contact's normal by its depth, the pushes of several contacts
-  averaged, heading kept: it slides along walls (open-source Webots, collideKinematicRobots);
+  averaged, heading kept: it slides along walls (open-source Webots, collideKinematicRobots); wedged between
+  pushes that oppose each other, it keeps its place (`WEDGE_COSINE`);
 - "stop": if the body touches any box, the step's translation is cancelled and its turn kept (the Webots manual:
   "will not slide on a wall");
 - "solver": the move becomes the planar joints' velocity and `mjx.step` resolves the contacts with MuJoCo's
@@ -26,7 +27,7 @@ from mujoco import mjx
 
 from mjx_khepera.config import EnvConfig
 from mjx_khepera.sim import kinematics, sensors
-from mjx_khepera.sim.arena import World, arena_boxes, source_at
+from mjx_khepera.sim.arena import World, arena_boxes, box_clearance, source_at
 from mjx_khepera.sim.params import ModelParams
 
 
@@ -54,19 +55,32 @@ def time_s(state: EnvState, cfg: EnvConfig) -> jax.Array:
     return state.step.astype(jnp.float32) * cfg.sim.control_period
 
 
-RANDOM_START_CANDIDATES = 16  # poses drawn per random start; the first outside the success zone is taken
+RANDOM_START_CANDIDATES = 16  # poses drawn per random start; the first `start_allowed` is taken
+START_CLEARANCE_M = 0.02  # a random start's gap to every wall and obstacle, beyond the body radius
+
+
+def start_allowed(xp, xy, source_xy, obstacle_xy, success_radius, cfg: EnvConfig):
+    """Which candidate starts (..., K, 2) lie outside the success zone around source_xy (..., 1, 2) (a start inside
+    it would be a success before any test) and clear of the obstacles at obstacle_xy (..., n, 2), for numpy and
+    JAX; success_radius (..., 1)."""
+    outside = xp.sum((xy - source_xy) ** 2, axis=-1) > success_radius**2
+    if not cfg.arena.obstacles:
+        return outside
+    boxes = arena_boxes(xp, cfg.arena, obstacle_xy)[..., None, 4:, :]  # the obstacles (parked: far away)
+    return outside & (box_clearance(xy, boxes, xp) > cfg.robot.body_radius + START_CLEARANCE_M)
 
 
 def random_pose(key: jax.Array, world: World, params: ModelParams, cfg: EnvConfig) -> jax.Array:
-    """A pose uniform over the floor, 2 cm plus a body radius clear of the walls, any heading (phototaxis, IV.A),
-    and outside the success zone of the first source (a start inside it would be a success before any test).
-    Choice: obstacles are not avoided; random starts are used in worlds without obstacles."""
-    margin = cfg.arena.half - cfg.robot.body_radius - 0.02
+    """A pose uniform over the floor, START_CLEARANCE_M plus a body radius clear of the walls and obstacles, any
+    heading (phototaxis, IV.A), outside the success zone of the first source: the first of the candidates drawn
+    that `start_allowed`. (Before 2026-12-16 obstacles were not avoided, and Table 7's worlds with random starts
+    could start a robot inside an obstacle: 28.5 mm deep in the phototaxis study.)"""
+    margin = cfg.arena.half - cfg.robot.body_radius - START_CLEARANCE_M
     k_xy, k_heading = jax.random.split(key)
     xy = jax.random.uniform(k_xy, (RANDOM_START_CANDIDATES, 2), minval=-margin, maxval=margin)
     heading = jax.random.uniform(k_heading, (RANDOM_START_CANDIDATES, 1), minval=-jnp.pi, maxval=jnp.pi)
-    outside = jnp.sum((xy - world.source_xy[0]) ** 2, axis=-1) > params.success_radius**2
-    first = jnp.argmax(outside)  # the first outside (or the first candidate, should none be)
+    allowed = start_allowed(jnp, xy, world.source_xy[0], world.obstacle_xy, params.success_radius, cfg)
+    first = jnp.argmax(allowed)  # the first allowed (or the first candidate, should none be)
     return jnp.concatenate([xy[first], heading[first]])
 
 
@@ -116,7 +130,22 @@ def resolve(model: mjx.Model, data: mjx.Data, moved: jax.Array, mode: str) -> tu
         return jnp.where(blocked, moved.at[:2].set(data.qpos[:2]), moved), blocked
     count = jnp.maximum(jnp.sum(touching), 1)
     mean_push = jnp.sum(jnp.where(touching[:, None], push, 0.0), axis=0) / count  # Webots averages the pushes
-    return moved.at[:2].add(mean_push), jnp.array(False)
+    slid = moved.at[:2].add(mean_push)
+    return jnp.where(wedged(jnp, touching, push), slid.at[:2].set(data.qpos[:2]), slid), jnp.array(False)
+
+
+# Choice: pushes that point against each other (cosine below this) mean a gap narrower than the body. Averaged,
+# they cancel and the robot squeezes through: 3.5 mm into both sides of the 50 mm gap that Table 7's shifted
+# obstacle leaves at the south wall (the RF study of 2026-12-16, results/ablation_notes.md). Such a step keeps
+# its turn and loses its translation, as "stop" does. Corners (perpendicular pushes) still slide.
+WEDGE_COSINE = -0.1
+
+
+def wedged(xp, touching, push):
+    """Whether any two touching contacts (C,) push (C, 2) against each other, for numpy and JAX."""
+    unit = push / xp.maximum(xp.linalg.norm(push, axis=-1, keepdims=True), 1e-12)
+    opposed = (unit @ unit.T < WEDGE_COSINE) & touching[:, None] & touching[None, :]
+    return xp.any(opposed)
 
 
 def step(

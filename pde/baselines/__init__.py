@@ -3,7 +3,8 @@
 Does the Pareto approach earn its keep (Chin & Teo 2008, Sections I, III)? Two baselines on the same
 `MaskedNetwork` genome, population size and evaluation budget (P evaluations a generation):
 - `es`: OpenAI-ES (Salimans et al. 2017) on the behaviour fitness alone, all hidden units on;
-- `weighted_de`: PDE's operator with a weighted-sum selection, fitness - weight * hidden units.
+- `weighted_de`: PDE's operator with a weighted-sum selection, fitness - weight * hidden units;
+- `library`: evosax's OpenAI-ES, CMA-ES and SNES (optional; evosax is imported on first use).
 
 Every algorithm, `PDE` included, is an `Algorithm` of pure functions of fixed shapes, written for one run and
 vmapped over repeats (leading axis) by the caller:
@@ -22,8 +23,9 @@ from typing import Any, NamedTuple
 
 import jax
 
-from pde.baselines import es, weighted_de
+from pde.baselines import es, library, weighted_de
 from pde.baselines.es import ESInfo, ESParams, ESState, centred_ranks
+from pde.baselines.library import LibraryESParams
 from pde.baselines.weighted_de import WeightedDEInfo, WeightedDEParams, WeightedDEState, weighted_scores
 from pde.emo import step as pde_step
 from pde.genome import MaskedNetwork
@@ -57,21 +59,25 @@ def _pde_step(key: jax.Array, state: PDEState, population: MaskedNetwork, object
 PDE = Algorithm(_pde_init, _pde_step, PDEParams)
 ES = Algorithm(es.init, es.step, ESParams)
 WEIGHTED_DE = Algorithm(weighted_de.init, weighted_de.step, WeightedDEParams)
+EVOSAX = {name: Algorithm(*library.make(name), LibraryESParams) for name in library.STRATEGIES}
 
 __all__ = [
     "ES",
+    "EVOSAX",
     "PDE",
     "WEIGHTED_DE",
     "Algorithm",
     "ESInfo",
     "ESParams",
     "ESState",
+    "LibraryESParams",
     "PDEState",
     "WeightedDEInfo",
     "WeightedDEParams",
     "WeightedDEState",
     "centred_ranks",
     "es",
+    "library",
     "weighted_de",
     "weighted_scores",
 ]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib.util
+
 import jax
 import numpy as np
 import pytest
@@ -14,14 +16,22 @@ from mjx_khepera.experiment import load_experiment
 TINY = ["env.sim.episode_s=1.28", "optimiser.population=8", "optimiser.repeats=2"]
 
 
-@pytest.mark.parametrize("algorithm", ["es", pytest.param("weighted_de", marks=pytest.mark.slow)])
+def _evosax(name: str):
+    """An evosax baseline: run where the evosax extra is installed (CI installs it with dev)."""
+    missing = importlib.util.find_spec("evosax") is None
+    return pytest.param(name, marks=[pytest.mark.slow, pytest.mark.skipif(missing, reason="no evosax")])
+
+
+@pytest.mark.parametrize(
+    "algorithm", ["es", pytest.param("weighted_de", marks=pytest.mark.slow), _evosax("evosax_cma_es")]
+)
 def test_baseline_generation_and_checkpoint_round_trip(algorithm, tmp_path):
     cfg = load_experiment("configs/smoke.yaml", TINY + [f"optimiser.algorithm={algorithm}"])
     generation, settings = evolve.make_generation(cfg), run_settings(cfg)
     evolution, history = generation(evolve.init_evolution(cfg), settings)
     assert np.all(np.isfinite(np.asarray(evolution.objectives)))
     hidden = np.asarray(evolution.objectives[..., 1])
-    if algorithm == "es":  # no structural search: every hidden unit on
+    if algorithm != "weighted_de":  # no structural search: every hidden unit on
         assert np.all(hidden == cfg.env.controller.num_hidden)
     checkpoint.save_checkpoint(tmp_path / "c.npz", evolution, [])
     loaded, _ = checkpoint.load_checkpoint(tmp_path / "c.npz", cfg)

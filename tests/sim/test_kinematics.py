@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 from mujoco import mjx
 
-from mjx_khepera.config import EnvConfig, RobotConfig, static_part
+from mjx_khepera.config import ArenaConfig, EnvConfig, RobotConfig, static_part
 from mjx_khepera.sim import env, kinematics
-from mjx_khepera.sim.arena import compile_model, make_world
+from mjx_khepera.sim.arena import arena_boxes, box_clearance, compile_model, make_world
 from mjx_khepera.tasks import model_params
-from tests.conftest import small_env
+from tests.conftest import TWO_OBSTACLES, small_env
 
 ROBOT = RobotConfig()
 DT = 0.032  # Webots' basicTimeStep
@@ -102,6 +102,72 @@ def test_slide_walls_let_the_robot_glide_along(mode):
     assert pose[0] > 0.9 * glide
     assert pose[1] < 0.5 - ROBOT.body_radius + (1e-6 if mode == "slide" else 3e-3)  # out of the wall
     assert np.all(encoders > 0.9)
+
+
+def test_slide_walls_do_not_let_the_robot_squeeze_through_a_gap_narrower_than_its_body():
+    """Table 7's obstacle moved 5 cm south leaves a 50 mm gap at the south wall for a 57 mm robot. Averaged,
+    the wall's and the obstacle's pushes cancel and the robot used to squeeze through, 3.5 mm into both; wedged
+    between opposed pushes it now stays where it was, and never goes deeper into a box than a slide step."""
+    cfg = small_env(episode_s=0.064, noise=False, wall_contact="slide")
+    model, params = mjx.put_model(compile_model(cfg)), model_params(cfg)
+    world = jax.tree.map(jnp.asarray, make_world(cfg, start="CO", obstacle_shift=(0.0, -0.05)))
+    boxes = arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
+    step = jax.jit(functools.partial(env.step, cfg=static_part(cfg)))
+    state = env.reset(jax.random.key(0), model, world, params, cfg)
+    start = jnp.array([0.1, -0.5 + cfg.robot.body_radius, 0.0])  # on the south wall, heading east into the gap
+    state, path = state._replace(data=state.data.replace(qpos=start)), []
+    for _ in range(60):  # 3.8 s at full speed: 0.29 m, far enough to have passed the 0.2 m long obstacle
+        state, _ = step(jax.random.key(1), model, state, jnp.ones(2), params)
+        path.append(np.asarray(env.pose(state))[:2])
+    path = np.array(path)
+    assert path[:, 0].max() < 0.175  # never entered the gap (the obstacle's west face)
+    assert cfg.robot.body_radius - box_clearance(path, boxes).min() < 1e-3
+
+
+@pytest.mark.parametrize("heading_deg", [10.0, 45.0, 80.0])
+def test_a_robot_pressing_into_a_corner_stays_within_one_step_of_its_walls(heading_deg):
+    """Webots averages the two walls' pushes, so a robot driving into a corner settles inside both walls by up
+    to one step's advance (slip included), which validity.max_penetration_m allows, and no deeper however long
+    it pushes."""
+    from mjx_khepera.config.experiment import ValidityConfig
+
+    cfg = small_env(episode_s=0.064, noise=True, wall_contact="slide")
+    model, params = mjx.put_model(compile_model(cfg)), model_params(cfg)
+    world = jax.tree.map(jnp.asarray, make_world(cfg, start="CO", obstacles=False))
+    boxes = arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
+    step = jax.jit(functools.partial(env.step, cfg=static_part(cfg)))
+    state = env.reset(jax.random.key(0), model, world, params, cfg)
+    state, path = state._replace(data=state.data.replace(qpos=jnp.array([0.46, 0.46, np.radians(heading_deg)]))), []
+    for k in jax.random.split(jax.random.key(2), 60):
+        state, _ = step(k, model, state, jnp.ones(2), params)
+        path.append(np.asarray(env.pose(state))[:2])
+    depth = cfg.robot.body_radius - box_clearance(np.array(path), boxes).min()
+    one_step = 10.0 * cfg.robot.wheel_radius * 0.032 * 1.1  # max wheel speed x radius x dt x (1 + slip)
+    assert 0.5e-3 < depth <= one_step <= ValidityConfig().max_penetration_m
+
+
+def test_wedged_means_two_pushes_against_each_other():
+    touching = np.array([True, True, False])
+    corner = np.array([[0.0, -1e-3], [-2e-3, 0.0], [0.0, 1e-3]])  # perpendicular pushes (and one not touching)
+    gap = np.array([[0.0, -1e-3], [0.0, 2e-3], [0.0, 0.0]])
+    assert not env.wedged(np, touching, corner) and env.wedged(np, touching, gap)
+    assert bool(env.wedged(jnp, jnp.asarray(touching), jnp.asarray(gap)))
+
+
+def test_random_starts_keep_clear_of_obstacles_and_the_success_zone():
+    """Phototaxis' random starts in Table 7's worlds (obstacles in place): a body radius plus 2 cm from every
+    box, outside the lamp's success zone. They used to land inside obstacles (28.5 mm deep in the 2026-12-16
+    study)."""
+    cfg = dataclasses.replace(small_env(behaviour="phototaxis"), arena=ArenaConfig(obstacles=TWO_OBSTACLES,
+                              start="random", source=("TR_CORNER",)))  # fmt: skip
+    params = model_params(cfg)
+    for shift in [(0.0, 0.0), (0.05, 0.0), (0.0, -0.05)]:
+        world = jax.tree.map(jnp.asarray, make_world(cfg, obstacle_shift=shift))
+        poses = jax.vmap(lambda k: env.random_pose(k, world, params, cfg))(jax.random.split(jax.random.key(5), 4000))
+        xy = np.asarray(poses)[:, :2]
+        boxes = arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
+        assert box_clearance(xy, boxes).min() > cfg.robot.body_radius + 0.02 - 1e-6
+        assert np.linalg.norm(xy - np.asarray(world.source_xy[0]), axis=-1).min() > float(params.success_radius)
 
 
 @pytest.mark.parametrize("name", ["max_acceleration", "max_wheel_speed"])
