@@ -94,7 +94,8 @@ def rows_of(folder: Path, references: dict) -> list[dict]:
 
 
 def _label(choice: dict) -> str:
-    shown = {k: v for k, v in choice.items() if k != "seed"}
+    """The changed settings; a seed only where it is not 0 (the repeats of a seed study)."""
+    shown = {k: v for k, v in choice.items() if k != "seed" or v != 0}
     return ", ".join(f"`{k.split('.', 1)[-1]}` = {json.dumps(v)}" for k, v in shown.items()) or "**base**"
 
 
