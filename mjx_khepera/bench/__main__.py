@@ -98,9 +98,9 @@ def check(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    check(parser, args)  # the flags as given: --quick replaces some, but a bad one is still an error
     if args.quick:
         args = quick_args(args)
-    check(parser, args)
     from mjx_khepera.bench.runner import run, write  # noqa: PLC0415 (after the flags: JAX takes a moment)
 
     result = run(args)

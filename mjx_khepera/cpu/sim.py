@@ -176,10 +176,8 @@ def resolve(
             out[i, :2], blocked[i] = qpos[i, :2], True
             continue
         pushes = np.array([(-1.0 if c.geom[0] == robot else 1.0) * -c.dist * c.frame[:2] for c in touching])
-        if not wedged(np, np.ones(len(pushes), bool), pushes):
-            out[i, :2] += np.mean(pushes, axis=0)  # Webots averages the pushes
-        else:
-            out[i, :2] = qpos[i, :2]
+        stuck = wedged(np, np.ones(len(pushes), bool), pushes)
+        out[i, :2] = qpos[i, :2] if stuck else out[i, :2] + np.mean(pushes, axis=0)  # Webots averages the pushes
     return out, blocked
 
 

@@ -136,8 +136,9 @@ def resolve(model: mjx.Model, data: mjx.Data, moved: jax.Array, mode: str) -> tu
 
 # Choice: pushes that point against each other (cosine below this) mean a gap narrower than the body. Averaged,
 # they cancel and the robot squeezes through: 3.5 mm into both sides of the 50 mm gap that Table 7's shifted
-# obstacle leaves at the south wall (the RF study of 2026-12-16, results/ablation_notes.md). Such a step keeps
-# its turn and loses its translation, as "stop" does. Corners (perpendicular pushes) still slide.
+# obstacle leaves at the south wall (measured in the RF family study of 2026-12-16, results/README.md; pinned
+# by tests/sim/test_kinematics.py). Such a step keeps its turn and loses its translation, as "stop" does.
+# Corners (perpendicular pushes) still slide.
 WEDGE_COSINE = -0.1
 
 

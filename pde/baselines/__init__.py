@@ -1,6 +1,6 @@
 """Single-objective baselines for the elitist PDE-EMO, behind one interface so an experiment can swap them.
 
-Does the Pareto approach earn its keep (Chin & Teo 2008, Sections I, III)? Two baselines on the same
+Does the Pareto approach earn its keep (Chin & Teo 2008, Sections I, III)? Baselines on the same
 `MaskedNetwork` genome, population size and evaluation budget (P evaluations a generation):
 - `es`: OpenAI-ES (Salimans et al. 2017) on the behaviour fitness alone, all hidden units on;
 - `weighted_de`: PDE's operator with a weighted-sum selection, fitness - weight * hidden units;

@@ -211,6 +211,7 @@ def test_pde_benchmarks_bad_flags(argv, words, tmp_path, capsys):
     "argv, words",
     [
         (["--batches", "0"], ["--batches", ">= 1"]),
+        (["--quick", "--batches", "0"], ["--batches", ">= 1"]),  # --quick replaces the sizes, not the check
         (["--batches", "3x"], ["--batches", "whole numbers"]),
         (["--reps", "0"], ["--reps", ">= 1"]),
         (["--out", "FILE/b.json"], ["--out", "not a writable folder"]),

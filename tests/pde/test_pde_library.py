@@ -75,3 +75,15 @@ def test_nan_fitness_never_reaches_the_search():
     assert int(info.num_valid) == POP - 5
     assert all(bool(jnp.all(jnp.isfinite(leaf))) for leaf in jax.tree.leaves(members))
     assert bool(jnp.all(members.hidden_mask))
+
+
+def test_a_missing_evosax_is_a_config_error_naming_the_key(monkeypatch):
+    from mjx_khepera.config import ConfigError
+    from mjx_khepera.experiment import load_experiment
+
+    def missing():
+        raise ImportError("the evosax baselines need evosax: pip install -e '.[evosax]' (it brings flax)")
+
+    monkeypatch.setattr(library, "evosax_module", missing)
+    with pytest.raises(ConfigError, match=r"optimiser.algorithm: evosax_snes .*pip install"):
+        load_experiment("configs/smoke.yaml", ["optimiser.algorithm=evosax_snes"])
