@@ -69,7 +69,10 @@ def enable_compilation_cache() -> str:
         os.path.expanduser("~"), ".cache", "mjx_khepera", "jax"
     )
     jax.config.update("jax_compilation_cache_dir", folder)
-    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
+    # Every program, small ones too: a smoke run compiles 320, and at JAX's 1 s floor (or 0.5 s) only the 6 large
+    # ones were kept, the other 314 costing 8 s again on every run (2 CPU cores; 14 s cached instead of 21 s,
+    # benchmarks/NOTES.md). The cache holds 3 MB for the smoke run.
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     return folder
 
 
