@@ -185,3 +185,29 @@ def test_ks_two_sample_extremes():
     assert parity.ks_two_sample(same, same) == (0.0, 1.0)
     d, p = parity.ks_two_sample(same, same + 2.0)
     assert d == 1.0 and p < 1e-10
+
+
+def test_a_wedged_robot_keeps_its_place_on_both_backends():
+    """Full speed east along the south wall into the 50 mm gap that the obstacle moved 5 cm south leaves (a 57 mm
+    robot): both backends stop it at the gap's mouth (env.WEDGE_COSINE)."""
+    from tests.conftest import small_env
+
+    cfg = small_env(episode_s=3.84, noise=False, wall_contact="slide")
+    world = make_world(cfg, start="CO", obstacle_shift=(0.0, -0.05))
+    world = world._replace(start_pose=np.array([0.1, -0.5 + cfg.robot.body_radius, 0.0], np.float32))
+    worlds = stack_worlds([world])
+    genomes = init_population(jax.random.key(0), 1, task_of(cfg).num_inputs, cfg.controller.num_hidden, 2)
+    genomes = genomes._replace(w_out=genomes.w_out * 0.0, b_out=genomes.b_out * 0.0 + 8.0)  # both wheels at full
+    _, mjx_path = mjx_evaluate(cfg, genomes, worlds)
+    sim = cpu.make_sim(cfg, mode="threads")
+    try:
+        _, cpu_path = cpu.evaluate(0, sim, genomes, worlds, model_params(cfg), cfg, record_every=1)
+    finally:
+        cpu.close_sim(sim)
+    assert mjx_path[0, -1, 0] > mjx_path[0, 0, 0] + 0.02  # it drove east
+    for path in (mjx_path, cpu_path):
+        assert path[0, :, 0].max() < 0.175  # never into the gap (the obstacle's west face)
+    # Contacts begin at a distance of 0 here, which float32 and float64 can judge apart for a step: the
+    # paths may part by up to a slide step (2.6 mm), as at any contact (the tests above compare contact-free
+    # paths).
+    np.testing.assert_allclose(cpu_path[0, -1, :2], mjx_path[0, -1, :2], atol=3e-3)
