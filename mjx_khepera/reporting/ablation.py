@@ -42,8 +42,9 @@ def _flat(data: dict, prefix: str = "") -> dict:
 
 
 def config_difference(config: dict, reference: dict) -> dict:
-    """The leaf settings of `config` that differ from `reference` (names, seeds and sweeps left out)."""
-    ignore = ("name", "seed", "sweep", "devices")
+    """The leaf settings of `config` that differ from `reference` (names, seeds, sweeps and the validity checks,
+    which judge a run but never change it, left out)."""
+    ignore = ("name", "seed", "sweep", "devices", "validity")
     a, b = _flat(config), _flat(reference)
     return {k: v for k, v in a.items() if not k.startswith(ignore) and b.get(k) != v}
 
