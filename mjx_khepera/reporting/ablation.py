@@ -17,8 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from mjx_khepera.files import write_json, write_text
-from mjx_khepera.reporting.tables import markdown_table, spread
-from pde import nondominated_mask
+from mjx_khepera.reporting.tables import front_hidden_units, markdown_table, spread
 
 BOOTSTRAP_DRAWS = 10_000
 FAMILIES = ("start_positions", "obstacles", "moving_source")
@@ -49,11 +48,6 @@ def config_difference(config: dict, reference: dict) -> dict:
     return {k: v for k, v in a.items() if not k.startswith(ignore) and b.get(k) != v}
 
 
-def _front_hidden(fronts: list[list[dict]]) -> list[int]:
-    pool = np.array([[-p["fitness"], p["hidden"]] for f in fronts for p in f], float).reshape(-1, 2)
-    return sorted({int(h) for h in pool[np.asarray(nondominated_mask(pool)), 1]}) if len(pool) else []
-
-
 def row(summary: dict, runs: list[int], robustness: dict, choice: dict, source: str) -> dict:
     """One variant's statistics over its repeats `runs`."""
     tests = [summary["tests"]["trials"][r] for r in runs]
@@ -74,7 +68,7 @@ def row(summary: dict, runs: list[int], robustness: dict, choice: dict, source: 
         "robustness_success": {
             f: spread([v["success_rate"] for v in robustness[f].values()])["mean"] for f in FAMILIES if f in robustness
         },
-        "global_front_hidden": _front_hidden([summary["evolution"]["runs"][r]["front"] for r in runs]),
+        "global_front_hidden": front_hidden_units([summary["evolution"]["runs"][r]["front"] for r in runs]),
         "evolution_s": summary["timing"]["evolution_s"],
         "device": summary["timing"]["device"],
     }

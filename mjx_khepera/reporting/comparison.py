@@ -11,12 +11,9 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from mjx_khepera.evolution.algorithms import ALGORITHMS
 from mjx_khepera.files import write_json, write_text
-from mjx_khepera.reporting.tables import markdown_table, spread
-from pde import nondominated_mask
+from mjx_khepera.reporting.tables import front_hidden_units, markdown_table, spread
 
 
 def repeat_statistics(tests: list[dict], fronts: list[list[dict]]) -> dict:
@@ -59,14 +56,12 @@ def sweep_section(summary: dict, cfg) -> list[dict]:
         runs = list(range(i * repeats, (i + 1) * repeats))
         tests = [summary["tests"]["trials"][r] for r in runs]
         fronts = [summary["evolution"]["runs"][r]["front"] for r in runs]
-        pool = np.array([[-p["fitness"], p["hidden"]] for f in fronts for p in f]).reshape(-1, 2)
-        front = sorted({int(h) for h in pool[np.asarray(nondominated_mask(pool)), 1]}) if len(pool) else []
         rows.append(
             {
                 "overrides": overrides,
                 "runs": runs,
                 **repeat_statistics(tests, fronts),
-                "global_front_hidden": front,
+                "global_front_hidden": front_hidden_units(fronts),
             }
         )
     return rows

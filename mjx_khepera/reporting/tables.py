@@ -1,8 +1,10 @@
-"""Small building blocks of the reports: Markdown tables and the spread of a figure over repeats."""
+"""Small building blocks of the reports: Markdown tables, the spread of a figure over repeats, global fronts."""
 
 from __future__ import annotations
 
 import numpy as np
+
+from pde import nondominated_mask
 
 
 def markdown_table(header: list[str], rows: list[list]) -> str:
@@ -22,3 +24,9 @@ def spread(values: list[float]) -> dict:
         "max": float(a.max()),
         "n": int(a.size),
     }
+
+
+def front_hidden_units(fronts: list[list[dict]]) -> list[int]:
+    """The hidden-unit counts on the global front of several runs' fronts (summary.json's {fitness, hidden})."""
+    pool = np.array([[-p["fitness"], p["hidden"]] for f in fronts for p in f], float).reshape(-1, 2)
+    return sorted({int(h) for h in pool[np.asarray(nondominated_mask(pool)), 1]}) if len(pool) else []
