@@ -54,16 +54,16 @@ def _replay(run: Path, out: Path, gif: bool, frames: int) -> list[Path]:
 
     cfg = check(with_defaults(json.loads((run / "config.json").read_text())))
     summary = json.loads((run / "summary.json").read_text())
+    final = replay.load_final(run / "genomes.npz")
     tested = replay.load_controllers(run / "genomes.npz", cfg.evaluation.test_controllers)
-    robust = replay.load_controllers(run / "genomes.npz", cfg.evaluation.robustness_controllers)
-    again = replay.replay(cfg, tested, robust)
+    again = replay.replay(cfg, *final)
     out.mkdir(parents=True, exist_ok=True)
-    write_json(out / "replay.json", again["sections"])
-    write_plots(out, summary, again["trajectories"], cfg)
+    write_json(out / "replay.json", again.sections)
+    write_plots(out, summary, again.trajectories, cfg)
     if gif:  # the tests keep the pipeline's order (so its episodes): find the fittest in it
         fittest = int(np.lexsort((tested.hidden, -np.nan_to_num(tested.fitness, nan=-np.inf)))[0])
         period = cfg.output.record_every * cfg.env.sim.control_period
-        path = again["trajectories"]["tests"][fittest]
+        path = again.trajectories["tests"][fittest]
         title = f"fittest: run {tested.run[fittest] + 1}, {tested.hidden[fittest]} hidden units"
         world = make_world(cfg.env, obstacles=False)
         replay.animate(cfg.env, world, path, out / "fittest.gif", period, frames=frames, title=title)

@@ -8,6 +8,7 @@
 from mjx_khepera.config.checks import ConfigError
 from mjx_khepera.config.experiment import (
     DEFAULT,
+    HELD_OUT_FROM,
     PAPER_OBSTACLES,
     ROBUSTNESS_TESTS,
     START_SAMPLINGS,
@@ -47,6 +48,7 @@ __all__ = [
     "DEFAULT",
     "DEFAULT_SOURCE_SPOTS",
     "DEFAULT_START_POSES",
+    "HELD_OUT_FROM",
     "KHEPERA_IR_TABLE",
     "KHEPERA_LIGHT_TABLE",
     "PAPER_OBSTACLES",

@@ -19,7 +19,8 @@ from mjx_khepera.config.traced import is_traced
 
 ROBUSTNESS_TESTS = ("start_positions", "obstacles", "moving_source")
 START_SAMPLINGS = ("episode", "generation", "run")
-TESTED_CONTROLLERS = ("population", "front")
+TESTED_CONTROLLERS = ("front", "paper", "population")
+HELD_OUT_FROM = 1000  # seeds 0-999 select model choices; 1000 and up are held out (see ExperimentConfig.seed)
 
 # The two obstacles of Section IV.D / Fig. 5, "positioned to block the most common paths" from the start (CO,
 # facing north) to the emitter (south wall). Choice: the paper gives no coordinates; these block the straight
@@ -98,13 +99,23 @@ class EvaluationConfig:
     moving_source: tuple[str, ...] = ("TL", "TR", "BR", "BL", "CO")  # Table 8, in this order
     moving_source_period_s: float = 60.0  # Table 8: 60 s at each position, 300 s in all
     num_trajectories: int = 6  # controllers whose test paths are plotted (Figs 10, 11, 13, 15, 17)
-    # Which controllers are tested: every run's Pareto "front" (duplicates of one objective vector once) or its
-    # final "population". Table 4 is titled "all Pareto controllers generated", yet its rates are multiples of
-    # 1/81 (74.07 = 60/81), about 27 controllers x 3 tests per run, nearer a whole population of 30. Choice: the
-    # front, as the title says; the pipeline also tests the other set (summary.json: tests_population), so both
-    # readings are reported. The robustness Tables 6-8 test "the best evolved controllers" (multiples of 1/90).
-    test_controllers: str = "front"
-    robustness_controllers: str = "front"
+    # Which controllers the headline tables test ("readings" of "all Pareto controllers generated", Table 4's
+    # title). Every run tests all three in one program and reports each (summary.json `readings`):
+    # - "front": each run's final Pareto front (Pareto dominance; one member per objective vector);
+    # - "paper": the paper's own definition (Section III, step 3.2: "a solution is considered as non-dominated
+    #   if it is optimal in at least one objective"): each run's fittest member(s) and every member with the
+    #   fewest hidden units; ties all count, duplicates too (each is a generated controller);
+    # - "population": every member of each run's final population.
+    # Choice: "paper", from the paper's denominators. Table 4's rates are multiples of 1/81 and 1/27 (74.07 =
+    # 60/81, 97.53 = 79/81): 27 and 9 controllers tested 3 times, varying by run. A front of 1-3 controllers gives
+    # steps of 1/3-1/9, a population of 30 steps of 1/90; the paper's set gives 7-28 controllers a run, 21-84
+    # episodes, the paper's 27 and 81 inside that range (results/README.md). The robustness Tables 6-8 test "the
+    # best evolved controllers" (multiples of 1/90): the same reading by default.
+    test_controllers: str = "paper"
+    robustness_controllers: str = "paper"
+    # s: an episode also counts as "stayed" when the robot spent at least this long inside the success radius
+    # (a stricter success test, reported beside the paper's entering one; choice: 5 s of the 60).
+    stay_s: float = 5.0
 
     def validate(self, path: str, arena: ArenaConfig) -> None:
         for name in ("test_trials", "robustness_trials"):
@@ -128,6 +139,8 @@ class EvaluationConfig:
                 raise ConfigError(f"{path}.{name}: {getattr(self, name)!r} is not one of {list(TESTED_CONTROLLERS)}")
         if self.num_trajectories < 0:
             raise ConfigError(f"{path}.num_trajectories: must be >= 0")
+        if not 0 <= self.stay_s < float("inf"):
+            raise ConfigError(f"{path}.stay_s: must be a number >= 0, got {self.stay_s}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -164,7 +177,9 @@ class ValidityConfig:
 @dataclasses.dataclass(frozen=True)
 class ExperimentConfig:
     name: str = "rf_localization"
-    seed: int = 0
+    # Repeat r runs seed + r. Seeds below HELD_OUT_FROM are selection seeds (every model choice is made on them:
+    # results/ablation.md); the figures a reader meets come from held-out seeds, which chose nothing.
+    seed: int = 1000
     devices: int = 0  # local devices the batch is split across (0: all of them); results do not depend on it
     # Several experiments in one compiled run: each entry overrides sweepable keys (`sweepable_keys`: the seed,
     # the optimiser's tunables and every traced env setting), e.g. [{optimiser.crossover_rate: 0.5},

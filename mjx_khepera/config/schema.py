@@ -58,9 +58,18 @@ class RobotConfig:
     body_radius: float = 0.0285  # m, collision cylinder radius (Khepera1.proto)
     body_height: float = 0.02  # m (Khepera1.proto)
     body_mass: float = 0.07  # kg (K-Team: about 70 g)
-    wheel_radius: float = 0.0075  # m (Khepera1.proto)
-    axle_length: float = 0.052  # m, wheel to wheel (Khepera1.proto, wheels at y = +-0.026)
-    max_wheel_speed: float = traced(10.0)  # rad/s (Webots motor.md; 0.075 m/s at the rim)
+    # The paper-era Khepera world (khepera.wbt, "Author: Simon Blanchoud", "Date: 01 SEP 2006"): its
+    # DifferentialWheels sets `wheelRadius 0.008` and `axleLength 0.053`, the fields Webots' kinematic drive moves
+    # the robot by (WbDifferentialWheels.cpp). The modern Khepera1.proto's visual wheels (radius 0.0075 m, 0.052 m
+    # apart) were used before; results/ablation.md compares the two.
+    wheel_radius: float = 0.008  # m (khepera.wbt, 2006: wheelRadius)
+    axle_length: float = 0.053  # m, wheel to wheel (khepera.wbt, 2006: axleLength)
+    # rad/s. khepera.wbt sets `maxSpeed 100` in `speedUnit`s; DifferentialWheels worlds older than Webots 6 default
+    # speedUnit to 0.1 rad/s (WbDifferentialWheels.cpp), giving 10 rad/s (0.08 m/s at the rim); Webots 6 and later
+    # default it to 1 (100 rad/s, 0.8 m/s, which would cross the arena in about 1 s, where the paper's robots take
+    # 20-40 s to reach the source: Tables 4-8). Current Webots motors: 10 rad/s (motor.md). Choice: 10, from the
+    # speed ablation on selection seeds (results/ablation.md).
+    max_wheel_speed: float = traced(10.0)
     # DifferentialWheels.wrl: slipNoise 0.1, each wheel's speed x (1 + U(-0.1, 0.1)) every basic step, independently
     # (WbDifferentialWheels.cpp prePhysicsStep); khepera.wbt leaves it at that default.
     slip_noise: float = traced(0.1)
@@ -75,6 +84,10 @@ class RobotConfig:
     # are very rough"). "solver": MuJoCo's frictionless contact solve (mjx.step). Choice: slide, which doubles
     # phototaxis test success over stop (results/ablation.md).
     wall_contact: str = "slide"
+    # Ours, not Webots': under "slide", a robot pushed by opposed contacts (a gap narrower than its body) keeps its
+    # place instead of averaging the pushes and squeezing through (sim/env.py WEDGE_COSINE). Off is Webots'
+    # averaged push alone. Choice: on (results/ablation.md).
+    wedge_rule: bool = traced(True)
     sensor_poses: tuple[SensorPose, ...] = WEBOTS_SENSOR_POSES
 
     def validate(self, path: str) -> None:

@@ -130,7 +130,9 @@ def _drive(rng: np.random.Generator, stepper: Stepper, batch: _Batch, physics: _
             encoders.append(wheels)
         else:
             moved, (mode, radius) = qpos + move, (cfg.robot.wall_contact, cfg.robot.body_radius)
-            qpos, blocked = resolve(stepper, batch.models, batch.mocap, batch.boxes, qpos, moved, mode, radius)
+            qpos, blocked = resolve(
+                stepper, batch.models, batch.mocap, batch.boxes, qpos, moved, mode, radius, batch.params.wedge_rule
+            )
             encoders.append(np.where(blocked[:, None], 0.0, wheels))
     finite = np.all(np.isfinite(qpos), -1) & np.all(np.isfinite(qvel), -1)
     outside = np.any(np.abs(qpos[:, :2]) > cfg.arena.half, -1)

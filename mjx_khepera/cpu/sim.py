@@ -155,11 +155,12 @@ NEAR_M = 1e-3  # a move whose body clears every box by more than this asks MuJoC
 
 def resolve(
     stepper: Stepper, models: list, mocap: np.ndarray, boxes: np.ndarray, qpos: np.ndarray, moved: np.ndarray,
-    mode: str, radius: float,
+    mode: str, radius: float, wedge_rule: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """env.resolve for a batch with MuJoCo C's collision detection: the poses (B, 3) after kinematic moves from qpos
     to moved against each world's walls (obstacle centres mocap (B, 1, 3 n), the same as boxes (B, 4 + n, 4)),
-    and which moves were blocked. Only the worlds whose body (radius) comes near a box ask MuJoCo, one by one."""
+    and which moves were blocked; wedge_rule (B,) bool per world (env.resolve). Only the worlds whose body
+    (radius) comes near a box ask MuJoCo, one by one."""
     model, data = models[0], stepper.datas[0]
     robot = model.geom(ROBOT_GEOM).id
     out, blocked = moved.copy(), np.zeros(moved.shape[0], bool)
@@ -176,7 +177,7 @@ def resolve(
             out[i, :2], blocked[i] = qpos[i, :2], True
             continue
         pushes = np.array([(-1.0 if c.geom[0] == robot else 1.0) * -c.dist * c.frame[:2] for c in touching])
-        stuck = wedged(np, np.ones(len(pushes), bool), pushes)
+        stuck = wedge_rule[i] and wedged(np, np.ones(len(pushes), bool), pushes)
         out[i, :2] = qpos[i, :2] if stuck else out[i, :2] + np.mean(pushes, axis=0)  # Webots averages the pushes
     return out, blocked
 

@@ -1,14 +1,16 @@
-"""The paper's tests of the evolved controllers (Sections VII and VIII), each family one batched call.
+"""The paper's tests of the evolved controllers (Sections VII and VIII), under every reading of "the controllers".
 
-- testing (Tables 4, 5): every run's final population (or its Pareto front: `evaluation.test_controllers`) in
-  the evolution environment, `test_trials` times each;
+Every member of every run's final population is tested, so each reading (`evaluation.test_controllers`: the
+Pareto "front", the "paper"'s step-3.2 set, the whole "population") is a mask over the same episodes:
+- testing (Tables 4, 5): the evolution environment, `test_trials` times each;
 - start positions (Table 6): TL, TR, BL, BR, CO, `robustness_trials` times each;
 - obstacles (Table 7): the two obstacles in place and shifted X+-0.05 / Z+-0.05 (Webots axes: X is our y, "up";
   Z is our -x, "left", so Z+0.05 moves the obstacles left);
 - moving source (Table 8): the source at TL, TR, BR, BL, CO for 60 s each, one 300 s episode.
-The robustness families test each run's Pareto front (`evaluation.robustness_controllers`). Success and time
-taken are defined in `experiment.EvaluationConfig`. A diverged episode is a failure and is counted apart in
-every table. Each controller runs under its own run's settings (a sweep's variants differ).
+The first three share the evolution's episode length and run as ONE batched program over a world axis; the
+moving source, five times longer, is the second. Success and time taken are defined in
+`experiment.EvaluationConfig`. A diverged episode is a failure and is counted apart in every table. Each
+controller runs under its own run's settings (a sweep's variants differ).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from mjx_khepera.evolution.settings import RunSettings, run_seeds
 from mjx_khepera.sim.arena import World, arena_boxes, box_clearance, make_world, stack_worlds
 
 PAD_TO = 8  # controllers are padded to a multiple of this, so few distinct shapes are ever compiled
+FAMILIES = ("start_positions", "obstacles", "moving_source")
 
 
 class Controllers(NamedTuple):
@@ -42,72 +45,65 @@ class Environment(NamedTuple):
     family: str  # "tests" | "start_positions" | "obstacles" | "moving_source"
     name: str  # e.g. "TL", "X+0.05"
     world: World
+    trials: int  # episodes per controller
 
 
-def pareto_controllers(population: pde.MaskedNetwork, objectives: np.ndarray) -> Controllers:
-    """Each run's final first front (duplicates of one objective vector tested once), flattened.
-    population leaves: (runs, pop, ...); objectives: (runs, pop, 2) = (-fitness, hidden)."""
-    objectives = jnp.asarray(objectives)
-    front = jax.vmap(pde.nondominated_mask)(objectives) & jax.vmap(pde.first_occurrence_mask)(objectives)
-    return _pick(population, objectives, front)
+def reading_masks(objectives: np.ndarray) -> dict[str, np.ndarray]:
+    """(runs, pop) masks of each reading over the final population's objectives (runs, pop, 2) = (-fitness,
+    hidden); a diverged (non-finite) member is in none."""
+    obj = jnp.asarray(objectives)
+    finite = jnp.all(jnp.isfinite(obj), axis=-1)
+    front = jax.vmap(pde.nondominated_mask)(obj) & jax.vmap(pde.first_occurrence_mask)(obj)
+    best = jnp.min(jnp.where(finite[..., None], obj, jnp.inf), axis=1, keepdims=True)
+    optimal_in_one = jnp.any(obj == best, axis=-1)  # Section III, step 3.2's definition; ties all count
+    masks = {"front": front, "paper": optimal_in_one, "population": jnp.ones_like(finite)}
+    return {name: np.asarray(mask & finite) for name, mask in masks.items()}
 
 
-def population_controllers(population: pde.MaskedNetwork, objectives: np.ndarray) -> Controllers:
-    """Every member of each run's final evaluated population ("all of the generated controllers", Section VII)."""
-    objectives = jnp.asarray(objectives)
-    return _pick(population, objectives, jnp.ones(objectives.shape[:2], bool))
-
-
-def select_controllers(which: str, population: pde.MaskedNetwork, objectives: np.ndarray) -> Controllers:
-    """`evaluation.test_controllers` / `robustness_controllers`: "population" or "front"."""
-    pick = population_controllers if which == "population" else pareto_controllers
-    return pick(population, objectives)
-
-
-def _pick(population: pde.MaskedNetwork, objectives: jax.Array, mask: jax.Array) -> Controllers:
-    mask = mask & jnp.all(jnp.isfinite(objectives), axis=-1)  # a diverged member has nothing to test
+def pick(population: pde.MaskedNetwork, objectives: np.ndarray, mask: np.ndarray) -> Controllers:
+    """The members of mask (runs, pop), flattened in run order."""
     run, member = np.nonzero(np.asarray(mask))
     genomes = jax.tree.map(lambda x: x[run, member], population)
     obj = np.asarray(objectives)[run, member]
     return Controllers(genomes, run, member, -obj[:, 0], obj[:, 1].astype(int))
 
 
-def test_environment(cfg: ExperimentConfig) -> Environment:
-    """The evolution environment (Tables 4, 5: "the same environmental setting as that used during evolution")."""
-    return Environment("tests", "evolution", make_world(cfg.env, obstacles=False))
+def pareto_controllers(population: pde.MaskedNetwork, objectives: np.ndarray) -> Controllers:
+    """Each run's final first front (duplicates of one objective vector once), flattened.
+    population leaves: (runs, pop, ...); objectives: (runs, pop, 2) = (-fitness, hidden)."""
+    return select_controllers("front", population, objectives)
 
 
-def robustness_environments(cfg: ExperimentConfig) -> list[Environment]:
-    """The robustness variants that share the evolution's episode length (Tables 6, 7)."""
+def select_controllers(which: str, population: pde.MaskedNetwork, objectives: np.ndarray) -> Controllers:
+    """One reading's controllers: "front", "paper" or "population" (`evaluation.test_controllers`)."""
+    return pick(population, objectives, reading_masks(objectives)[which])
+
+
+def static_environments(cfg: ExperimentConfig) -> list[Environment]:
+    """The evolution environment (Tables 4, 5: "the same environmental setting as that used during evolution"),
+    then the robustness variants that share the evolution's episode length (Tables 6, 7)."""
     ev, env = cfg.evaluation, cfg.env
-    envs = []
+    envs = [Environment("tests", "evolution", make_world(env, obstacles=False), ev.test_trials)]
     if "start_positions" in ev.robustness:
         envs += [
-            Environment("start_positions", s, make_world(env, start=s, obstacles=False)) for s in ev.start_positions
+            Environment("start_positions", s, make_world(env, start=s, obstacles=False), ev.robustness_trials)
+            for s in ev.start_positions
         ]
     if "obstacles" in ev.robustness and env.arena.obstacles:
         envs += [
-            Environment("obstacles", name, make_world(env, obstacle_shift=shift))
+            Environment("obstacles", name, make_world(env, obstacle_shift=shift), ev.robustness_trials)
             for name, shift in shift_names(ev.obstacle_shift_m).items()
         ]
     return envs
 
 
-def run_trials(
-    key,
-    model,
-    controllers: Controllers,
-    envs: list[Environment],
-    trials: int,
-    settings: RunSettings,
-    cfg: ExperimentConfig,
-    record_every: int,
-):
-    """Every controller in every environment, `trials` episodes each, under its own run's settings: one jitted
-    call. Where a run draws its random starts once ("run" start sampling), a controller's "tests" episodes start
-    from that run's starts in turn. Returns the stats and paths, (K, len(envs) * trials, ...), and each episode
-    column's environment index."""
-    world_index = np.repeat(np.arange(len(envs)), trials)
+def run_trials(key, model, controllers: Controllers, envs: list[Environment], settings: RunSettings, cfg):
+    """Every controller in every environment, `env.trials` episodes each, under its own run's settings: one
+    jitted call. Where a run draws its random starts once ("run" start sampling), a controller's "tests" episodes
+    start from that run's starts in turn. Returns the stats and paths, (K, N, ...), and each of the N episode
+    columns' environment index."""
+    world_index = np.repeat(np.arange(len(envs)), [e.trials for e in envs])
+    trial = np.concatenate([np.arange(e.trials) for e in envs])
     shared = jax.tree.map(lambda x: np.asarray(x)[world_index], stack_worlds([e.world for e in envs]))
     k = controllers.run.shape[0]
     padded = -(-k // PAD_TO) * PAD_TO
@@ -115,16 +111,25 @@ def run_trials(
     genomes = jax.tree.map(pad, controllers.genomes)
     run = jnp.asarray(np.concatenate([controllers.run, np.repeat(controllers.run[:1], padded - k)]))
     g, w = broadcast_batch(genomes, shared, 1, 1)
-    w = _own_starts(w, run, world_index, [e.family for e in envs], settings, trials)
+    tests = np.array([envs[i].family == "tests" for i in world_index])
+    w = _own_starts(w, run, tests, trial, settings)
     params = jax.tree.map(lambda x: x[run], settings.model)
-    stats, paths = make_evaluator(cfg.env, record_every, device_mesh(cfg.devices))(key, model, g, w, params)
+    evaluator = make_evaluator(cfg.env, cfg.output.record_every, device_mesh(cfg.devices))
+    stats, paths = evaluator(key, model, g, w, params)
     cut = lambda tree: jax.tree.map(lambda x: np.asarray(x)[:k], tree)  # noqa: E731
     return cut(stats), cut(paths), world_index
 
 
-def max_penetration(
-    paths: np.ndarray, envs: list[Environment], world_index: np.ndarray, cfg: ExperimentConfig
-) -> float:
+def _own_starts(worlds: World, run, tests: np.ndarray, trial: np.ndarray, settings: RunSettings) -> World:
+    """Worlds (K, N) with each "tests" column of a "run"-sampling controller starting from its run's starts."""
+    starts = settings.run_starts[run][:, trial % settings.run_starts.shape[1]]  # (K, N, 3)
+    own = (settings.sampling[run] == START_SAMPLINGS.index("run"))[:, None] & tests[None, :] & worlds.random_start
+    return worlds._replace(
+        start_pose=jnp.where(own[..., None], starts, worlds.start_pose), random_start=worlds.random_start & ~own
+    )
+
+
+def max_penetration(paths: np.ndarray, envs: list[Environment], world_index: np.ndarray, cfg) -> float:
     """m: the deepest the robot's body went into a wall or obstacle in recorded paths (K, N, T, 3) whose columns
     ran in envs[world_index] (0 where it never touched). Sampled every output.record_every control steps."""
     obstacles = np.asarray(stack_worlds([e.world for e in envs]).obstacle_xy)[world_index]  # (N, n, 2)
@@ -133,133 +138,184 @@ def max_penetration(
     return float(max(0.0, cfg.env.robot.body_radius - gaps.min())) if gaps.size else 0.0
 
 
-def _own_starts(worlds: World, run, world_index, families: list[str], settings, trials: int) -> World:
-    """Worlds (K, N) with each "tests" column of a "run"-sampling controller starting from its run's starts."""
-    tests = np.array([families[i] == "tests" for i in world_index])
-    trial = np.arange(len(world_index)) % trials
-    starts = settings.run_starts[run][:, trial % settings.run_starts.shape[1]]  # (K, N, 3)
-    own = (settings.sampling[run] == START_SAMPLINGS.index("run"))[:, None] & tests[None, :] & worlds.random_start
-    return worlds._replace(
-        start_pose=jnp.where(own[..., None], starts, worlds.start_pose), random_start=worlds.random_start & ~own
-    )
-
-
-def summarise(stats, mask: np.ndarray, segment: int = 0) -> dict:
-    """Success rate (%) and time taken (s, over successes) of the episodes selected by mask (K, E)."""
+def summarise(stats, mask: np.ndarray, stay_s: float, segment: int = 0) -> dict:
+    """Success rate (%), time taken (s, over successes) and the stricter "stayed" rate (at least stay_s s inside
+    the success radius) of the episodes selected by mask (K, N)."""
     reached = np.isfinite(stats.first_reach_s[..., segment]) & ~stats.diverged & mask
+    stayed = (stats.time_in_source_s >= stay_s) & ~stats.diverged & mask
     times = stats.first_reach_s[..., segment][reached]
     n = int(mask.sum())
+    rate = lambda hits: 100.0 * float(hits.sum()) / n if n else None  # noqa: E731  (no episode: no rate, never 0 %)
     return {
-        "success_rate": 100.0 * float(reached.sum()) / n if n else None,  # no episode: no rate, never 0 %
+        "success_rate": rate(reached),
         "time_taken_s": float(times.mean()) if times.size else None,
         "episodes": n,
         "successes": int(reached.sum()),
         "diverged": int((stats.diverged & mask).sum()),
+        "stayed_rate": rate(stayed),
     }
 
 
-def test_section(key: jax.Array, model, tested: Controllers, settings: RunSettings, cfg: ExperimentConfig):
-    """Tables 4, 5: `tested` in the evolution environment, `test_trials` times each; (section, paths, deepest
-    penetration in m)."""
-    trials, record = cfg.evaluation.test_trials, cfg.output.record_every
-    envs = [test_environment(cfg)]
-    stats, paths, world_index = run_trials(key, model, tested, envs, trials, settings, cfg, record)
-    mine = lambda r: np.broadcast_to((tested.run == r)[:, None], stats.diverged.shape)  # noqa: E731
-    rows = [
-        {"run": r, "controllers": int((tested.run == r).sum()), **summarise(stats, mine(r))}
-        for r in range(len(run_seeds(cfg)))
-    ]
-    every = summarise(stats, np.ones(stats.diverged.shape, bool))
-    section = {"trials": rows, "average": _average(rows), "episodes": every["episodes"], "diverged": every["diverged"]}
-    return section, paths, max_penetration(paths, envs, world_index, cfg)
+class Assessment(NamedTuple):
+    """The tests' results: summary.json's sections (`readings`, `tests`, `robustness`, `checks`), the paths of
+    the plotted controllers, and each tested controller's row (controllers.csv)."""
+
+    sections: dict
+    trajectories: dict
+    controllers: list[dict]
 
 
 def assess(
-    key: jax.Array,
-    model,
-    tested: Controllers,
-    robust: Controllers,
-    settings: RunSettings,
-    cfg: ExperimentConfig,
-) -> dict:
-    """All the paper's tests: `tested` in the evolution environment (Tables 4, 5), `robust` in the robustness
-    variants (Tables 6-8). Returns the 'tests' and 'robustness' sections of summary.json and the paths."""
+    key: jax.Array, model, population: pde.MaskedNetwork, objectives: np.ndarray, settings: RunSettings, cfg
+) -> Assessment:
+    """All the paper's tests of every final member (population leaves (runs, pop, ...), objectives (runs, pop,
+    2)), reported under each reading; `evaluation.test_controllers` / `robustness_controllers` name the reading
+    of the headline `tests` and `robustness` sections and of the plotted paths."""
+    masks = reading_masks(objectives)
+    everyone = pick(population, objectives, masks["population"])
+    member_of = {name: mask[everyone.run, everyone.member] for name, mask in masks.items()}
+    k_static, k_moving = jax.random.split(key)
+    envs = static_environments(cfg)
+    stats, paths, world_index = run_trials(k_static, model, everyone, envs, settings, cfg)
+    depths = [max_penetration(paths, envs, world_index, cfg)]
+    families = {family: [i for i, e in enumerate(envs) if e.family == family] for family in ("tests", *FAMILIES)}
+    moving = None
+    if "moving_source" in cfg.evaluation.robustness and everyone.run.size:
+        moving = _moving_source(k_moving, model, everyone, settings, cfg)
+        depths.append(max_penetration(moving[1], moving[2], np.zeros(moving[1].shape[1], int), cfg))
+    runs = len(run_seeds(cfg))
+    readings = {
+        name: _reading(stats, world_index, envs, moving, everyone.run, mine, runs, cfg)
+        for name, mine in member_of.items()
+    }
     ev = cfg.evaluation
-    k_tests, k_static, k_moving = jax.random.split(key, 3)
-    record = cfg.output.record_every
-    section, paths, depth = test_section(k_tests, model, tested, settings, cfg)
-    out = {"tests": section, "robustness": {}}
-    checks = {"test_episodes": section["episodes"], "diverged_test_episodes": section["diverged"], "depths": [depth]}
-    trajectories = {"tests": paths[: ev.num_trajectories, 0]}
-    trajectories["labels"] = {"tests": _labels(tested)[: ev.num_trajectories], "robustness": _labels(robust)[:1],
-                              "moving_source": _labels(robust)[: ev.num_trajectories]}  # fmt: skip
-    groups = _variant_masks(robust, cfg)  # the tables over every controller, then per sweep variant
-    tables = [{} for _ in groups]
-    envs = robustness_environments(cfg)
-    if envs and robust.run.size:
-        stats, paths, world_index = run_trials(
-            k_static, model, robust, envs, ev.robustness_trials, settings, cfg, record
-        )
-        checks["depths"].append(max_penetration(paths, envs, world_index, cfg))
-        for table, group in zip(tables, groups):
-            for i, e in enumerate(envs):
-                mask = (world_index == i)[None, :] & group[:, None]
-                table.setdefault(e.family, {})[e.name] = summarise(stats, mask)
-        for family in ("start_positions", "obstacles"):
-            names = [i for i, e in enumerate(envs) if e.family == family]
-            if names:
-                trajectories[family] = [(envs[i].name, _paths(paths, world_index == i, 1)) for i in names]
-    if "moving_source" in ev.robustness and robust.run.size:
-        stats, paths = _moving_source(k_moving, model, robust, settings, cfg)
-        parked = [Environment("moving_source", "moving", make_world(cfg.env, obstacles=False))]
-        checks["depths"].append(max_penetration(paths, parked, np.zeros(paths.shape[1], int), cfg))
-        for table, group in zip(tables, groups):
-            table["moving_source"] = _moving_table(stats, group, cfg)
-        trajectories["moving_source"] = _paths(paths, np.ones(paths.shape[1], bool), ev.num_trajectories)
-    out["robustness"] = tables[0]
-    depths = checks.pop("depths")
-    out["checks"] = {**checks, "max_penetration_m": max(depths), "penetration_sampled_every_steps": record}
+    default, robust = readings[ev.test_controllers], readings[ev.robustness_controllers]
+    tests = {k: default[k] for k in ("trials", "average", "episodes", "diverged")}
+    sections = {"readings": readings, "tests": tests, "robustness": robust["robustness"]}
+    sections["checks"] = {
+        "test_episodes": default["episodes"],
+        "diverged_test_episodes": default["diverged"],
+        "max_penetration_m": max(depths),
+        "penetration_sampled_every_steps": cfg.output.record_every,
+    }
     if cfg.sweep:
-        out["robustness_by_variant"] = tables[1:]
-    return {"sections": out, "trajectories": trajectories}
+        sections["robustness_by_variant"] = [
+            _robustness(stats, world_index, envs, moving, member_of[ev.robustness_controllers] & group, cfg)
+            for group in _variant_masks(everyone, cfg)
+        ]
+    shown = np.flatnonzero(member_of[ev.test_controllers])
+    robust_shown = np.flatnonzero(member_of[ev.robustness_controllers])
+    trajectories = _trajectories(paths, world_index, envs, families, moving, everyone, shown, robust_shown, cfg)
+    rows = _controller_rows(stats, world_index, envs, everyone, member_of, cfg)
+    return Assessment(sections, trajectories, rows)
 
 
-def _labels(controllers: Controllers) -> list[str]:
-    """Each controller as a legend names it: its run and its hidden units."""
-    return [f"run {r + 1}, {h} hidden" for r, h in zip(controllers.run, controllers.hidden)]
+def _reading(stats, world_index, envs, moving, run, mine: np.ndarray, runs: int, cfg) -> dict:
+    """One reading's tables: Table 4/5's rows per run and their average, and Tables 6-8 pooled and per run."""
+    stay = cfg.evaluation.stay_s
+    tests = np.array([envs[i].family == "tests" for i in world_index])
+    rows = []
+    for r in range(runs):
+        ours = mine & (run == r)
+        rows.append({"run": r + 1, "controllers": int(ours.sum()), **summarise(stats, ours[:, None] & tests, stay)})
+    every = summarise(stats, mine[:, None] & tests, stay)
+    return {
+        "controllers": int(mine.sum()),
+        "controllers_per_run": [row["controllers"] for row in rows],
+        "trials": rows,
+        "average": _average(rows),
+        "episodes": every["episodes"],
+        "diverged": every["diverged"],
+        "robustness": _robustness(stats, world_index, envs, moving, mine, cfg),
+        "robustness_by_run": [
+            _robustness(stats, world_index, envs, moving, mine & (run == r), cfg) for r in range(runs)
+        ],
+    }
 
 
-def _variant_masks(controllers: Controllers, cfg: ExperimentConfig) -> list[np.ndarray]:
-    """(K,) masks: every controller, then (for a sweep) each variant's own."""
-    everyone = [np.ones(controllers.run.shape, bool)]
-    if not cfg.sweep:
-        return everyone
-    variant = controllers.run // cfg.optimiser.repeats
-    return everyone + [variant == v for v in range(len(cfg.sweep))]
-
-
-def _moving_source(key, model, controllers: Controllers, settings, cfg: ExperimentConfig):
-    """Table 8's 300 s episodes: stats (K, trials) with one first reach per period, and the paths."""
-    ms = moving_source_config(cfg)
-    envs = [Environment("moving_source", "moving", make_world(ms.env, obstacles=False))]
-    trials = cfg.evaluation.robustness_trials
-    stats, paths, _ = run_trials(key, model, controllers, envs, trials, settings, ms, cfg.output.record_every)
-    return stats, paths
-
-
-def _moving_table(stats, group: np.ndarray, cfg: ExperimentConfig) -> dict:
-    ev, table = cfg.evaluation, {}
-    mask = np.broadcast_to(group[:, None], stats.diverged.shape)
-    for s, name in enumerate(ev.moving_source):
-        start, end = s * ev.moving_source_period_s, (s + 1) * ev.moving_source_period_s
-        table[name] = {**summarise(stats, mask, segment=s), "period_s": [start, end]}
+def _robustness(stats, world_index, envs, moving, mine: np.ndarray, cfg) -> dict:
+    """Tables 6-8 over the controllers of mine (K,): {family: {environment: summarise}}."""
+    stay, table = cfg.evaluation.stay_s, {}
+    for i, e in enumerate(envs):
+        if e.family != "tests":
+            table.setdefault(e.family, {})[e.name] = summarise(stats, mine[:, None] & (world_index == i), stay)
+    if moving is not None:
+        table["moving_source"] = _moving_table(moving[0], mine, cfg)
     return table
 
 
-def _paths(paths: np.ndarray, episode_mask: np.ndarray, count: int) -> np.ndarray:
-    """Up to `count` controllers' first episode among the selected ones: (n, T, 3)."""
-    first = int(np.argmax(episode_mask))
-    return paths[:count, first]
+def _variant_masks(controllers: Controllers, cfg: ExperimentConfig) -> list[np.ndarray]:
+    """(K,) masks of each sweep variant's own controllers."""
+    variant = controllers.run // cfg.optimiser.repeats
+    return [variant == v for v in range(len(cfg.sweep))]
+
+
+def _moving_source(key, model, controllers: Controllers, settings, cfg: ExperimentConfig):
+    """Table 8's 300 s episodes: stats (K, trials) with one first reach per period, the paths, the environment."""
+    ms = moving_source_config(cfg)
+    envs = [
+        Environment("moving_source", "moving", make_world(ms.env, obstacles=False), cfg.evaluation.robustness_trials)
+    ]
+    stats, paths, _ = run_trials(key, model, controllers, envs, settings, ms)
+    return stats, paths, envs
+
+
+def _moving_table(stats, mine: np.ndarray, cfg: ExperimentConfig) -> dict:
+    ev, table = cfg.evaluation, {}
+    mask = np.broadcast_to(mine[:, None], stats.diverged.shape)
+    for s, name in enumerate(ev.moving_source):
+        start, end = s * ev.moving_source_period_s, (s + 1) * ev.moving_source_period_s
+        row = summarise(stats, mask, ev.stay_s, segment=s)
+        row.pop("stayed_rate")  # time inside is counted over the whole 300 s, not per period
+        table[name] = {**row, "period_s": [start, end]}
+    return table
+
+
+def _trajectories(paths, world_index, envs, families, moving, everyone, shown, robust_shown, cfg) -> dict:
+    """The plotted paths: the first `num_trajectories` controllers of the headline reading in the evolution
+    environment and the moving source; its first controller in each other robustness environment."""
+    count = cfg.evaluation.num_trajectories
+    first = lambda i: int(np.argmax(world_index == i))  # noqa: E731  (an environment's first episode column)
+    out = {"tests": paths[shown[:count], first(families["tests"][0])]}
+    out["labels"] = {
+        "tests": _labels(everyone, shown[:count]),
+        "robustness": _labels(everyone, robust_shown[:1]),
+        "moving_source": _labels(everyone, robust_shown[:count]),
+    }
+    if robust_shown.size:
+        for family in ("start_positions", "obstacles"):
+            if families[family]:
+                out[family] = [(envs[i].name, paths[robust_shown[:1], first(i)]) for i in families[family]]
+        if moving is not None:
+            out["moving_source"] = moving[1][robust_shown[:count], 0]
+    return out
+
+
+def _labels(controllers: Controllers, which: np.ndarray) -> list[str]:
+    """Each controller as a legend names it: its run (from 1) and its hidden units."""
+    return [f"run {controllers.run[i] + 1}, {controllers.hidden[i]} hidden" for i in which]
+
+
+def _controller_rows(stats, world_index, envs, everyone: Controllers, member_of: dict, cfg) -> list[dict]:
+    """One row per final member (controllers.csv): who it is, which readings hold it, and its episodes and
+    successes in each family (runs counted from 1, as in report.md)."""
+    reached = np.isfinite(stats.first_reach_s[..., 0]) & ~stats.diverged
+    families = [e.family for e in envs]
+    rows = []
+    for i in range(everyone.run.size):
+        row = {
+            "run": int(everyone.run[i]) + 1,
+            "member": int(everyone.member[i]),
+            "hidden": int(everyone.hidden[i]),
+            "fitness": float(everyone.fitness[i]),
+            **{f"in_{name}": int(mask[i]) for name, mask in member_of.items()},
+        }
+        for family in dict.fromkeys(families):
+            columns = np.array([families[j] == family for j in world_index])
+            row[f"{family}_episodes"] = int(columns.sum())
+            row[f"{family}_successes"] = int(reached[i, columns].sum())
+        rows.append(row)
+    return rows
 
 
 def _average(rows: list[dict]) -> dict:

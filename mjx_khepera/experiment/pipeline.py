@@ -14,7 +14,7 @@ from pathlib import Path
 import jax
 import numpy as np
 
-from mjx_khepera.config import TESTED_CONTROLLERS, ExperimentConfig, to_dict
+from mjx_khepera.config import HELD_OUT_FROM, ExperimentConfig, to_dict
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.evolution.generation import generation_of, init_evolution, make_generation
 from mjx_khepera.evolution.settings import run_seeds, run_settings
@@ -90,32 +90,18 @@ def run_experiment(
     final = (evolution.evaluated, np.asarray(evolution.objectives))
     controllers = assess.pareto_controllers(*final)
     t_tests = time.perf_counter()
-    bar.phase("testing (the paper's Tables 4-8)")
-    key, model, settings = (
-        jax.random.key(cfg.seed + TEST_SEED_OFFSET),
-        mjx_model(cfg.env),
-        run_settings(cfg),
-    )
-    tested = assess.assess(
-        key,
-        model,
-        assess.select_controllers(cfg.evaluation.test_controllers, *final),
-        assess.select_controllers(cfg.evaluation.robustness_controllers, *final),
-        settings,
-        cfg,
-    )
-    # The same tests of the other reading of "all the Pareto controllers generated" (front or population).
-    other = next(c for c in TESTED_CONTROLLERS if c != cfg.evaluation.test_controllers)
-    tested["sections"][f"tests_{other}"] = assess.test_section(
-        jax.random.fold_in(key, 1), model, assess.select_controllers(other, *final), settings, cfg
-    )[0]
+    bar.phase("testing every final controller (the paper's Tables 4-8, under each reading)")
+    key, model, settings = jax.random.key(cfg.seed + TEST_SEED_OFFSET), mjx_model(cfg.env), run_settings(cfg)
+    tested = assess.assess(key, model, *final, settings, cfg)
     timing["tests_s"] = time.perf_counter() - t_tests
     records.save_genomes(out / "genomes.npz", evolution.evaluated, evolution.objectives, controllers)
+    records.write_csv(out / "controllers.csv", tested.controllers)
     summary = {
         "behaviour": cfg.behaviour,
         "config": to_dict(cfg),
+        "protocol": protocol(run_seeds(cfg)),
         "evolution": records.evolution_section(run_seeds(cfg), controllers, log_rows),
-        **tested["sections"],
+        **tested.sections,
         "diverged": {"evolution_member_evaluations": sum(r["diverged"] for r in log_rows)},
         "timing": {**timing, "total_s": time.perf_counter() - start, "device": device_name()},
         "provenance": provenance(),
@@ -125,8 +111,19 @@ def run_experiment(
     if cfg.sweep:
         summary["sweep"] = sweep_section(clean(summary), cfg)
     write_json(out / "summary.json", summary)
-    report.write_report(out, summary, tested["trajectories"], cfg)
+    report.write_report(out, summary, tested.trajectories, cfg)
     return clean(summary)
+
+
+def protocol(seeds: list[int]) -> dict:
+    """Which seeds made these results: "held-out" where every run's seed is one that chose nothing (seed >=
+    HELD_OUT_FROM), else "selection" (the seeds model choices are made on)."""
+    held_out = min(seeds) >= HELD_OUT_FROM
+    return {
+        "seeds": "held-out" if held_out else "selection",
+        "selection_seeds": [0, HELD_OUT_FROM - 1],
+        "run_seeds": seeds,
+    }
 
 
 def validity(summary: dict, cfg: ExperimentConfig) -> dict:

@@ -25,7 +25,7 @@ def generation_rows(generation: int, objectives: np.ndarray, history: pde.RunHis
         fitness, hidden = -obj[:, 0], obj[:, 1].astype(int)
         row = {
             "generation": generation,
-            "run": run,
+            "run": run + 1,  # runs count from 1 in every file and report
             "best_fitness": float(np.nanmax(fitness)) if np.isfinite(fitness).any() else None,
             "front_size": int(np.asarray(history.front_size)[run]),
             "hypervolume": float(np.asarray(history.hypervolume)[run]),
@@ -56,10 +56,10 @@ def save_genomes(path: Path, population: pde.MaskedNetwork, objectives, controll
 
 
 def load_genome(path: str | Path, run: int, member: int) -> pde.MaskedNetwork:
-    """One evolved controller from genomes.npz."""
+    """One evolved controller from genomes.npz: run counted from 1 (as in summary.json), member from 0."""
     with np.load(path) as f:
         return pde.MaskedNetwork(
-            *(jax.numpy.asarray(f[f"population_{k}"][run, member]) for k in pde.MaskedNetwork._fields)
+            *(jax.numpy.asarray(f[f"population_{k}"][run - 1, member]) for k in pde.MaskedNetwork._fields)
         )
 
 
@@ -80,7 +80,7 @@ def evolution_section(seeds: list[int], controllers: Controllers, log_rows: list
                     }
                     for i in order
                 ],
-                "hypervolume": [row["hypervolume"] for row in log_rows if row["run"] == r],
+                "hypervolume": [row["hypervolume"] for row in log_rows if row["run"] == r + 1],
             }
         )
     obj = np.stack([-controllers.fitness, controllers.hidden.astype(float)], axis=-1)
@@ -91,7 +91,7 @@ def evolution_section(seeds: list[int], controllers: Controllers, log_rows: list
         {
             "fitness": controllers.fitness[i],
             "hidden": int(controllers.hidden[i]),
-            "run": int(controllers.run[i]),
+            "run": int(controllers.run[i]) + 1,
             "member": int(controllers.member[i]),
         }
         for i in picked

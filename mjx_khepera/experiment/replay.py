@@ -3,9 +3,8 @@ again keeping every controller's test path (Chin & Teo 2008, Sections VII-VIII, 
 animated as a GIF.
 
 `replay` calls `assess.assess` with the run's own config, so in the process that ran the experiment it reuses the
-compiled test programs (same config, same shapes: controllers are padded to a multiple of `assess.PAD_TO`) and
-costs only the episodes. Record paths densely with `output.record_every` (1: every 64 ms control step) before the
-run if they are to be animated.
+compiled test programs (same config, same shapes) and costs only the episodes. Record paths densely with
+`output.record_every` (1: every 64 ms control step) before the run if they are to be animated.
 """
 
 from __future__ import annotations
@@ -53,20 +52,20 @@ def fittest_first(controllers: assess.Controllers) -> assess.Controllers:
 
 def replay(
     cfg: ExperimentConfig,
-    tested: assess.Controllers,
-    robust: assess.Controllers | None = None,
+    population: pde.MaskedNetwork,
+    objectives: np.ndarray,
     key: jax.Array | None = None,
-) -> dict:
-    """The paper's tests again: `tested` in the evolution environment, `robust` (default: `tested`) in the
-    robustness variants; `assess.assess`'s sections and paths, with the first test episode of every tested
-    controller kept ("tests": (K, T, 3)); each robustness environment keeps its first controller's path (put the
-    one to show first: `fittest_first`). key: default the pipeline's, so with the controllers the pipeline tested
-    (`load_controllers` with the config's choices) the episodes are those of summary.json."""
+) -> assess.Assessment:
+    """The paper's tests again over every final member (`load_final`), under every reading; `assess.assess`'s
+    sections and controller rows, with the first test episode of every controller of the headline reading kept
+    ("tests": (K, T, 3), the reading's order, which is the run's). key: default the pipeline's, so the episodes
+    are those of summary.json."""
     key = jax.random.key(cfg.seed + TEST_SEED_OFFSET) if key is None else key
-    robust = tested if robust is None else robust
-    every = dataclasses.replace(cfg.evaluation, num_trajectories=len(tested.run))
+    every = dataclasses.replace(
+        cfg.evaluation, num_trajectories=population.hidden_mask.shape[0] * population.hidden_mask.shape[1]
+    )
     cfg = dataclasses.replace(cfg, evaluation=every)
-    return assess.assess(key, mjx_model(cfg.env), tested, robust, run_settings(cfg), cfg)
+    return assess.assess(key, mjx_model(cfg.env), population, objectives, run_settings(cfg), cfg)
 
 
 def animate(

@@ -14,22 +14,10 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from mjx_khepera.files import write_json, write_text
-from mjx_khepera.reporting.tables import front_hidden_units, markdown_table, spread
+from mjx_khepera.reporting.tables import bootstrap_interval, front_hidden_units, markdown_table, spread
 
-BOOTSTRAP_DRAWS = 10_000
 FAMILIES = ("start_positions", "obstacles", "moving_source")
-
-
-def bootstrap_interval(values: list[float], seed: int = 0) -> tuple[float, float] | None:
-    """95 % percentile bootstrap interval of the mean of `values` (resampled with replacement)."""
-    a = np.asarray([v for v in values if v is not None], float)
-    if a.size == 0:
-        return None
-    draws = np.random.default_rng(seed).choice(a, (BOOTSTRAP_DRAWS, a.size)).mean(-1)
-    return float(np.percentile(draws, 2.5)), float(np.percentile(draws, 97.5))
 
 
 def _flat(data: dict, prefix: str = "") -> dict:
@@ -48,25 +36,29 @@ def config_difference(config: dict, reference: dict) -> dict:
     return {k: v for k, v in a.items() if not k.startswith(ignore) and b.get(k) != v}
 
 
-def row(summary: dict, runs: list[int], robustness: dict, choice: dict, source: str) -> dict:
-    """One variant's statistics over its repeats `runs`."""
-    tests = [summary["tests"]["trials"][r] for r in runs]
-    other_key = next((k for k in summary if k.startswith("tests_")), None)
-    other = [summary[other_key]["trials"][r]["success_rate"] for r in runs] if other_key else []
+def row(summary: dict, runs: list[int], choice: dict, source: str) -> dict:
+    """One variant's statistics over its repeats `runs` (indices into summary.json's run lists)."""
+    readings, reading = summary["readings"], summary["config"]["evaluation"]["test_controllers"]
+    tests = [readings[reading]["trials"][r] for r in runs]
     rates = [t["success_rate"] for t in tests]
+    by_run = [readings[reading]["robustness_by_run"][r] for r in runs]
     return {
         "choice": choice,
         "source": source,
-        "tested": summary["config"]["evaluation"]["test_controllers"],
+        "tested": reading,
         "repeats": len(runs),
         "success_rate": spread(rates),
         "success_interval_95": bootstrap_interval(rates),
         "episodes": sum(t["episodes"] for t in tests),
         "time_taken_s": spread([t["time_taken_s"] for t in tests]),
-        "other_tested": other_key[len("tests_") :] if other_key else None,
-        "other_success_rate": spread(other)["mean"] if other else None,
+        "stayed_rate": spread([t["stayed_rate"] for t in tests])["mean"],
+        "readings_success": {
+            name: spread([r["trials"][i]["success_rate"] for i in runs])["mean"] for name, r in readings.items()
+        },
         "robustness_success": {
-            f: spread([v["success_rate"] for v in robustness[f].values()])["mean"] for f in FAMILIES if f in robustness
+            f: spread([v["success_rate"] for run in by_run for v in run.get(f, {}).values()])["mean"]
+            for f in FAMILIES
+            if any(f in run for run in by_run)
         },
         "global_front_hidden": front_hidden_units([summary["evolution"]["runs"][r]["front"] for r in runs]),
         "evolution_s": summary["timing"]["evolution_s"],
@@ -80,12 +72,9 @@ def rows_of(folder: Path, references: dict) -> list[dict]:
     config, repeats = summary["config"], summary["config"]["optimiser"]["repeats"]
     if summary.get("sweep"):
         references.setdefault(summary["behaviour"], config)
-        return [
-            row(summary, v["runs"], summary["robustness_by_variant"][i], v["overrides"], str(folder))
-            for i, v in enumerate(summary["sweep"])
-        ]
+        return [row(summary, v["runs"], v["overrides"], str(folder)) for v in summary["sweep"]]
     choice = config_difference(config, references.get(summary["behaviour"], config))
-    return [row(summary, list(range(repeats)), summary["robustness"], choice, str(folder))]
+    return [row(summary, list(range(repeats)), choice, str(folder))]
 
 
 def _label(choice: dict) -> str:
@@ -103,7 +92,9 @@ def markdown(behaviour: str, rows: list[dict]) -> str:
         "choice (one change from the base)",
         "test success % (mean over repeats)",
         "95 % interval",
-        "other tested set %",
+        "time taken s",
+        "front / paper / population %",
+        "stayed >= stay_s %",
         "robustness % (start / obstacles / moving)",
         "global front hidden units",
         "evolution s",
@@ -112,20 +103,22 @@ def markdown(behaviour: str, rows: list[dict]) -> str:
     for r in rows:
         ci = r["success_interval_95"]
         rob = " / ".join(_pct(r["robustness_success"].get(f)) for f in FAMILIES)
-        other = f"{_pct(r['other_success_rate'])} ({r['other_tested']})" if r["other_tested"] else "—"
+        readings = " / ".join(_pct(r["readings_success"].get(n)) for n in ("front", "paper", "population"))
         table.append(
             [
                 _label(r["choice"]),
                 _pct(r["success_rate"]["mean"]),
                 "—" if ci is None else f"[{ci[0]:.1f}, {ci[1]:.1f}]",
-                other,
+                _pct(r["time_taken_s"]["mean"]),
+                readings,
+                _pct(r["stayed_rate"]),
                 rob,
                 ", ".join(map(str, r["global_front_hidden"])),
                 f"{r['evolution_s']:.1f}",
             ]
         )
     tested = rows[0]["tested"] if rows else ""
-    return f"## {behaviour} (tested: each run's {tested})\n\n" + markdown_table(header, table) + "\n"
+    return f"## {behaviour} (headline reading: {tested}; selection seeds)\n\n" + markdown_table(header, table) + "\n"
 
 
 def ablate(runs: list[str], out: str, notes: str | None = None) -> int:

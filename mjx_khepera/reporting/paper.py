@@ -60,4 +60,10 @@ MOVING_SOURCE = {
     "CO": (31.11, 290.36),
 }
 ROBUSTNESS = {"start_positions": START_POSITIONS, "obstacles": OBSTACLES, "moving_source": MOVING_SOURCE}
-ROBUSTNESS_BEHAVIOURS = ("rf_localization",)  # Section VIII: the robustness tests were run for RF only
+ROBUSTNESS_BEHAVIOURS = ("rf_localization",)
+
+# Episodes behind each rate, read from the rates themselves (the paper states none): Table 4's are multiples of
+# 1/81 or 1/27 (74.07 = 60/81, 97.53 = 79/81, 87.65 = 71/81), i.e. 27 or 9 controllers tested 3 times a run;
+# Table 5's of 1/30 (86.67 = 26/30, 43.33 = 13/30), 10 controllers 3 times; Table 6's of 1/90 (42.22 = 38/90).
+TEST_DENOMINATORS = {"phototaxis": (81, 27), "rf_localization": (30,)}
+ROBUSTNESS_DENOMINATOR = 90  # Section VIII: the robustness tests were run for RF only

@@ -12,9 +12,11 @@ from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.files import write_text
 from mjx_khepera.reporting import paper, plots
 from mjx_khepera.reporting.comparison import sweep_markdown
-from mjx_khepera.reporting.tables import markdown_table
+from mjx_khepera.reporting.tables import bootstrap_interval, markdown_table, spread
 from mjx_khepera.sim.arena import make_world
 from mjx_khepera.tasks import success_radius
+
+FAMILIES = ("start_positions", "obstacles", "moving_source")
 
 
 def _num(value, digits: int = 2) -> str:
@@ -31,7 +33,7 @@ def _provenance(summary: dict) -> str:
 
 def front_section(summary: dict) -> str:
     behaviour = summary["behaviour"]
-    ours = [[g["hidden"], _num(g["fitness"], 4), g["run"] + 1] for g in summary["evolution"]["global_front"]]
+    ours = [[g["hidden"], _num(g["fitness"], 4), g["run"]] for g in summary["evolution"]["global_front"]]
     theirs = [[h, f] for f, h in paper.GLOBAL_FRONT.get(behaviour, [])]
     per_run = [
         [
@@ -56,13 +58,36 @@ def front_section(summary: dict) -> str:
     )
 
 
+def protocol_words(summary: dict) -> str:
+    """Which seeds made the figures: held-out ones (they chose nothing) or the selection seeds."""
+    p = summary.get("protocol")
+    if not p:
+        return "Seeds: not recorded."
+    seeds = p["run_seeds"]
+    span = f"{min(seeds)}-{max(seeds)}" if len(seeds) > 1 else str(seeds[0])
+    chosen = f"{p['selection_seeds'][0]}-{p['selection_seeds'][1]}"
+    if p["seeds"] == "held-out":
+        return f"**Seeds: held-out** ({span}): no model choice was made on them (choices use seeds {chosen})."
+    return (
+        f"**Seeds: selection** ({span}): model choices are made on seeds {chosen}, so these figures are not "
+        "held-out; compare the paper with a held-out run."
+    )
+
+
+def _interval(rows: list[dict]) -> str:
+    ci = bootstrap_interval([r["success_rate"] for r in rows if r["episodes"]])
+    return "—" if ci is None else f"[{ci[0]:.1f}, {ci[1]:.1f}]"
+
+
 def tests_section(summary: dict) -> str:
     behaviour, tests = summary["behaviour"], summary["tests"]
+    reading = summary["config"]["evaluation"]["test_controllers"]
     rows = []
     for row, theirs in zip(tests["trials"], paper.TESTS.get(behaviour, []) + [(None, None)] * len(tests["trials"])):
         rows.append(
             [
-                row["run"] + 1,
+                row["run"],
+                row["controllers"],
                 _num(row["success_rate"]),
                 _num(row["time_taken_s"]),
                 row["episodes"],
@@ -72,15 +97,78 @@ def tests_section(summary: dict) -> str:
             ]
         )
     avg, paper_avg = tests["average"], paper.TESTS_AVERAGE.get(behaviour, (None, None))
-    rows.append(["**average**", _num(avg["success_rate"]), _num(avg["time_taken_s"]), "", "", *map(_num, paper_avg)])
-    header = ["run", "success %", "time taken s", "episodes", "diverged", "paper success %", "paper time s"]
+    ci = _interval(tests["trials"])
+    rows.append(["**average**", "", f"{_num(avg['success_rate'])} {ci}", _num(avg["time_taken_s"]), "", "",
+                 *map(_num, paper_avg)])  # fmt: skip
+    header = ["run", "controllers", "success %", "time taken s", "episodes", "diverged", "paper success %",
+              "paper time s"]  # fmt: skip
     return "\n\n".join(
         [
             "## Testing in the evolution environment (paper Tables 4, 5; Figs 10, 11)",
+            f"Tested: the `{reading}` reading (below: all three). {protocol_words(summary)} The average's 95 % "
+            "interval is a bootstrap over the runs.",
             markdown_table(header, rows),
             "![test paths](paths_tests.png)",
         ]
     )
+
+
+READING_WORDS = {
+    "front": "each run's Pareto front (dominance)",
+    "paper": "the paper's step-3.2 set: optimal in at least one objective",
+    "population": "each run's whole final population",
+}
+
+
+def readings_section(summary: dict) -> str:
+    """The three readings of "all Pareto controllers generated" side by side, with the paper's denominators."""
+    behaviour, readings = summary["behaviour"], summary.get("readings", {})
+    trials = summary["config"]["evaluation"]["test_trials"]
+    rows = []
+    for name, r in readings.items():
+        sizes = [t["episodes"] for t in r["trials"]]
+        robust = [spread([v["success_rate"] for v in r["robustness"].get(f, {}).values()])["mean"] for f in FAMILIES]
+        rows.append(
+            [
+                f"`{name}`: {READING_WORDS.get(name, name)}",
+                f"{min(sizes)}-{max(sizes)}" if sizes else "—",
+                f"{_num(r['average']['success_rate'])} {_interval(r['trials'])}",
+                _num(r["average"]["time_taken_s"]),
+                " / ".join(_num(v, 1) for v in robust),
+            ]
+        )
+    theirs = paper.TEST_DENOMINATORS.get(behaviour)
+    if theirs:
+        rate, time = paper.TESTS_AVERAGE[behaviour]
+        rows.append(["the paper", " or ".join(map(str, theirs)), _num(rate), _num(time), "—"])
+    header = ["tested set", "episodes per run", "success % [95 % interval]", "time taken s",
+              "robustness % (start / obstacles / moving)"]  # fmt: skip
+    return "\n\n".join(
+        [
+            "## Which controllers were tested: three readings",
+            f"Every final member was tested ({trials} episodes each in the evolution environment); each reading is a "
+            "subset of those episodes. The paper's episodes per run are read from its rates (Table 4's are "
+            "multiples of 1/81 or 1/27, Table 5's of 1/30).",
+            markdown_table(header, rows),
+            "![tested sets](tested_sets.png)",
+        ]
+    )
+
+
+def plot_tested_sets(out: Path, summary: dict) -> None:
+    """Histogram of episodes per run under each reading, the paper's denominators marked."""
+    fig = Figure(figsize=(6.4, 3.4), layout="constrained")
+    ax = fig.add_subplot()
+    sizes = {name: [t["episodes"] for t in r["trials"]] for name, r in summary.get("readings", {}).items()}
+    top = max([s for v in sizes.values() for s in v] + [90])
+    bins = np.arange(0, top + 4, 3) - 0.5
+    ax.hist(list(sizes.values()), bins=bins, label=[f"{n} reading" for n in sizes], alpha=0.8)
+    for i, d in enumerate(paper.TEST_DENOMINATORS.get(summary["behaviour"], ())):
+        ax.axvline(d, color="k", linestyle="--", linewidth=1, label="the paper's (from its rates)" if i == 0 else None)
+    ax.set(xlabel="test episodes per run", ylabel="runs", title="How many episodes each run's rate stands on")
+    ax.yaxis.get_major_locator().set_params(integer=True)
+    ax.legend(fontsize=8)
+    plots.save(fig, out / "tested_sets.png")
 
 
 def robustness_section(summary: dict) -> str:
@@ -127,8 +215,17 @@ def header_section(summary: dict, cfg: ExperimentConfig) -> str:
             "moment (s from the episode's start), averaged over successful episodes only. Diverged episodes count as "
             f"failures and are listed. Member evaluations that diverged during evolution: "
             f"{summary['diverged']['evolution_member_evaluations']}.",
+            protocol_words(summary),
+            *_short_run_note(o.generations),
         ]
     )
+
+
+def _short_run_note(generations: int) -> list[str]:
+    if generations >= 50:
+        return []
+    return [f"*{generations} generations is far too few to evolve the behaviour (the paper runs 100): success rates "
+            "near 0 % are expected here; this run checks the pipeline, not the science.*"]  # fmt: skip
 
 
 def write_plots(out: Path, summary: dict, trajectories: dict, cfg: ExperimentConfig) -> None:
@@ -179,7 +276,10 @@ def _paths_figure(path: Path, cfg: ExperimentConfig, panels: list, labels=None, 
 
 def write_report(out: Path, summary: dict, trajectories: dict, cfg: ExperimentConfig) -> None:
     write_plots(out, summary, trajectories, cfg)
+    plot_tested_sets(out, summary)
     sections = [header_section(summary, cfg), front_section(summary), tests_section(summary)]
+    if summary.get("readings"):
+        sections.append(readings_section(summary))
     if summary.get("sweep"):
         title = "## Sweep: the variants side by side (runs are numbered across the variants)"
         sections.append(f"{title}\n\n{sweep_markdown(summary['sweep'])}")

@@ -6,6 +6,8 @@ import numpy as np
 
 from pde import nondominated_mask
 
+BOOTSTRAP_DRAWS = 10_000
+
 
 def markdown_table(header: list[str], rows: list[list]) -> str:
     """A GitHub Markdown table."""
@@ -30,3 +32,13 @@ def front_hidden_units(fronts: list[list[dict]]) -> list[int]:
     """The hidden-unit counts on the global front of several runs' fronts (summary.json's {fitness, hidden})."""
     pool = np.array([[-p["fitness"], p["hidden"]] for f in fronts for p in f], float).reshape(-1, 2)
     return sorted({int(h) for h in pool[np.asarray(nondominated_mask(pool)), 1]}) if len(pool) else []
+
+
+def bootstrap_interval(values: list[float], seed: int = 0) -> tuple[float, float] | None:
+    """95 % percentile bootstrap interval of the mean of `values` (resampled with replacement; over repeats, whole
+    runs are resampled, since a run's episodes are not independent)."""
+    a = np.asarray([v for v in values if v is not None], float)
+    if a.size == 0:
+        return None
+    draws = np.random.default_rng(seed).choice(a, (BOOTSTRAP_DRAWS, a.size)).mean(-1)
+    return float(np.percentile(draws, 2.5)), float(np.percentile(draws, 97.5))

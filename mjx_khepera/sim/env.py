@@ -122,8 +122,11 @@ def contacts(model: mjx.Model, data: mjx.Data, qpos: jax.Array):
     return contact.dist < 0.0, (side * -contact.dist)[:, None] * contact.frame[:, 0, :2]
 
 
-def resolve(model: mjx.Model, data: mjx.Data, moved: jax.Array, mode: str) -> tuple[jax.Array, jax.Array]:
-    """The pose after a kinematic move to `moved` (3,) against the walls, and whether the move was blocked."""
+def resolve(
+    model: mjx.Model, data: mjx.Data, moved: jax.Array, mode: str, wedge_rule: jax.Array
+) -> tuple[jax.Array, jax.Array]:
+    """The pose after a kinematic move to `moved` (3,) against the walls, and whether the move was blocked;
+    wedge_rule () bool: a wedged robot keeps its place (`wedged`)."""
     touching, push = contacts(model, data, moved)
     blocked = jnp.any(touching)
     if mode == "stop":
@@ -131,7 +134,8 @@ def resolve(model: mjx.Model, data: mjx.Data, moved: jax.Array, mode: str) -> tu
     count = jnp.maximum(jnp.sum(touching), 1)
     mean_push = jnp.sum(jnp.where(touching[:, None], push, 0.0), axis=0) / count  # Webots averages the pushes
     slid = moved.at[:2].add(mean_push)
-    return jnp.where(wedged(jnp, touching, push), slid.at[:2].set(data.qpos[:2]), slid), jnp.array(False)
+    stuck = wedged(jnp, touching, push) & wedge_rule
+    return jnp.where(stuck, slid.at[:2].set(data.qpos[:2]), slid), jnp.array(False)
 
 
 # Choice: pushes that point against each other (cosine below this) mean a gap narrower than the body. Averaged,
@@ -166,7 +170,7 @@ def step(
         move = kinematics.displacement(jnp, data.qpos[2], wheels, cfg.robot, dt)
         if cfg.robot.wall_contact == "solver":
             return (mjx.step(model, data.replace(qvel=move / dt)), actual), wheels
-        qpos, blocked = resolve(model, data, data.qpos + move, cfg.robot.wall_contact)
+        qpos, blocked = resolve(model, data, data.qpos + move, cfg.robot.wall_contact, params.wedge_rule)
         return (data.replace(qpos=qpos), actual), jnp.where(blocked, 0.0, wheels)
 
     # Unrolled (up to 8 substeps): a nested loop costs a round trip per control step where the GPU is latency

@@ -21,6 +21,7 @@ class ModelParams(NamedTuple):
     max_wheel_speed: Any  # () rad/s
     max_acceleration: Any  # () rad/s^2
     slip_noise: Any  # () fraction
+    wedge_rule: Any  # () bool
     ir_table: Any  # (rows, 3) distance (m), reading, noise fraction
     light_table: Any  # (rows, 3) irradiance, reading, noise fraction
     light_intensity: Any  # ()
@@ -42,6 +43,7 @@ PARAM_RANKS = ModelParams(
     max_wheel_speed=0,
     max_acceleration=0,
     slip_noise=0,
+    wedge_rule=0,
     ir_table=2,
     light_table=2,
     light_intensity=0,

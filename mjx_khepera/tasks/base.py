@@ -72,6 +72,7 @@ def model_params(cfg: EnvConfig) -> ModelParams:
         max_wheel_speed=f32(robot.max_wheel_speed),
         max_acceleration=f32(robot.max_acceleration),
         slip_noise=f32(robot.slip_noise),
+        wedge_rule=np.asarray(robot.wedge_rule),
         ir_table=f32(sensors.ir_table),
         light_table=f32(sensors.light_table),
         light_intensity=f32(sensors.light_intensity),
