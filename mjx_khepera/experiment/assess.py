@@ -172,7 +172,8 @@ def assess(
     2)), reported under each reading; `evaluation.test_controllers` / `robustness_controllers` name the reading
     of the headline `tests` and `robustness` sections and of the plotted paths."""
     masks = reading_masks(objectives)
-    everyone = pick(population, objectives, masks["population"])
+    # Every member, diverged ones too (in no reading): the batch's shape is then known before evolution ends.
+    everyone = pick(population, objectives, np.ones(masks["population"].shape, bool))
     member_of = {name: mask[everyone.run, everyone.member] for name, mask in masks.items()}
     k_static, k_moving = jax.random.split(key)
     envs = static_environments(cfg)
@@ -307,7 +308,7 @@ def _controller_rows(stats, world_index, envs, everyone: Controllers, member_of:
             "run": int(everyone.run[i]) + 1,
             "member": int(everyone.member[i]),
             "hidden": int(everyone.hidden[i]),
-            "fitness": float(everyone.fitness[i]),
+            "fitness": float(everyone.fitness[i]) if np.isfinite(everyone.fitness[i]) else None,  # None: diverged
             **{f"in_{name}": int(mask[i]) for name, mask in member_of.items()},
         }
         for family in dict.fromkeys(families):

@@ -1,8 +1,9 @@
 """python -m mjx_khepera.compare: PDE-EMO against the baselines, from the experiments' summary.json files.
 
-One row per (behaviour, algorithm): test success rate and time taken with their spread over the repeats (mean,
-standard deviation, min-max), the hidden units of each repeat's fittest controller, robustness averages, the
-evaluations spent and the wall time. Writes a Markdown table (and JSON beside it).
+One row per (behaviour, algorithm): test success rate (the run's headline reading of the tested set) with its 95 %
+bootstrap interval over the repeats and the seeds it stands on (held-out or selection), time taken with its spread
+over the repeats (mean, standard deviation, min-max), the hidden units of each repeat's fittest controller,
+robustness averages, the evaluations spent and the wall time. Writes a Markdown table (and JSON beside it).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from pathlib import Path
 
 from mjx_khepera.evolution.algorithms import ALGORITHMS
 from mjx_khepera.files import write_json, write_text
-from mjx_khepera.reporting.tables import front_hidden_units, markdown_table, spread
+from mjx_khepera.reporting.tables import bootstrap_interval, front_hidden_units, markdown_table, spread
 
 
 def repeat_statistics(tests: list[dict], fronts: list[list[dict]]) -> dict:
@@ -34,9 +35,13 @@ def row(summary: dict) -> dict:
         family: spread([v["success_rate"] for v in table.values()])["mean"]
         for family, table in summary.get("robustness", {}).items()
     }
+    rates = [t["success_rate"] for t in summary["tests"]["trials"]]
     return {
         "behaviour": summary["behaviour"],
         "algorithm": o["algorithm"],
+        "reading": cfg["evaluation"]["test_controllers"],
+        "seeds": summary.get("protocol", {}).get("seeds", "unrecorded"),
+        "success_interval_95": bootstrap_interval(rates),
         **repeat_statistics(summary["tests"]["trials"], fronts),
         "global_front_hidden": [g["hidden"] for g in summary["evolution"]["global_front"]],
         "robustness_success": robustness,
@@ -106,6 +111,8 @@ def markdown(rows: list[dict]) -> str:
         "behaviour",
         "algorithm",
         "test success % (mean ± sd [min, max] over repeats)",
+        "95 % interval",
+        "tested set, seeds",
         "time taken s",
         "hidden units of each repeat's fittest",
         "global front hidden units",
@@ -125,6 +132,8 @@ def markdown(rows: list[dict]) -> str:
                 r["behaviour"],
                 (ALGORITHMS[r["algorithm"]].label if r["algorithm"] in ALGORITHMS else r["algorithm"]),
                 _ms(r["success_rate"]),
+                _interval(r.get("success_interval_95")),
+                f"{r.get('reading', '?')}, {r.get('seeds', '?')}",
                 _ms(r["time_taken_s"]),
                 _ms(r["fittest_hidden"]),
                 ", ".join(map(str, r["global_front_hidden"])),
@@ -135,6 +144,10 @@ def markdown(rows: list[dict]) -> str:
             ]
         )
     return markdown_table(header, table) + "\n"
+
+
+def _interval(ci) -> str:
+    return "—" if ci is None else f"[{ci[0]:.1f}, {ci[1]:.1f}]"
 
 
 def _num(value) -> str:

@@ -33,6 +33,8 @@ FILES = (
     "paths_start_positions.png",
     "paths_obstacles.png",
     "paths_moving_source.png",
+    "controllers.csv",
+    "tested_sets.png",
 )
 
 
@@ -75,6 +77,38 @@ def test_summary_schema_and_invariants(smoke):
     assert set(summary["robustness"]) == {"start_positions", "obstacles", "moving_source"}
     assert set(summary["robustness"]["obstacles"]) == {"original", "X+0.05", "X-0.05", "Z+0.05", "Z-0.05"}
     assert summary["timing"]["device"] and summary["timing"]["total_s"] > 0
+
+
+def test_every_reading_is_a_subset_of_the_same_tested_episodes(smoke):
+    import csv
+
+    cfg, out, summary = smoke
+    readings, trials = summary["readings"], cfg.evaluation.test_trials
+    assert set(readings) == {"front", "paper", "population"}
+    population = readings["population"]
+    assert population["controllers_per_run"] == [cfg.optimiser.population] * cfg.optimiser.repeats
+    for name, r in readings.items():
+        assert len(r["trials"]) == cfg.optimiser.repeats and [t["run"] for t in r["trials"]] == [1, 2]
+        assert all(t["episodes"] == t["controllers"] * trials for t in r["trials"]), name
+        assert r["controllers"] <= population["controllers"] and 1 <= min(r["controllers_per_run"])
+        assert set(r["robustness"]) == set(summary["robustness"]) and len(r["robustness_by_run"]) == 2
+    assert summary["tests"]["trials"] == readings[cfg.evaluation.test_controllers]["trials"]  # the headline
+    with open(out / "controllers.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == population["controllers"]
+    for name, r in readings.items():
+        assert sum(int(row[f"in_{name}"]) for row in rows) == r["controllers"]
+        mine = [row for row in rows if row[f"in_{name}"] == "1"]
+        assert sum(int(row["tests_successes"]) for row in mine) == sum(t["successes"] for t in r["trials"])
+    assert summary["protocol"] == {"seeds": "selection", "selection_seeds": [0, 999], "run_seeds": [0, 1]}
+
+
+def test_heldout_table_refuses_selection_seeds(smoke, tmp_path):
+    from mjx_khepera.heldout import main
+
+    _, out, _ = smoke
+    assert main([str(out), "--out", str(tmp_path / "h.md")]) == 2
+    assert not (tmp_path / "h.md").exists()
 
 
 def test_genomes_reload(smoke):

@@ -1,5 +1,6 @@
 """replay: the Pareto controllers reloaded from genomes.npz are the pipeline's, fittest_first is a sorted permutation,
-replay hands assess every controller's paths with the pipeline's key, and animate writes the GIF it says.
+replay hands assess every final member with the pipeline's key, the readings pick what they say, and animate writes
+the GIF it says.
 
 No MJX compile here: the real replay runs in notebooks 02 and 03 (tests/test_notebooks.py).
 """
@@ -58,21 +59,48 @@ def test_fittest_first_is_a_permutation_sorted_by_fitness_then_fewer_hidden_unit
         np.testing.assert_array_equal(ranked.genomes.w_in[i], controllers.genomes.w_in[j])
 
 
-def test_replay_runs_assess_keeping_every_controllers_path_with_the_pipelines_key(evolved, monkeypatch):
-    _, controllers = evolved
+def test_replay_runs_assess_over_every_member_keeping_every_path_with_the_pipelines_key(evolved, monkeypatch):
+    path, _ = evolved
+    population, objectives = replay.load_final(path)
     cfg = load_experiment(None, ["seed=3", "env.sim.episode_s=3.2"])
     seen = {}
     monkeypatch.setattr(replay, "mjx_model", lambda env: "model")
 
-    def assess(k, model, tested, robust, settings, run_cfg):
-        return seen.update(k=k, cfg=run_cfg, robust=robust) or "done"
+    def assess(k, model, population, objectives, settings, run_cfg):
+        return seen.update(k=k, cfg=run_cfg, objectives=objectives) or "done"
 
     monkeypatch.setattr(replay.assess, "assess", assess)
-    assert replay.replay(cfg, controllers) == "done"
-    assert seen["cfg"].evaluation.num_trajectories == len(controllers.run)
+    assert replay.replay(cfg, population, objectives) == "done"
+    assert seen["cfg"].evaluation.num_trajectories == RUNS * MEMBERS
     assert seen["cfg"] == dataclasses.replace(cfg, evaluation=seen["cfg"].evaluation)  # nothing else changed
-    assert seen["robust"] is controllers  # by default the robustness tests take the same controllers
+    np.testing.assert_array_equal(seen["objectives"], objectives)
     np.testing.assert_array_equal(jax.random.key_data(seen["k"]), jax.random.key_data(jax.random.key(10_003)))
+
+
+def test_readings_pick_the_front_the_papers_step_3_2_set_and_the_population(evolved):
+    path, _ = evolved
+    _, objectives = replay.load_final(path)
+    masks = assess.reading_masks(objectives)
+    # run 1: fittest -0.9 (member 1); fewest hidden 1 among finite (member 4; member 3 is NaN, never tested)
+    # run 2: fittest -0.95 (member 4); fewest hidden 1 (member 5)
+    assert masks["paper"].tolist() == [
+        [False, True, False, False, True, False],
+        [False, False, False, False, True, True],
+    ]
+    # the front (dominance, duplicates once): run 1 -0.9/7, -0.5/3 (first copy), -0.2/1; run 2 adds -0.7/2, -0.8/5
+    assert masks["front"].tolist() == [
+        [True, True, False, False, True, False],
+        [True, False, True, False, True, True],
+    ]
+    assert masks["population"].tolist() == [[True, True, True, False, True, True], [True] * 6]
+    assert not (masks["paper"] & ~masks["population"]).any() and not (masks["front"] & ~masks["population"]).any()
+
+
+def test_readings_count_ties_and_duplicates_of_the_paper_set():
+    objectives = np.array([[[-0.9, 4], [-0.9, 4], [-0.3, 1], [-0.4, 1], [-0.5, 2]]], np.float32)
+    masks = assess.reading_masks(objectives)
+    assert masks["paper"].tolist() == [[True, True, True, True, False]]  # both fittest copies, both 1-unit members
+    assert masks["front"].tolist() == [[True, False, False, True, True]]  # one copy; -0.3/1 dominated by -0.4/1
 
 
 @pytest.mark.parametrize("moving", [False, True], ids=["static source", "moving source"])
