@@ -35,6 +35,17 @@ def test_ramp_moves_each_wheel_by_max_acceleration_times_dt():
     np.testing.assert_allclose(history[-1, 1], -5.0)
 
 
+def test_drive_geometry_is_the_2006_khepera_worlds():
+    """khepera.wbt ("Author: Simon Blanchoud", "Date: 01 SEP 2006"), its DifferentialWheels node: axleLength 0.053,
+    wheelRadius 0.008, maxSpeed 100 (speedUnit 0.1 rad/s in pre-6 worlds: 10 rad/s), maxAcceleration 1e+06."""
+    assert (ROBOT.wheel_radius, ROBOT.axle_length) == (0.008, 0.053)
+    assert (ROBOT.max_wheel_speed, ROBOT.max_acceleration) == (100 * 0.1, 1e6)
+    dx, _, dtheta = kinematics.displacement(np, np.float64(0.0), np.array([10.0, 10.0]), ROBOT, DT)
+    np.testing.assert_allclose(dx, 10.0 * 0.008 * DT)  # 0.08 m/s straight ahead
+    _, _, spin = kinematics.displacement(np, np.float64(0.0), np.array([-10.0, 10.0]), ROBOT, DT)
+    np.testing.assert_allclose(spin, 2 * 10.0 * 0.008 * DT / 0.053)  # turning on the spot about the axle's middle
+
+
 def test_khepera_world_accelerates_at_once():
     """khepera.wbt sets maxAcceleration 1e+06: one 32 ms step reaches any commanded speed."""
     params = model_params(EnvConfig())
@@ -104,11 +115,13 @@ def test_slide_walls_let_the_robot_glide_along(mode):
     assert np.all(encoders > 0.9)
 
 
-def test_slide_walls_do_not_let_the_robot_squeeze_through_a_gap_narrower_than_its_body():
+@pytest.mark.parametrize("wedge_rule", [True, False], ids=["wedge rule", "Webots' averaged push alone"])
+def test_slide_walls_do_not_let_the_robot_squeeze_through_a_gap_narrower_than_its_body(wedge_rule):
     """Table 7's obstacle moved 5 cm south leaves a 50 mm gap at the south wall for a 57 mm robot. Averaged,
-    the wall's and the obstacle's pushes cancel and the robot used to squeeze through, 3.5 mm into both; wedged
-    between opposed pushes it now stays where it was, and never goes deeper into a box than a slide step."""
+    the wall's and the obstacle's pushes cancel and the robot squeezes through, 3.5 mm into both (robot.wedge_rule
+    off); wedged between opposed pushes it stays where it was, and never goes deeper into a box than a slide step."""
     cfg = small_env(episode_s=0.064, noise=False, wall_contact="slide")
+    cfg = dataclasses.replace(cfg, robot=dataclasses.replace(cfg.robot, wedge_rule=wedge_rule))
     model, params = mjx.put_model(compile_model(cfg)), model_params(cfg)
     world = jax.tree.map(jnp.asarray, make_world(cfg, start="CO", obstacle_shift=(0.0, -0.05)))
     boxes = arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
@@ -120,6 +133,10 @@ def test_slide_walls_do_not_let_the_robot_squeeze_through_a_gap_narrower_than_it
         state, _ = step(jax.random.key(1), model, state, jnp.ones(2), params)
         path.append(np.asarray(env.pose(state))[:2])
     path = np.array(path)
+    if not wedge_rule:
+        assert path[:, 0].max() > 0.2  # through the gap, pressed into the wall and the obstacle
+        assert cfg.robot.body_radius - box_clearance(path, boxes).min() > 2e-3
+        return
     assert path[:, 0].max() < 0.175  # never entered the gap (the obstacle's west face)
     assert cfg.robot.body_radius - box_clearance(path, boxes).min() < 1e-3
 
