@@ -1,7 +1,9 @@
 """One generation of the elitist PDE-EMO as a pure, jittable step.
 
 Chin & Teo (2008), Section III, steps 3.1-4.2, after Abbass, Sarker & Newton (CEC 2001):
-label the non-dominated members as parents, adding the next layers while there are fewer than three;
+label the non-dominated members as parents, adding the next layers while there are fewer than three
+("non-dominated" in the sense `PDEParams.parent_selection` names: Pareto dominance, or the paper's step-3.2
+definition, optimal in at least one objective);
 delete only the others (elitism); refill every deleted slot with a child of a random main parent and two
 supporting parents, all three distinct members of the parent set.
 
@@ -32,8 +34,8 @@ import jax
 import jax.numpy as jnp
 
 from pde.genome import MaskedNetwork
-from pde.params import PDEParams
-from pde.pareto import nondominated_ranks
+from pde.params import PARENT_SELECTIONS, PDEParams
+from pde.pareto import extreme_layers, nondominated_ranks
 from pde.variation import VariationFn, masked_network_variation, real_vector_variation
 
 MIN_PARENTS = 3  # DE needs a main parent and two supporting ones (step 3.2).
@@ -43,7 +45,8 @@ class StepInfo(NamedTuple):
     """What one step decided, per slot of the population.
 
     parent_mask: (pop,) bool, True for the members kept untouched (the parents, i.e. the elite).
-    ranks: (pop,) int32 non-dominated layer of the incoming objectives (0 = first front).
+    ranks: (pop,) int32 layer of the incoming objectives under the parent selection in use (0 = first front):
+        the non-dominated layer ("pareto"), or the `pde.pareto.extreme_layers` layer ("extremes").
     parent_indices: (pop, 3) int32 slots of (alpha1, alpha2, alpha3) of the child in each slot; -1 where
         the slot kept its elite.
     num_parents: () int32, the size of the parent set.
@@ -111,9 +114,16 @@ def prune_crowded(objectives: jax.Array, parent_mask: jax.Array, ranks: jax.Arra
     return jax.lax.while_loop(cond, body, parent_mask)
 
 
+def selection_layers(objectives: jax.Array, parent_selection: jax.Array | int) -> jax.Array:
+    """(pop, m) -> (pop,) int32 layers by the definition `PDEParams.parent_selection` names (traced: both are
+    computed and one is kept, so the default's layers are exactly `nondominated_ranks`)."""
+    extremes = jnp.asarray(parent_selection) == PARENT_SELECTIONS.index("extremes")
+    return jnp.where(extremes, extreme_layers(objectives), nondominated_ranks(objectives))
+
+
 def select_parents(objectives: jax.Array, params: PDEParams) -> tuple[jax.Array, jax.Array, jax.Array]:
     """Steps 3.1-4.0: (pop, m) objectives -> (parent_mask, ranks, num_pruned)."""
-    ranks = nondominated_ranks(objectives)
+    ranks = selection_layers(objectives, params.parent_selection)
     labelled = label_parents(ranks)
     parent_mask = prune_crowded(objectives, labelled, ranks, parent_cap(ranks.shape[0], params))
     return parent_mask, ranks, jnp.sum(labelled) - jnp.sum(parent_mask)

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+# `PDEParams.parent_selection` codes, in order: how step 3.1-3.2 labels the parents.
+PARENT_SELECTIONS = ("pareto", "extremes")
+
 
 class PDEParams(NamedTuple):
     """crossover_rate: probability that a unit (network) or a variable (real vector) is crossed (Table 1: 0.7).
@@ -18,9 +21,22 @@ class PDEParams(NamedTuple):
         1.0 is the paper taken literally: when every member is non-dominated no child is made.
     min_hidden: a network child with fewer hidden units on is repaired by switching on random ones; 0 disables.
         Ignored by real-vector genomes.
+    parent_selection: an index into PARENT_SELECTIONS (an int, traced: a sweep can vary it in one program), the
+        meaning of "non-dominated" in steps 3.1-3.2:
+        0 "pareto": no other member is at least as good in every objective and better in one (Pareto dominance,
+            Abbass 2001's PDE; ties share a layer);
+        1 "extremes": the paper's own words in step 3.2, "a solution is considered as non-dominated if it is optimal
+            in at least one objective": the member(s) with the best behaviour and every member with the fewest
+            hidden units. Ties: every member that shares an objective's best value is optimal in it (all members
+            with the fewest hidden units count whatever their fitness, and so do all members tied for the best
+            fitness), duplicates included. The next layers (step 3.2.1, while there are fewer than three parents)
+            apply the same definition to the members not yet labelled. NaN rows are optimal in nothing while a
+            valid member is left (see `pde.pareto`).
+        Both are capped by max_parent_fraction in the same way.
     """
 
     crossover_rate: float = 0.7
     mutation_rate: float = 0.01
     max_parent_fraction: float = 0.5
     min_hidden: int = 1
+    parent_selection: int = 0

@@ -69,6 +69,34 @@ def nondominated_ranks(objectives: jax.Array) -> jax.Array:
     return ranks
 
 
+def extreme_layers(objectives: jax.Array) -> jax.Array:
+    """(n, m) -> (n,) int32 layers by "optimal in at least one objective" (Chin & Teo 2008, step 3.2's own
+    definition of non-dominated): layer 0 holds every row with the least value of some objective, layer 1 the
+    same among the rows left, and so on.
+
+    Ties: every row sharing an objective's least value is in the layer. Invalid rows (NaN or +-inf) are optimal
+    in nothing while a valid row is left, then form the last layer together. Peels in a `lax.while_loop`.
+    """
+    n = objectives.shape[0]
+    valid = valid_rows(objectives)
+
+    def cond(carry: tuple[jax.Array, jax.Array, jax.Array]) -> jax.Array:
+        _, remaining, _ = carry
+        return jnp.any(remaining)
+
+    def body(carry: tuple[jax.Array, jax.Array, jax.Array]):
+        ranks, remaining, layer = carry
+        candidates = remaining & valid
+        least = jnp.min(jnp.where(candidates[:, None], objectives, jnp.inf), axis=0)
+        optimal = candidates & jnp.any(objectives == least[None, :], axis=1)
+        layer_rows = jnp.where(jnp.any(candidates), optimal, remaining)
+        return jnp.where(layer_rows, layer, ranks), remaining & ~layer_rows, layer + 1
+
+    init = (jnp.full((n,), n, jnp.int32), jnp.ones((n,), bool), jnp.int32(0))
+    ranks, _, _ = jax.lax.while_loop(cond, body, init)
+    return ranks
+
+
 def global_front_mask(objectives: jax.Array, where: jax.Array | None = None) -> jax.Array:
     """The Pareto front of a union of runs (the paper's "global" front over its repeats).
 

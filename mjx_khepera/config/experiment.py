@@ -16,6 +16,7 @@ from mjx_khepera.config.checks import ConfigError, in_range, non_negative
 from mjx_khepera.config.loading import apply_overrides, from_dict, to_dict
 from mjx_khepera.config.schema import ArenaConfig, EnvConfig, ObstacleConfig, TaskConfig
 from mjx_khepera.config.traced import is_traced
+from pde.params import PARENT_SELECTIONS  # JAX-free: the config still loads without importing JAX
 
 ROBUSTNESS_TESTS = ("start_positions", "obstacles", "moving_source")
 START_SAMPLINGS = ("episode", "generation", "run")
@@ -43,6 +44,12 @@ class OptimiserConfig:
     mutation_rate: float = 0.01  # Table 1
     max_parent_fraction: float = 0.5  # choice (Abbass 2001 caps the non-dominated set): see pde.PDEParams
     min_hidden: int = 1  # choice: a controller needs a hidden unit (the paper's fronts start at 1): pde.PDEParams
+    # What "non-dominated" means when PDE labels its parents (steps 3.1-3.2): "pareto", Pareto dominance (Abbass
+    # 2001); or "extremes", the paper's step 3.2 in its own words, "a solution is considered as non-dominated if it
+    # is optimal in at least one objective": the fittest member(s) and every member with the fewest hidden units
+    # (ties all count), the next layers by the same rule while fewer than three. Choice: "pareto".
+    # See pde.PDEParams.parent_selection.
+    parent_selection: str = "pareto"
     # choice: episodes per genome per generation, fitness averaged (paper: one simulation each)
     episodes_per_evaluation: int = 1
     # Where a random start (env.arena.start: random, the phototaxis setup) is drawn: afresh for every "episode";
@@ -63,6 +70,10 @@ class OptimiserConfig:
             raise ConfigError(f"{path}.algorithm: name an algorithm, got {self.algorithm!r}")
         if self.start_sampling not in START_SAMPLINGS:
             raise ConfigError(f"{path}.start_sampling: {self.start_sampling!r} is not one of {list(START_SAMPLINGS)}")
+        if self.parent_selection not in PARENT_SELECTIONS:
+            raise ConfigError(
+                f"{path}.parent_selection: {self.parent_selection!r} is not one of {list(PARENT_SELECTIONS)}"
+            )
         for name in ("generations", "population", "repeats", "episodes_per_evaluation"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"{path}.{name}: must be >= 1, got {getattr(self, name)}")
@@ -276,6 +287,7 @@ SWEEPABLE_OPTIMISER = (
     "mutation_rate",
     "max_parent_fraction",
     "min_hidden",
+    "parent_selection",
     "hidden_weight",
     "es_sigma",
     "es_learning_rate",

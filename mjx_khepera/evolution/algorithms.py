@@ -16,6 +16,7 @@ import pde
 from mjx_khepera.config import ConfigError, ExperimentConfig, OptimiserConfig
 from mjx_khepera.registry import Registry
 from pde import baselines
+from pde.params import PARENT_SELECTIONS
 
 
 @dataclasses.dataclass(frozen=True)
@@ -44,14 +45,13 @@ def _even_population(optimiser: OptimiserConfig, path: str) -> None:
         raise ConfigError(f"{path}.population: ES uses antithetic pairs, so it must be even")
 
 
-register(
-    AlgorithmEntry(
-        "pde",
-        baselines.PDE,
-        lambda o: pde.PDEParams(o.crossover_rate, o.mutation_rate, o.max_parent_fraction, o.min_hidden),
-        "PDE-EMO",
-    )
-)
+def _pde_params(optimiser: OptimiserConfig) -> pde.PDEParams:
+    o = optimiser
+    selection = PARENT_SELECTIONS.index(o.parent_selection)
+    return pde.PDEParams(o.crossover_rate, o.mutation_rate, o.max_parent_fraction, o.min_hidden, selection)
+
+
+register(AlgorithmEntry("pde", baselines.PDE, _pde_params, "PDE-EMO"))
 register(
     AlgorithmEntry(
         "es",
