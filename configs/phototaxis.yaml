@@ -4,7 +4,7 @@
 # Success: within 0.15 m of the lamp (a choice: the paper does not define it). The paper ran robustness tests for
 # RF-localization only; we run them here too (start poses, the same two obstacles, the moving lamp).
 name: phototaxis
-seed: 1000  # held-out: model choices are made on seeds 0-999 (results/ablation.md)
+seed: 2000  # held-out: model choices are made on seeds 0-999 (results/ablation.md)
 env:
   controller:
     num_hidden: 15
@@ -27,7 +27,7 @@ optimiser:
   repeats: 10
   crossover_rate: 0.7
   mutation_rate: 0.01
-  # Choice (results/ablation.md): each member scored over 5 random starts, fresh every generation. The paper
+  # Choice (results/ablation_earlier.md): each member scored over 5 random starts, fresh every generation. The paper
   # scores one simulation; from a single random start the score is mostly the start's luck.
   episodes_per_evaluation: 5
   start_sampling: episode

@@ -3,7 +3,7 @@
 # The robot starts at the centre (CO) facing north, the emitter (range 0.3 m) near the centre of the south wall behind
 # it. The two obstacles are present in the model but parked during evolution; the robustness tests place them.
 name: rf_localization
-seed: 1000  # held-out: model choices are made on seeds 0-999 (results/ablation.md)
+seed: 2000  # held-out: model choices are made on seeds 0-999 (results/ablation.md)
 env:
   controller:
     num_hidden: 15
@@ -25,7 +25,7 @@ optimiser:
   repeats: 10
   crossover_rate: 0.7
   mutation_rate: 0.01
-  # Choice (results/ablation.md): each member scored over 3 episodes from its start, averaging the slip and
+  # Choice (results/ablation_earlier.md): each member scored over 3 episodes from its start, averaging the slip and
   # sensor noise (the paper scores one); with it every row of Tables 6-8 was at or above the paper's.
   episodes_per_evaluation: 3
 evaluation:

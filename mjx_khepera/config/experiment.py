@@ -56,7 +56,7 @@ class OptimiserConfig:
     # Where a random start (env.arena.start: random, the phototaxis setup) is drawn: afresh for every "episode";
     # once per "generation", shared by every member (common random numbers); or once per "run", fixed for all
     # its generations and its tests (the paper's "a Khepera robot is positioned randomly", read literally).
-    # Choice: see results/ablation.md.
+    # Choice: see results/ablation_earlier.md.
     start_sampling: str = "episode"
     # Baselines (same population and evaluations per generation as PDE): OpenAI-ES on fitness alone with every
     # hidden unit on (choice: sigma a tenth of the initial weights' scale, Adam at 0.03), and weighted-sum DE on
@@ -190,7 +190,7 @@ class ExperimentConfig:
     name: str = "rf_localization"
     # Repeat r runs seed + r. Seeds below HELD_OUT_FROM are selection seeds (every model choice is made on them:
     # results/ablation.md); the figures a reader meets come from held-out seeds, which chose nothing.
-    seed: int = 1000
+    seed: int = 2000
     devices: int = 0  # local devices the batch is split across (0: all of them); results do not depend on it
     # Several experiments in one compiled run: each entry overrides sweepable keys (`sweepable_keys`: the seed,
     # the optimiser's tunables and every traced env setting), e.g. [{optimiser.crossover_rate: 0.5},

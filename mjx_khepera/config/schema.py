@@ -82,7 +82,7 @@ class RobotConfig:
     # collideKinematicRobots; the manual's mode table: "robot slides against obstacles"). "stop": the step's
     # translation cancelled, heading kept (the same manual's text: "will not slide on a wall ... as if obstacles
     # are very rough"). "solver": MuJoCo's frictionless contact solve (mjx.step). Choice: slide, which doubles
-    # phototaxis test success over stop (results/ablation.md).
+    # phototaxis test success over stop (results/ablation_earlier.md).
     wall_contact: str = "slide"
     # Ours, not Webots': under "slide", a robot pushed by opposed contacts (a gap narrower than its body) keeps its
     # place instead of averaging the pushes and squeezing through (sim/env.py WEDGE_COSINE). Off is Webots'
@@ -113,7 +113,7 @@ class SensorConfig:
     # The lamp (a Webots PointLight): irradiance E = (ambient + intensity x max(0, cos phi)) / (a1 + a2 d + a3 d^2)
     # for a white lamp (WbLightSensor.cpp: the three colour channels summed, then divided by 3). The paper gives
     # neither; PointLight defaults are intensity 1, attenuation 1 0 0 (no fall-off), which would saturate the
-    # table everywhere (E >= 0.2), leaving no light gradient to follow. Choice (results/ablation.md): a point
+    # table everywhere (E >= 0.2), leaving no light gradient to follow. Choice (results/ablation_earlier.md): a point
     # lamp's 1/d^2 fall-off (attenuation 0 0 1), the table saturating 0.45 m from the lamp (I = 0.2 x 0.45^2):
     # the best of the lamps measured (1/d at three intensities, 1/d^2), and seen by some sensor, above its
     # noise, from across the arena ("visible from the entire environment", paper Section I).
@@ -291,7 +291,7 @@ class SimConfig:
 class ControllerConfig:
     """The masked 3-layer feed-forward network (paper Section II, Fig. 1). The paper names no activation and its
     chromosome holds only the two weight matrices and the bits (no biases); the family is a choice, decided by
-    measurement (results/ablation.md). Biases, when off, are still carried by the genome (so variants share one
+    measurement (results/ablation_earlier.md). Biases, when off, are still carried by the genome (so variants share one
     compiled program) but multiplied by zero."""
 
     num_hidden: int = 15  # paper Table 1: at most 15 hidden neurons
@@ -299,7 +299,7 @@ class ControllerConfig:
     # "sigmoid": output o in (0, 1) drives its wheel at (2 o - 1) x the maximum speed; "tanh": at tanh x maximum.
     output_activation: str = traced("sigmoid")
     # Fig. 1's chromosome has none; choice: on, which lifts RF's robustness tables from 25-98 % to 62-99 % per start
-    # pose and phototaxis' test success (results/ablation.md). Off is the paper's literal chromosome.
+    # pose and phototaxis' test success (results/ablation_earlier.md). Off is the paper's literal chromosome.
     biases: bool = traced(True)
 
     def validate(self, path: str) -> None:
@@ -318,11 +318,11 @@ class TaskConfig:
     # (rf_localization: the emitter range, the "signal source area" of Figs 5 and 11; phototaxis: 0.15 m).
     success_radius: float | None = traced(None)
     # Formula (1)'s L, "the value of the proximity sensor with the highest activity", over these light sensors
-    # (choice: all eight, as the paper says "the" sensor with the highest activity; see results/ablation.md).
+    # (choice: all eight, as the paper says "the" sensor with the highest activity; see results/ablation_earlier.md).
     light_sensors: tuple[int, ...] = traced(ALL_SENSORS)
     # V, DV, W_L, W_R of formulas (1) and (2) from "command" (the speeds the controller set) or "encoders" (the
     # wheels' actual speeds after the acceleration ramp and slip noise; 0 while a wall blocks the robot, as the
-    # Webots manual says of kinematic encoders). Choice: see results/ablation.md.
+    # Webots manual says of kinematic encoders). Choice: see results/ablation_earlier.md.
     speed_reading: str = traced("command")
 
     def validate(self, path: str) -> None:
