@@ -44,7 +44,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _replay(run: Path, out: Path, gif: bool, frames: int) -> list[Path]:
-    import numpy as np  # noqa: PLC0415
 
     from mjx_khepera.config import with_defaults  # noqa: PLC0415
     from mjx_khepera.experiment import check, replay  # noqa: PLC0415
@@ -55,16 +54,15 @@ def _replay(run: Path, out: Path, gif: bool, frames: int) -> list[Path]:
     cfg = check(with_defaults(json.loads((run / "config.json").read_text())))
     summary = json.loads((run / "summary.json").read_text())
     final = replay.load_final(run / "genomes.npz")
-    tested = replay.load_controllers(run / "genomes.npz", cfg.evaluation.test_controllers)
+    tested = replay.fittest_first(replay.load_controllers(run / "genomes.npz", cfg.evaluation.test_controllers))
     again = replay.replay(cfg, *final)
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "replay.json", again.sections)
     write_plots(out, summary, again.trajectories, cfg)
-    if gif:  # the tests keep the pipeline's order (so its episodes): find the fittest in it
-        fittest = int(np.lexsort((tested.hidden, -np.nan_to_num(tested.fitness, nan=-np.inf)))[0])
+    if gif:  # the paths come fittest first, as `tested` is sorted
         period = cfg.output.record_every * cfg.env.sim.control_period
-        path = again.trajectories["tests"][fittest]
-        title = f"fittest: run {tested.run[fittest] + 1}, {tested.hidden[fittest]} hidden units"
+        path = again.trajectories["tests"][0]
+        title = f"fittest: run {tested.run[0] + 1}, {tested.hidden[0]} hidden units"
         world = make_world(cfg.env, obstacles=False)
         replay.animate(cfg.env, world, path, out / "fittest.gif", period, frames=frames, title=title)
     return list(out.iterdir())

@@ -215,6 +215,14 @@ def make_evaluator(cfg: EnvConfig, record_every: int = 0, mesh: Mesh | None = No
     return evaluator
 
 
+def precompile_evaluator(cfg: EnvConfig, record_every: int, mesh: Mesh | None, *args) -> None:
+    """Compile `make_evaluator(cfg, record_every, mesh)` for these arguments (arrays or jax.ShapeDtypeStruct) ahead
+    of its first call, e.g. in a thread while other work runs: the call then finds it compiled. Nothing to do
+    with a mesh (its program is compiled at the first call)."""
+    if mesh is None:
+        _evaluator(static_part(cfg), record_every, None).lower(*args).compile()
+
+
 @functools.lru_cache(maxsize=16)
 def _evaluator(cfg: EnvConfig, record_every: int, mesh: Mesh | None):
     jitted = jax.jit(functools.partial(evaluate, cfg=cfg, record_every=record_every, mesh=mesh))

@@ -23,7 +23,7 @@ import numpy as np
 
 import pde
 from mjx_khepera.config import START_SAMPLINGS, ExperimentConfig, moving_source_config, shift_names
-from mjx_khepera.episode.rollout import broadcast_batch, device_mesh, make_evaluator
+from mjx_khepera.episode.rollout import broadcast_batch, device_mesh, make_evaluator, precompile_evaluator
 from mjx_khepera.evolution.settings import RunSettings, run_seeds
 from mjx_khepera.sim.arena import World, arena_boxes, box_clearance, make_world, stack_worlds
 
@@ -102,6 +102,16 @@ def run_trials(key, model, controllers: Controllers, envs: list[Environment], se
     jitted call. Where a run draws its random starts once ("run" start sampling), a controller's "tests" episodes
     start from that run's starts in turn. Returns the stats and paths, (K, N, ...), and each of the N episode
     columns' environment index."""
+    genomes, worlds, params, world_index = trial_batch(controllers, envs, settings)
+    evaluator = make_evaluator(cfg.env, cfg.output.record_every, device_mesh(cfg.devices))
+    stats, paths = evaluator(key, model, genomes, worlds, params)
+    cut = lambda tree: jax.tree.map(lambda x: np.asarray(x)[: controllers.run.shape[0]], tree)  # noqa: E731
+    return cut(stats), cut(paths), world_index
+
+
+def trial_batch(controllers: Controllers, envs: list[Environment], settings: RunSettings):
+    """run_trials' batch: genomes and worlds (K', N) with K padded to a multiple of PAD_TO, each row's params,
+    and each episode column's environment index."""
     world_index = np.repeat(np.arange(len(envs)), [e.trials for e in envs])
     trial = np.concatenate([np.arange(e.trials) for e in envs])
     shared = jax.tree.map(lambda x: np.asarray(x)[world_index], stack_worlds([e.world for e in envs]))
@@ -113,11 +123,21 @@ def run_trials(key, model, controllers: Controllers, envs: list[Environment], se
     g, w = broadcast_batch(genomes, shared, 1, 1)
     tests = np.array([envs[i].family == "tests" for i in world_index])
     w = _own_starts(w, run, tests, trial, settings)
-    params = jax.tree.map(lambda x: x[run], settings.model)
-    evaluator = make_evaluator(cfg.env, cfg.output.record_every, device_mesh(cfg.devices))
-    stats, paths = evaluator(key, model, g, w, params)
-    cut = lambda tree: jax.tree.map(lambda x: np.asarray(x)[:k], tree)  # noqa: E731
-    return cut(stats), cut(paths), world_index
+    return g, w, jax.tree.map(lambda x: x[run], settings.model), world_index
+
+
+def precompile(model, population: pde.MaskedNetwork, settings: RunSettings, cfg: ExperimentConfig) -> None:
+    """Compile `assess`'s programs for a population of this shape (leaves (runs, pop, ...)), e.g. the initial one
+    in a thread while the evolution runs: the tests then start at once."""
+    shape = population.hidden_mask.shape[:2]
+    everyone = pick(population, np.zeros(shape + (2,), np.float32), np.ones(shape, bool))
+    mesh, key = device_mesh(cfg.devices), jax.random.key(0)
+    programs = [(cfg, static_environments(cfg))]
+    if "moving_source" in cfg.evaluation.robustness:
+        programs.append((moving_source_config(cfg), _moving_environments(cfg)))
+    for program_cfg, envs in programs:
+        genomes, worlds, params, _ = trial_batch(everyone, envs, settings)
+        precompile_evaluator(program_cfg.env, cfg.output.record_every, mesh, key, model, genomes, worlds, params)
 
 
 def _own_starts(worlds: World, run, tests: np.ndarray, trial: np.ndarray, settings: RunSettings) -> World:
@@ -204,8 +224,8 @@ def assess(
             _robustness(stats, world_index, envs, moving, member_of[ev.robustness_controllers] & group, cfg)
             for group in _variant_masks(everyone, cfg)
         ]
-    shown = np.flatnonzero(member_of[ev.test_controllers])
-    robust_shown = np.flatnonzero(member_of[ev.robustness_controllers])
+    shown = fittest_first(everyone, np.flatnonzero(member_of[ev.test_controllers]))
+    robust_shown = fittest_first(everyone, np.flatnonzero(member_of[ev.robustness_controllers]))
     trajectories = _trajectories(paths, world_index, envs, families, moving, everyone, shown, robust_shown, cfg)
     rows = _controller_rows(stats, world_index, envs, everyone, member_of, cfg)
     return Assessment(sections, trajectories, rows)
@@ -251,13 +271,16 @@ def _variant_masks(controllers: Controllers, cfg: ExperimentConfig) -> list[np.n
     return [variant == v for v in range(len(cfg.sweep))]
 
 
+def _moving_environments(cfg: ExperimentConfig) -> list[Environment]:
+    """Table 8's one world: the source on its schedule, robustness_trials episodes each."""
+    world = make_world(moving_source_config(cfg).env, obstacles=False)
+    return [Environment("moving_source", "moving", world, cfg.evaluation.robustness_trials)]
+
+
 def _moving_source(key, model, controllers: Controllers, settings, cfg: ExperimentConfig):
     """Table 8's 300 s episodes: stats (K, trials) with one first reach per period, the paths, the environment."""
-    ms = moving_source_config(cfg)
-    envs = [
-        Environment("moving_source", "moving", make_world(ms.env, obstacles=False), cfg.evaluation.robustness_trials)
-    ]
-    stats, paths, _ = run_trials(key, model, controllers, envs, settings, ms)
+    envs = _moving_environments(cfg)
+    stats, paths, _ = run_trials(key, model, controllers, envs, settings, moving_source_config(cfg))
     return stats, paths, envs
 
 
@@ -272,9 +295,15 @@ def _moving_table(stats, mine: np.ndarray, cfg: ExperimentConfig) -> dict:
     return table
 
 
+def fittest_first(controllers: Controllers, which: np.ndarray) -> np.ndarray:
+    """The indices `which`, highest evolution fitness first (ties: fewer hidden units first; diverged last)."""
+    fitness = np.nan_to_num(controllers.fitness[which], nan=-np.inf)
+    return which[np.lexsort((controllers.hidden[which], -fitness))]
+
+
 def _trajectories(paths, world_index, envs, families, moving, everyone, shown, robust_shown, cfg) -> dict:
-    """The plotted paths: the first `num_trajectories` controllers of the headline reading in the evolution
-    environment and the moving source; its first controller in each other robustness environment."""
+    """The plotted paths: the `num_trajectories` fittest controllers of the headline reading in the evolution
+    environment and the moving source; its fittest in each other robustness environment."""
     count = cfg.evaluation.num_trajectories
     first = lambda i: int(np.argmax(world_index == i))  # noqa: E731  (an environment's first episode column)
     out = {"tests": paths[shown[:count], first(families["tests"][0])]}

@@ -8,10 +8,12 @@ result of an uninterrupted one (each generation is the same compiled function of
 
 from __future__ import annotations
 
+import threading
 import time
 from pathlib import Path
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 
 from mjx_khepera.config import HELD_OUT_FROM, ExperimentConfig, to_dict
@@ -86,12 +88,14 @@ def run_experiment(
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "config.json", to_dict(cfg))
     bar = Progress(cfg.optimiser.generations, progress)
+    warming = precompile_tests(cfg)
     evolution, log_rows, timing = evolve_all(cfg, out, resume, stop_after, bar)
     final = (evolution.evaluated, np.asarray(evolution.objectives))
     controllers = assess.pareto_controllers(*final)
     t_tests = time.perf_counter()
     bar.phase("testing every final controller (the paper's Tables 4-8, under each reading)")
     key, model, settings = jax.random.key(cfg.seed + TEST_SEED_OFFSET), mjx_model(cfg.env), run_settings(cfg)
+    warming.join()
     tested = assess.assess(key, model, *final, settings, cfg)
     timing["tests_s"] = time.perf_counter() - t_tests
     records.save_genomes(out / "genomes.npz", evolution.evaluated, evolution.objectives, controllers)
@@ -113,6 +117,24 @@ def run_experiment(
     write_json(out / "summary.json", summary)
     report.write_report(out, summary, tested.trajectories, cfg)
     return clean(summary)
+
+
+def precompile_tests(cfg: ExperimentConfig) -> threading.Thread:
+    """Compile the tests' programs in a thread while the evolution runs (their batch's shape is known from the
+    start: every final member is tested), so the tests start at once. A failure there is left to the tests
+    themselves, which compile again and report it."""
+    shapes = jax.eval_shape(lambda: init_evolution(cfg).population)
+    population = jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
+
+    def compile_quietly() -> None:
+        try:
+            assess.precompile(mjx_model(cfg.env), population, run_settings(cfg), cfg)
+        except Exception:  # noqa: BLE001  (the tests' own call raises it where it matters)
+            pass
+
+    thread = threading.Thread(target=compile_quietly, name="precompile-tests", daemon=True)
+    thread.start()
+    return thread
 
 
 def protocol(seeds: list[int]) -> dict:

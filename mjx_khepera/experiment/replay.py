@@ -45,8 +45,9 @@ def load_controllers(path: str | Path, which: str = "front") -> assess.Controlle
 
 
 def fittest_first(controllers: assess.Controllers) -> assess.Controllers:
-    """The same controllers, highest evolution fitness first (ties: fewer hidden units first)."""
-    order = np.lexsort((controllers.hidden, -np.nan_to_num(controllers.fitness, nan=-np.inf)))
+    """The same controllers, highest evolution fitness first (ties: fewer hidden units first): the order of
+    `replay`'s (and the report's) paths."""
+    order = assess.fittest_first(controllers, np.arange(controllers.run.size))
     return jax.tree.map(lambda x: x[order], controllers)
 
 
@@ -58,8 +59,9 @@ def replay(
 ) -> assess.Assessment:
     """The paper's tests again over every final member (`load_final`), under every reading; `assess.assess`'s
     sections and controller rows, with the first test episode of every controller of the headline reading kept
-    ("tests": (K, T, 3), the reading's order, which is the run's). key: default the pipeline's, so the episodes
-    are those of summary.json."""
+    ("tests": (K, T, 3), fittest first: `fittest_first(load_controllers(path, reading))`'s order) and the
+    fittest's path in each robustness environment. key: default the pipeline's, so the episodes are those of
+    summary.json."""
     key = jax.random.key(cfg.seed + TEST_SEED_OFFSET) if key is None else key
     every = dataclasses.replace(
         cfg.evaluation, num_trajectories=population.hidden_mask.shape[0] * population.hidden_mask.shape[1]
