@@ -20,7 +20,7 @@ from mjx_khepera.config import HELD_OUT_FROM, ExperimentConfig, to_dict
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.evolution.generation import generation_of, init_evolution, make_generation
 from mjx_khepera.evolution.settings import run_seeds, run_settings
-from mjx_khepera.experiment import assess, budget, outdir, records
+from mjx_khepera.experiment import assess, budget, compiles, outdir, records
 from mjx_khepera.experiment.outdir import CHECKPOINT
 from mjx_khepera.experiment.progress import Progress
 from mjx_khepera.files import clean, write_json
@@ -88,6 +88,8 @@ def run_experiment(
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "config.json", to_dict(cfg))
     bar = Progress(cfg.optimiser.generations, progress)
+    compiles.listen()
+    compiled_before = compiles.snapshot()
     warming = precompile_tests(cfg)
     evolution, log_rows, timing = evolve_all(cfg, out, resume, stop_after, bar)
     final = (evolution.evaluated, np.asarray(evolution.objectives))
@@ -107,7 +109,12 @@ def run_experiment(
         "evolution": records.evolution_section(run_seeds(cfg), controllers, log_rows),
         **tested.sections,
         "diverged": {"evolution_member_evaluations": sum(r["diverged"] for r in log_rows)},
-        "timing": {**timing, "total_s": time.perf_counter() - start, "device": device_name()},
+        "timing": {
+            **timing,
+            "total_s": time.perf_counter() - start,
+            "device": device_name(),
+            **compiles.since(compiled_before),
+        },  # fmt: skip
         "provenance": provenance(),
     }
     bar.phase("writing summary.json, report.md and the plots")
