@@ -79,6 +79,12 @@ def _interval(rows: list[dict]) -> str:
     return "—" if ci is None else f"[{ci[0]:.1f}, {ci[1]:.1f}]"
 
 
+def _mean_interval(rows: list[dict]) -> str:
+    """The mean over runs of each run's rate, and its 95 % bootstrap interval."""
+    mean = spread([r["success_rate"] for r in rows if r["episodes"]])["mean"]
+    return f"{_num(mean, 1)} {_interval(rows)}"
+
+
 def tests_section(summary: dict) -> str:
     behaviour, tests = summary["behaviour"], summary["tests"]
     reading = summary["config"]["evaluation"]["test_controllers"]
@@ -178,6 +184,8 @@ def robustness_section(summary: dict) -> str:
         "moving_source": "Moving source (paper Table 8: 60 s at each spot; Fig. 17)",
     }
     robust_in_paper = summary["behaviour"] in paper.ROBUSTNESS_BEHAVIOURS
+    reading = summary["config"]["evaluation"]["robustness_controllers"]
+    by_run = summary.get("readings", {}).get(reading, {}).get("robustness_by_run", [])
     parts = []
     for family, table in summary.get("robustness", {}).items():
         theirs = paper.ROBUSTNESS[family] if robust_in_paper else {}
@@ -185,6 +193,7 @@ def robustness_section(summary: dict) -> str:
             [
                 name,
                 _num(r["success_rate"]),
+                _mean_interval([run[family][name] for run in by_run if name in run.get(family, {})]),
                 _num(r["time_taken_s"]),
                 r["episodes"],
                 r["diverged"],
@@ -192,9 +201,13 @@ def robustness_section(summary: dict) -> str:
             ]
             for name, r in table.items()
         ]
-        header = ["environment", "success %", "time taken s", "episodes", "diverged", "paper success %", "paper time s"]
-        note = "" if robust_in_paper else "The paper ran its robustness tests for RF-localization only.\n\n"
-        parts.append(f"## {titles[family]}\n\n{note}{markdown_table(header, rows)}\n\n![{family}](paths_{family}.png)")
+        header = ["environment", "success % (pooled)", "mean over runs [95 % interval]", "time taken s", "episodes",
+                  "diverged", "paper success %", "paper time s"]  # fmt: skip
+        note = "" if robust_in_paper else "The paper ran its robustness tests for RF-localization only. "
+        words = f"{note}Tested: the `{reading}` reading. {protocol_words(summary)}"
+        parts.append(
+            f"## {titles[family]}\n\n{words}\n\n{markdown_table(header, rows)}\n\n![{family}](paths_{family}.png)"
+        )
     return "\n\n".join(parts)
 
 
