@@ -111,6 +111,22 @@ def test_heldout_table_refuses_selection_seeds(smoke, tmp_path):
     assert not (tmp_path / "h.md").exists()
 
 
+def test_the_paper_report_gathers_the_experiments_tables(smoke, tmp_path):
+    from mjx_khepera.reporting.paper_report import write_paper_report
+
+    _, out, summary = smoke
+    write_paper_report(tmp_path / "paper", {"rf_localization": out}, wall_s=12.5)
+    text = (tmp_path / "paper" / "report.md").read_text()
+    assert "Both experiments in 12 s" in text
+    for words in ("Table 4", "three readings", "Table 6", "Table 7", "Table 8", "Seeds: selection"):
+        assert words in text, words
+    linked = [line.split("](")[1].rstrip(")") for line in text.splitlines() if line.startswith("![")]
+    assert linked and all((tmp_path / "paper" / path).is_file() for path in linked)
+    saved = json.loads((tmp_path / "paper" / "summary.json").read_text())
+    assert saved["wall_s"] == 12.5
+    assert saved["experiments"]["rf_localization"]["tests_average"] == summary["tests"]["average"]
+
+
 def test_genomes_reload(smoke):
     _, out, summary = smoke
     best = summary["evolution"]["global_front"][0]

@@ -1,0 +1,50 @@
+"""The whole paper's report (python -m mjx_khepera.paper): both experiments' tables beside the paper's Tables 2-8 in
+one report.md, and a summary.json with the command's wall time and each experiment's headline."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+from mjx_khepera.files import write_json, write_text
+from mjx_khepera.reporting import report
+
+TITLES = {"phototaxis": "Phototaxis (Sections IV.A, VI.A, VII.A)", "rf_localization": "RF-localization (IV.B-VIII)"}
+
+
+def headline(summary: dict, folder: Path) -> dict:
+    """An experiment's headline figures from its summary.json."""
+    return {
+        "folder": str(folder),
+        "protocol": summary["protocol"],
+        "reading": summary["config"]["evaluation"]["test_controllers"],
+        "tests_average": summary["tests"]["average"],
+        "global_front_hidden": [g["hidden"] for g in summary["evolution"]["global_front"]],
+        "timing": summary["timing"],
+        "valid": summary["validity"]["valid"],
+    }
+
+
+def _relink(text: str, folder: Path, out: Path) -> str:
+    """The experiment's image links, from the paper report's folder."""
+    return text.replace("](", f"]({os.path.relpath(folder, out)}/")
+
+
+def write_paper_report(out: Path, folders: dict[str, Path], wall_s: float) -> None:
+    summaries = {b: json.loads((f / "summary.json").read_text()) for b, f in folders.items()}
+    devices = sorted({s["timing"]["device"] for s in summaries.values()})
+    parts = [
+        "# Chin & Teo (2008), reproduced: both experiments beside the paper's Tables 2-8",
+        f"Both experiments in {wall_s:.0f} s on {', '.join(devices)} (one command, `python -m mjx_khepera.paper`). "
+        "Each section below is that experiment's own report.md without its header; its folder holds the plots, "
+        "summary.json, generations.csv, controllers.csv and genomes.npz.",
+    ]
+    for behaviour, summary in summaries.items():
+        sections = [report.front_section(summary), report.tests_section(summary)]
+        sections += [report.readings_section(summary), report.robustness_section(summary)]
+        body = "\n\n".join(sections).replace("\n## ", "\n### ").replace("## ", "### ", 1)
+        parts.append(f"## {TITLES.get(behaviour, behaviour)}\n\n" + _relink(body, folders[behaviour], out))
+    write_text(out / "report.md", "\n\n".join(parts) + "\n")
+    lines = {b: headline(s, folders[b]) for b, s in summaries.items()}
+    write_json(out / "summary.json", {"wall_s": wall_s, "experiments": lines})
