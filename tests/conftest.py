@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
+
 import jax
 import pytest
 
@@ -12,6 +16,18 @@ TWO_OBSTACLES = (
     ObstacleConfig(center=(-0.1, -0.15), half_size=(0.12, 0.025)),
     ObstacleConfig(center=(0.2, -0.3), half_size=(0.025, 0.1)),
 )
+
+# The commands' compilation cache (mjx_khepera.run.enable_compilation_cache) goes to a folder of this test session,
+# shared by its workers (they inherit the environment) and removed at the end: tests leave ~/.cache alone. A folder
+# the user names in MJX_KHEPERA_CACHE is used as given.
+_OWN_CACHE = "MJX_KHEPERA_CACHE" not in os.environ
+if _OWN_CACHE:
+    os.environ["MJX_KHEPERA_CACHE"] = tempfile.mkdtemp(prefix="mjx_khepera_test_cache_")
+
+
+def pytest_unconfigure(config) -> None:
+    if _OWN_CACHE and not hasattr(config, "workerinput"):  # the controller, once every worker is done
+        shutil.rmtree(os.environ["MJX_KHEPERA_CACHE"], ignore_errors=True)
 
 
 @pytest.fixture
