@@ -95,7 +95,7 @@ def evaluator_request(cfg: EnvConfig, model: mjx.Model, batch: int, record_every
 
 def compile_all(cache: dict, requests: dict, concurrent: bool) -> None:
     """Compile every request missing from the cache (key -> (compiled, seconds)). Concurrently, XLA compiles
-    in parallel (it releases the GIL; tracing does not), which saves minutes of device time on a many-core
+    in parallel (it releases the GIL; tracing does not), which saves minutes of GPU time on a many-core
     host; each program's compile time is then its wall time under that contention, an upper bound."""
     todo = {key: request for key, request in requests.items() if key not in cache}
     concurrent = concurrent and len(todo) > 1
