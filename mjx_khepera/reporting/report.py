@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from mjx_khepera.config import ExperimentConfig, moving_source_config, shift_names
 from mjx_khepera.evolution.algorithms import algorithm_of
@@ -247,44 +246,41 @@ def write_plots(out: Path, summary: dict, trajectories: dict, cfg: ExperimentCon
     global_front = [(g["hidden"], g["fitness"]) for g in summary["evolution"]["global_front"]]
     plots.save(plots.plot_fronts(fronts, global_front).figure, out / "fronts.png")
     hypervolume = np.array([run["hypervolume"] for run in runs], dtype=float)
-    plots.save(plots.plot_hypervolume(hypervolume).figure, out / "hypervolume.png")
+    reference = (0.0, cfg.env.controller.num_hidden + 1.0)  # evolution.generation.hypervolume_reference
+    plots.save(plots.plot_hypervolume(hypervolume, reference=reference).figure, out / "hypervolume.png")
     labels = trajectories.get("labels", {})
-    tests = ("evolution environment", make_world(cfg.env, obstacles=False), trajectories["tests"])
-    _paths_figure(out / "paths_tests.png", cfg, [tests], labels.get("tests"))
+    shown, tested = len(trajectories["tests"]), sum(row["controllers"] for row in summary["tests"]["trials"])
+    title = f"Tests in the evolution environment:\n{shown} of {tested} tested controllers"
+    title += "\n(as many as evaluation.num_trajectories)" if shown < tested else ""
+    tests = [("", make_world(cfg.env, obstacles=False), trajectories["tests"])]
+    _paths_figure(out / "paths_tests.png", cfg, tests, labels.get("tests"), title)
     if "start_positions" in trajectories:
         panels = [(f"start {name}", make_world(cfg.env, start=name, obstacles=False), paths)
                   for name, paths in trajectories["start_positions"]]  # fmt: skip
-        _paths_figure(out / "paths_start_positions.png", cfg, panels, labels.get("robustness"))
+        title = "Robustness: other start positions (one controller, named in the legend)"
+        _paths_figure(out / "paths_start_positions.png", cfg, panels, labels.get("robustness"), title)
     if "obstacles" in trajectories:
         shifts = shift_names(cfg.evaluation.obstacle_shift_m)
         panels = [(f"{name}: {SHIFT_WORDS[name[:2]] if name != 'original' else 'in place'}",
                    make_world(cfg.env, obstacle_shift=shifts[name]), paths)
                   for name, paths in trajectories["obstacles"]]  # fmt: skip
-        note = "the paper's Webots axes: X is our y (up), Z is our -x (left)"
-        _paths_figure(out / "paths_obstacles.png", cfg, panels, labels.get("robustness"), note)
+        title = "Robustness: obstacles moved (one controller, named in the legend)\n"
+        title += "in the paper's Webots axes, X is our y (up) and Z our -x (left)"
+        _paths_figure(out / "paths_obstacles.png", cfg, panels, labels.get("robustness"), title)
     if "moving_source" in trajectories:
         moving = moving_source_config(cfg)
         panels = [("moving source", make_world(moving.env, obstacles=False), trajectories["moving_source"])]
-        _paths_figure(out / "paths_moving_source.png", moving, panels, labels.get("moving_source"))
+        title = f"Robustness: a source that moves every {moving.env.arena.source_period_s:g} s"
+        _paths_figure(out / "paths_moving_source.png", moving, panels, labels.get("moving_source"), title)
 
 
 SHIFT_WORDS = {"X+": "moved up (+y)", "X-": "moved down (-y)", "Z+": "moved left (-x)", "Z-": "moved right (+x)"}
 
 
-def _paths_figure(path: Path, cfg: ExperimentConfig, panels: list, labels=None, note: str = "") -> None:
-    """One arena panel per (title, world, paths); the paths' legend (which run, how many hidden units) once."""
-    fig = Figure(figsize=(3.2 * len(panels) + (2.2 if labels else 0), 3.6), layout="constrained")
-    axes = fig.subplots(1, len(panels), squeeze=False)[0]
-    for n, (ax, (name, world, paths)) in enumerate(zip(axes, panels)):
-        plots.draw_arena(ax, cfg.env, world)
-        paths = np.asarray(paths)
-        last = n == len(panels) - 1
-        shown = list(labels)[: len(paths)] if (labels and last) else None
-        plots.draw_trajectories(ax, paths, labels=shown)
-        ax.set_title(name, fontsize=9)
-    if note:
-        fig.suptitle(note, fontsize=8)
-    plots.save(fig, path)
+def _paths_figure(path: Path, cfg: ExperimentConfig, panels: list, labels=None, title: str = "") -> None:
+    """One arena panel per (title, world, paths), in a grid; the paths' legend (which run, how many hidden units)
+    once (plots.paths_figure)."""
+    plots.save(plots.paths_figure(panels, cfg.env, labels, title), path)
 
 
 def write_report(out: Path, summary: dict, trajectories: dict, cfg: ExperimentConfig) -> None:

@@ -190,3 +190,46 @@ def test_wall_follower_turns_away_from_walls_and_stops_at_the_emitter():
     left_wall, right_wall = drive([800, 800, 0, 0, 0, 0, 0, 0], 0.0), drive([0, 0, 0, 0, 800, 800, 0, 0], 0.0)
     assert left_wall[0] > left_wall[1] and right_wall[0] < right_wall[1]
     np.testing.assert_allclose(drive(np.zeros(8), 1.0), [0.0, 0.0], atol=1e-5)
+
+
+def test_plot_hypervolume_names_each_run_the_reference_point_and_whole_generations():
+    ax = plots.plot_hypervolume([[1.0, 2.0, 3.0], [3.0, 4.0]], reference=(0.0, 16.0))
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["run 1", "run 2", "mean"]
+    assert "reference point: fitness 0, 16 hidden units" in ax.get_title()
+    ax.figure.canvas.draw()
+    ticks = [t for t in ax.get_xticks() if ax.get_xlim()[0] <= t <= ax.get_xlim()[1]]
+    assert ticks and all(float(t).is_integer() for t in ticks)
+
+
+def test_plot_fronts_keeps_a_run_hidden_under_another_visible():
+    same = [(2, 0.3), (4, 0.5)]
+    ax = plots.plot_fronts([same, same, [(9, 0.6)]], same + [(9, 0.6)])
+    run_lines = ax.lines[:3]
+    assert len({line.get_marker() for line in run_lines}) == 3  # one marker each
+    ax.figure.canvas.draw()
+    drawn = [line.get_transform().transform(line.get_xydata())[:, 0] for line in run_lines[:2]]
+    assert np.all(np.abs(drawn[0] - drawn[1]) > 1.0)  # pixels apart, the data the same
+    np.testing.assert_array_equal(run_lines[0].get_xdata(), run_lines[1].get_xdata())
+    assert ax.get_xlim()[1] > 9 and ax.get_title()
+
+
+def test_draw_trajectories_legend_names_the_markers_and_the_success_zone():
+    ax = plots.draw_arena(None, CFG, make_world(CFG, obstacles=False))
+    still = np.zeros((4, 3))
+    moving = np.stack([np.linspace(0, 0.2, 4), np.zeros(4), np.zeros(4)], -1)
+    plots.draw_trajectories(ax, np.stack([moving, still]), labels=["a", "b"])
+    names = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert {"a", "b (stays at its start)", "start (colour of its path)", "end"} <= set(names)
+    assert any(name.startswith("success zone (r = ") for name in names)
+
+
+def test_paths_figure_puts_five_panels_in_a_grid_with_the_legend_in_the_spare_cell():
+    world = make_world(CFG)
+    paths = np.zeros((1, 3, 3))
+    fig = plots.paths_figure([(f"p{i}", world, paths) for i in range(5)], CFG, ["run 1"], "title")
+    drawn = [ax for ax in fig.axes if ax.axison]
+    assert len(drawn) == 5 and [ax.get_title() for ax in drawn] == [f"p{i}" for i in range(5)]
+    width, height = fig.get_size_inches()
+    assert width / height < 2.0  # a grid, not a strip
+    (spare,) = [ax for ax in fig.axes if not ax.axison]
+    assert spare.get_legend() is not None
