@@ -27,7 +27,10 @@ def experiment(cfg: EnvConfig, args: argparse.Namespace) -> ExperimentConfig:
         episodes_per_evaluation=args.trials,
         generations=args.generations,
     )
-    return dataclasses.replace(DEFAULT, env=cfg, optimiser=optimiser).validate()
+    # Without an accelerator, the XLA:CPU devices made for the XLA:CPU rows (one per core) are JAX's devices: the
+    # generation stays on one, as `python -m mjx_khepera.run` runs it on such a machine.
+    devices = 1 if jax.default_backend() == "cpu" else DEFAULT.devices
+    return dataclasses.replace(DEFAULT, env=cfg, optimiser=optimiser, devices=devices).validate()
 
 
 def bench_generation_mjx(cfg: EnvConfig, args: argparse.Namespace) -> dict:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import platform
 from pathlib import Path
 
@@ -59,49 +60,153 @@ def _fmt(value: float) -> str:
     return f"{value / 1e3:.3g} k" if value >= 999.5 else f"{value:.3g}"
 
 
+def _count(value: float) -> str:
+    """A whole number with thin spaces between thousands: 30 000."""
+    return f"{int(round(value)):,}".replace(",", " ")
+
+
+def backend_label(row: dict) -> str:
+    """A row's backend in words: MJX on its device, XLA:CPU on its devices, the C twin in its mode."""
+    if row["backend"] == "cpu":
+        return f"C twin ({row['threads']} {row['mode']})"
+    if row["backend"] == "xla_cpu":
+        return f"XLA:CPU ({row['devices']} devices)"
+    return f"MJX ({row.get('device', 'JAX default device')})"
+
+
+def row_line(row: dict) -> str:
+    """One throughput row as printed while the benchmark runs."""
+    variant = f" [{row['variant']}]" if "variant" in row else ""
+    scaled = f", timed on {row['episode_s']:g} s episodes and scaled" if row["scaled"] else ""
+    compile_s = f"; compile {row['compile_s']:.1f} s" if row["backend"] != "cpu" else ""
+    return (
+        f"{backend_label(row)}{variant}, batch {_count(row['batch'])}: {_fmt(row['steps_per_s'])} robot-steps/s "
+        f"({_fmt(row['robot_s_per_s'])} robot-s/s); one episode of every world {row['run_s']:.3g} s{scaled}"
+        f"{compile_s}"
+    )
+
+
+def probe_line(probe: dict) -> str:
+    """The C twin's mode probe, as printed."""
+    setup = f"set up in {probe['setup_s']:.1f} s"
+    if probe["steps_per_s"] is None:
+        return f"C twin mode {probe['mode']} ({setup}; the only mode asked for, so not probed)"
+    return (
+        f"C twin mode probe, {probe['mode']}: {_fmt(probe['steps_per_s'])} robot-steps/s at batch "
+        f"{_count(probe['batch'])}, {probe['episode_s']:g} s episodes ({setup})"
+    )
+
+
+def generation_line(name: str, g: dict) -> str:
+    """One generation row, as printed."""
+    return (
+        f"one generation with {name}: {_count(g['batch'])} episodes + a PDE step per run, {g['run_s']:.3g} s "
+        f"(compile {g['compile_s']:.1f} s)"
+    )
+
+
+NAMES = {"mjx": "MJX", "xla_cpu": "XLA:CPU", "cpu": "C twin"}
+
+
+def _rows(result: dict) -> list[dict]:
+    """The rows, each MJX row naming its device (files of older versions name it once, for the whole run)."""
+    return [r if r["backend"] != "mjx" or "device" in r else r | {"device": result["device"]} for r in result["rows"]]
+
+
 def markdown(result: dict) -> str:
-    """The benchmark as Markdown: where it ran, the rows, the ratios, the experiment and the parity."""
+    """The benchmark as Markdown: where it ran, the rows, the ratios, the crossover, the largest batch, the
+    experiment and the parity."""
     s, v = result["settings"], result["versions"]
     lines = [
-        f"# Throughput: MJX on {result['device']} ({result['platform']}) vs the CPU version on {result['cpu_threads']}"
-        f" threads of {result['cpu']} ({result['cpu_count']} cores)",
+        f"# Throughput: MJX on {result['device']} ({result['platform']}) against the best CPU code on "
+        f"{result['cpu']} ({result['cpu_count']} cores)",
         "",
         f"jax {v['jax']}, jaxlib {v['jaxlib']}, mujoco {v['mujoco']}, mujoco-mjx {v['mujoco_mjx']}. "
         f"{s['behaviour']}, timestep {s['timestep_s']} s, control period {s['control_period_s']} s, "
         f"{s['episode_s']:g} s episodes, noise {'on' if s['noise'] else 'off'}, Newton {s['solver_iterations']} "
         f"iteration(s), line search {s['ls_iterations_mjx']} (MJX) / {s['ls_iterations_cpu']} (C), "
-        f"unroll {s['scan_unroll']}. A robot-step: {s['robot_step']}.",
+        f"unroll {s['scan_unroll']}. A robot-step: {s['robot_step']}. MJX: the JAX rollout on JAX's default "
+        "device. XLA:CPU: the same JAX program on the host's CPU, the batch split over one XLA:CPU device per core. "
+        "C twin: mjx_khepera.cpu, MuJoCo C with sensors and network in numpy, one worker per core.",
         "",
         "| backend | variant | batch | robot-steps/s | robot-s/s | compile (s) | run (s) | episode measured (s) |",
         "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
-    for r in result["rows"]:
+    for r in _rows(result):
         measured = f"{r['episode_s']:g}" + (" (scaled)" if r["scaled"] else "")
-        backend = r["backend"] + (f" ({r['threads']} thr, {r['mode']})" if r["backend"] == "cpu" else "")
-        compile_s = f"{r['compile_s']:.1f}" + ("*" if r.get("compile_concurrent") else "")
+        compile_s = (
+            "-" if r["backend"] == "cpu" else f"{r['compile_s']:.1f}" + ("*" if r.get("compile_concurrent") else "")
+        )
         lines.append(
-            f"| {backend} | {r.get('variant', '')} | {r['batch']} | {_fmt(r['steps_per_s'])} | "
+            f"| {backend_label(r)} | {r.get('variant', '')} | {_count(r['batch'])} | {_fmt(r['steps_per_s'])} | "
             f"{_fmt(r['robot_s_per_s'])} | {compile_s} | {r['run_s']:.3g} | {measured} |"
         )
-    probes = result.get("cpu_mode_probe", [])
+    probes = [p for p in result.get("cpu_mode_probe", []) if p.get("steps_per_s") is not None]
+    probes = [p for p in probes if math.isfinite(p["steps_per_s"])]  # files of older versions wrote NaN
     if len(probes) > 1:
         rates = ", ".join(f"{p['mode']} {_fmt(p['steps_per_s'])}" for p in probes)
         lines += [
             "",
-            f"CPU mode probe (batch {probes[0]['batch']}, 4 s episodes, robot-steps/s): {rates}; rows use the fastest.",
+            f"C twin mode probe (batch {_count(probes[0]['batch'])}, {probes[0].get('episode_s', 4.096):g} s "
+            f"episodes, robot-steps/s): {rates}; its rows use the fastest.",
         ]
     lines += [
         "",
-        "Run: median of the steady-state calls of one whole episode of every world (CPU: one call; 'scaled': a "
-        "shorter episode, its time scaled to the full one). * compiled concurrently with the other programs "
-        f"(wall time under contention, an upper bound; all compiles took {result['compile']['wall_s']:.0f} s).",
+        "Run: the median of the steady-state calls of one whole episode of every world (C twin: one call; "
+        "'scaled': a shorter episode, its time scaled to the full one). * compiled concurrently with the other "
+        "programs (wall time under contention, an upper bound; all compiles took "
+        f"{result['compile']['wall_s']:.0f} s).",
     ]
-    lines += ["", "| batch | MJX / CPU |", "| ---: | ---: |"]
-    lines += [f"| {r['batch']} | {r['mjx_over_cpu']:.3g} |" for r in result["ratios"]]
-    crossing = result["crossover_batch"]
-    lines += ["", f"Crossover batch (MJX = CPU): {'none measured' if crossing is None else f'{crossing:.0f}'}.", ""]
+    lines += ["", *_ratio_lines(result), "", *_largest_lines(result), ""]
     lines += _experiment_lines(result) + [""] + _parity_lines(result.get("parity", {}))
     return "\n".join(lines) + "\n"
+
+
+def _ratio_lines(result: dict) -> list[str]:
+    """MJX's rate over each CPU row and over the best, batch by batch, and the crossover in words (from the
+    rows, so that files of older versions read the same)."""
+    from mjx_khepera.bench.throughput import crossover, ratios  # noqa: PLC0415 (it imports this module)
+
+    result = result | {"ratios": ratios(result["rows"]), "crossover": crossover(result["rows"])}
+    present = [b for b in ("xla_cpu", "cpu") if any(f"mjx_over_{b}" in r for r in result["ratios"])]
+    lines = ["| batch | " + " | ".join(f"MJX / {NAMES[b]}" for b in present) + " | best CPU row | MJX / best CPU |"]
+    lines.append("| ---: | " + "---: | " * len(present) + "--- | ---: |")
+    for r in result["ratios"]:
+        cells = [f"{r[f'mjx_over_{b}']:.3g}" if f"mjx_over_{b}" in r else "-" for b in present]
+        lines.append(
+            f"| {_count(r['batch'])} | "
+            + " | ".join(cells)
+            + f" | {NAMES[r['best_cpu']]} | {r['mjx_over_best_cpu']:.3g} |"
+        )
+    return (lines if result["ratios"] else ["No batch was measured on both MJX and a CPU row."]) + [
+        "",
+        crossover_sentence(result["crossover"]),
+    ]
+
+
+def crossover_sentence(c: dict) -> str:
+    """Where MJX overtakes the best CPU row, in words that say what the measured batches show."""
+    batches = ", ".join(_count(b) for b in c.get("batches", []))
+    if c["verdict"] == "crossed":
+        return f"Crossover (MJX as fast as the best CPU row): batch {_count(c['batch'])}, interpolated log-log."
+    if c["verdict"] == "mjx_faster_throughout":
+        return f"Crossover: not reached in the measured batches ({batches}): MJX beats the best CPU row at each."
+    if c["verdict"] == "cpu_faster_throughout":
+        return f"Crossover: not reached in the measured batches ({batches}): the best CPU row beats MJX at each."
+    if c["verdict"] == "mixed":
+        return f"Crossover: MJX leads at the smaller measured batches and trails at larger ones ({batches})."
+    return "Crossover: not measured (no batch ran on both MJX and a CPU row)."
+
+
+def _largest_lines(result: dict) -> list[str]:
+    rows = [r for r in result["rows"] if r["backend"] == "mjx" and "variant" not in r]
+    if not rows:
+        return ["MJX: not measured."]
+    largest, peak = max(rows, key=lambda r: r["batch"]), max(rows, key=lambda r: r["steps_per_s"])
+    line = f"Largest MJX batch measured: {_count(largest['batch'])}, {_fmt(largest['steps_per_s'])} robot-steps/s"
+    if peak is not largest:
+        line += f"; the highest rate, {_fmt(peak['steps_per_s'])}, at batch {_count(peak['batch'])}"
+    return [line + "."]
 
 
 def _experiment_lines(result: dict) -> list[str]:
@@ -109,10 +214,10 @@ def _experiment_lines(result: dict) -> list[str]:
     lines = [f"One generation ({g['mjx']['batch']} episodes + a PDE step per run): MJX {g['mjx']['run_s']:.3g} s "
              f"(compile {g['mjx']['compile_s']:.1f} s)"]  # fmt: skip
     if "cpu" in g:
-        lines[-1] += f", CPU {g['cpu']['run_s']:.3g} s"
+        lines[-1] += f", with the C twin's rollout {g['cpu']['run_s']:.3g} s"
     lines.append(f"One whole experiment ({e['work']}), {e['method']}: MJX {e['mjx']:.1f} s")
     if "cpu" in e:
-        lines[-1] += f", CPU {e['cpu']:.1f} s (estimated: generations x one generation)"
+        lines[-1] += f", with the C twin {e['cpu']:.1f} s (estimated: generations x one generation)"
     return [line + "." for line in lines]
 
 
@@ -138,23 +243,63 @@ def _parity_lines(p: dict) -> list[str]:
     return lines
 
 
-def plot(result: dict, path: Path) -> None:
-    """Robot-steps/s against batch, log-log, one line per backend; variants as points, counted in steps of the
-    main settings' timestep (robot time simulated), so that a longer timestep shows its real gain."""
-    from matplotlib.figure import Figure  # noqa: PLC0415 (matplotlib only when plotting)
+STYLES = {"mjx": ("o", "-"), "xla_cpu": ("s", "--"), "cpu": ("^", ":")}
 
-    fig = Figure(figsize=(6.4, 4.2), layout="constrained")
-    ax = fig.subplots()
-    for backend, label in (("mjx", f"MJX ({result['device']})"), ("cpu", f"CPU, {result['cpu_threads']} threads")):
-        rows = sorted(
-            (r for r in result["rows"] if r["backend"] == backend and "variant" not in r), key=lambda r: r["batch"]
-        )
-        if rows:
-            ax.plot([r["batch"] for r in rows], [r["steps_per_s"] for r in rows], "o-", label=label)
-    for r in (r for r in result["rows"] if "variant" in r):  # in robot time, so that a longer timestep compares
-        ax.plot(r["batch"], r["robot_s_per_s"] / result["settings"]["timestep_s"], "x", label=f"MJX {r['variant']}")
-    ax.set(xscale="log", yscale="log", xlabel="batch (episodes at once)", ylabel="robot-steps / s")
-    ax.set_title(f"{result['settings']['behaviour']}, {result['settings']['episode_s']:g} s episodes", fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+
+def plot(result: dict, path: Path) -> None:
+    """Left: robot-steps/s against batch, log-log, one line per backend (every measured point; hollow where the
+    episode was scaled), variants as crosses counted in steps of the main settings' timestep (robot time
+    simulated, so that a longer timestep shows its real gain). Right: MJX's rate over each CPU row's. Ticks at
+    the measured batches, in plain numbers."""
+    from matplotlib.figure import Figure  # noqa: PLC0415 (matplotlib only when plotting)
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator  # noqa: PLC0415
+
+    fig = Figure(figsize=(11.0, 4.4), layout="constrained")
+    left, right = fig.subplots(1, 2)
+    main = [r for r in _rows(result) if "variant" not in r]
+    for n, backend in enumerate(("mjx", "xla_cpu", "cpu")):
+        rows = sorted((r for r in main if r["backend"] == backend), key=lambda r: r["batch"])
+        if not rows:
+            continue
+        marker, line = STYLES[backend]
+        xs, ys = [r["batch"] for r in rows], [r["steps_per_s"] for r in rows]
+        left.plot(xs, ys, marker + line, color=f"C{n}", markersize=7, label=backend_label(rows[0]))
+        scaled = [(r["batch"], r["steps_per_s"]) for r in rows if r["scaled"]]
+        if scaled:
+            left.plot(*zip(*scaled), marker, color=f"C{n}", markerfacecolor="white", markersize=7, zorder=3)
+    variants = [r for r in result["rows"] if "variant" in r]
+    names = list(dict.fromkeys(r["variant"] for r in variants))
+    for r in variants:  # in robot time, so that a longer timestep compares
+        n = names.index(r["variant"])
+        rate = r["robot_s_per_s"] / result["settings"]["timestep_s"]
+        left.plot(r["batch"], rate, "x", color=f"C{3 + n}", label=f"MJX {r['variant']}" if r["batch"] == min(
+            v["batch"] for v in variants if v["variant"] == r["variant"]) else None)  # fmt: skip
+    if any(r["scaled"] for r in main):
+        left.plot([], [], "o", color="0.4", markerfacecolor="white", label="hollow: a shorter episode, scaled")
+    left.set(xscale="log", yscale="log", xlabel="batch (episodes at once)", ylabel="robot-steps / s")
+    left.set_title(
+        f"{result['settings']['behaviour']}, {result['settings']['episode_s']:g} s episodes, "
+        f"{result['cpu_count']}-core host",
+        fontsize=10,
+    )
+    left.legend(fontsize=8)
+    for b in (b for b in ("xla_cpu", "cpu") if any(f"mjx_over_{b}" in r for r in result["ratios"])):
+        points = [(r["batch"], r[f"mjx_over_{b}"]) for r in result["ratios"] if f"mjx_over_{b}" in r]
+        marker, line = STYLES[b]
+        right.plot(*zip(*points), marker + line, color="C1" if b == "xla_cpu" else "C2", label=f"MJX / {NAMES[b]}")
+    right.axhline(1.0, color="0.5", linewidth=0.8)
+    right.set(xscale="log", yscale="log", xlabel="batch (episodes at once)", ylabel="MJX's rate / the CPU row's")
+    right.yaxis.set_major_locator(FixedLocator([m * 10.0**e for e in range(-3, 5) for m in (1, 2, 5)]))
+    right.set_title(crossover_sentence(result["crossover"]).replace(": ", ":\n", 1), fontsize=9, wrap=True)
+    if result["ratios"]:
+        right.legend(fontsize=8)
+    batches = sorted({r["batch"] for r in result["rows"]})
+    for ax in (left, right):
+        ax.xaxis.set_major_locator(FixedLocator(batches))
+        ax.xaxis.set_minor_locator(NullLocator())
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: _count(x)))
+        rate = ax is left  # bound now: a lambda would see the loop's last axes
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _, rate=rate: _fmt(y) if rate else f"{y:g}"))
+        ax.yaxis.set_minor_formatter(FuncFormatter(lambda y, _: ""))
+        ax.grid(True, which="both", alpha=0.3)
     write_png(path, fig)

@@ -5,12 +5,13 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import functools
-import json
 import time
 from concurrent.futures import ThreadPoolExecutor
 
 import jax
 import jax.numpy as jnp
+import numpy as np
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
 from mujoco import mjx
 
 import pde
@@ -70,6 +71,15 @@ def robot_steps(cfg: EnvConfig, batch: int) -> int:
     return batch * cfg.sim.num_control_steps * cfg.sim.substeps
 
 
+def capped_episode(cfg: EnvConfig, batch: int, max_steps: float) -> EnvConfig:
+    """cfg, or with a shorter episode (whole control periods) where a batch's full one exceeds max_steps
+    robot-steps: the CPU rows time that and scale it to the full episode (the rate is per step either way)."""
+    if robot_steps(cfg, batch) <= max_steps:
+        return cfg
+    steps = max(1, int(max_steps // (batch * cfg.sim.substeps)))
+    return with_sim(cfg, episode_s=steps * cfg.sim.control_period)
+
+
 def compile_mjx(fn, *args) -> tuple[object, float]:
     """(compiled, seconds to lower and compile)."""
     start = time.perf_counter()
@@ -83,14 +93,28 @@ def timed(fn, *args) -> tuple[object, float]:
     return out, time.perf_counter() - start
 
 
-def evaluator_request(cfg: EnvConfig, model: mjx.Model, batch: int, record_every: int = 0, inputs=None):
+def evaluator_request(
+    cfg: EnvConfig, model: mjx.Model, batch: int, record_every: int = 0, inputs=None, mesh=None, placement=None
+):
     """(function, example arguments) to compile rollout.evaluate for `batch` worlds (inputs: genomes, worlds;
-    the config's traced settings are appended as the params argument)."""
+    the config's traced settings are appended as the params argument). mesh: split the batch over its devices
+    (rollout.evaluate's); placement: where the arguments live (a device or sharding; default JAX's device)."""
     if inputs is None:
         inputs = (genomes(jax.random.key(batch), batch, cfg), jax.tree.map(jnp.asarray, throughput_worlds(cfg, batch)))
     inputs = (*inputs, jax.tree.map(jnp.asarray, model_params(cfg)))
-    evaluate = functools.partial(rollout.evaluate, cfg=static_part(cfg), record_every=record_every)
-    return evaluate, (jax.random.key(0), model, *inputs)
+    evaluate = functools.partial(rollout.evaluate, cfg=static_part(cfg), record_every=record_every, mesh=mesh)
+    arguments = (jax.random.key(0), model, *inputs)
+    return evaluate, arguments if placement is None else jax.device_put(arguments, placement)
+
+
+def xla_cpu_placement(count: int) -> tuple[Mesh | None, object]:
+    """(mesh, placement) of the XLA:CPU rows: up to `count` of the host's XLA:CPU devices, the batch split over
+    them as the pipeline splits it over GPUs (rollout.evaluate's mesh), the arguments replicated on them."""
+    devices = jax.devices("cpu")[:count]
+    if len(devices) == 1:
+        return None, devices[0]
+    mesh = Mesh(np.array(devices), ("batch",))
+    return mesh, NamedSharding(mesh, PartitionSpec())
 
 
 def compile_all(cache: dict, requests: dict, concurrent: bool) -> None:
@@ -107,6 +131,7 @@ def compile_all(cache: dict, requests: dict, concurrent: bool) -> None:
         cache.update({key: (*compile_mjx(fn, *args), False) for key, (fn, args) in todo.items()})
 
 
-def _log(row: dict) -> dict:
-    print(json.dumps({k: (round(v, 4) if isinstance(v, float) else v) for k, v in row.items()}), flush=True)
+def _log(row: dict, line: str) -> dict:
+    """Print one measurement's line as it is made (bench.report's words); return its row."""
+    print(line, flush=True)
     return row

@@ -1,5 +1,6 @@
-"""Throughput rows: steady-state MJX episodes against the CPU version (MuJoCo C on all cores), batch by batch,
-the CPU's fastest mode, the MJX/CPU ratios and where the lines cross; MJX model-option variants."""
+"""Throughput rows: steady-state MJX episodes on JAX's default device, the same program on XLA:CPU over every core,
+and the C twin (MuJoCo C on all cores) in its fastest mode, batch by batch; MJX's rate over each CPU row and over
+the best of them, and where MJX overtakes the best; MJX model-option variants."""
 
 from __future__ import annotations
 
@@ -15,42 +16,50 @@ import numpy as np
 from mujoco import mjx
 
 from mjx_khepera import cpu
-from mjx_khepera.bench.setup import _log, genomes, robot_steps, throughput_worlds, timed, with_sim
+from mjx_khepera.bench.report import probe_line, row_line
+from mjx_khepera.bench.setup import _log, capped_episode, genomes, robot_steps, throughput_worlds, timed, with_sim
 from mjx_khepera.config import EnvConfig, apply_overrides, from_dict, to_dict
 from mjx_khepera.episode import rollout
 from mjx_khepera.sim.arena import compile_model
 from mjx_khepera.tasks import model_params
 
 
-def bench_mjx(cfg: EnvConfig, batch: int, reps: int, model: mjx.Model, compiled) -> tuple[dict, rollout.EpisodeStats]:
-    """Steady-state MJX episodes of `batch` worlds on the compiled evaluator (compiled, seconds, concurrent)."""
+def bench_mjx(
+    cfg: EnvConfig, batch: int, reps: int, model: mjx.Model, compiled, placement=None, full: EnvConfig | None = None
+) -> tuple[dict, rollout.EpisodeStats]:
+    """Steady-state episodes of `batch` worlds on the compiled evaluator (compiled, seconds, concurrent), its
+    arguments at `placement` (default: JAX's device; an XLA:CPU placement makes an "xla_cpu" row). full: the
+    config whose episode a shorter `cfg` stands in for (its run time is scaled to it)."""
     compiled, compile_s, concurrent = compiled
+    full = cfg if full is None else full
     key = jax.random.key(batch)
     worlds = jax.tree.map(jnp.asarray, throughput_worlds(cfg, batch))
-    inputs = jax.device_put((genomes(key, batch, cfg), worlds, jax.tree.map(jnp.asarray, model_params(cfg))))
-    (stats, _), first_s = timed(compiled, key, model, *inputs)
-    runs = [timed(compiled, jax.random.fold_in(key, r), model, *inputs)[1] for r in range(reps)]
-    run_s = statistics.median(runs)
-    row = {"backend": "mjx", "batch": batch, "steps_per_s": robot_steps(cfg, batch) / run_s, "compile_s": compile_s}
-    row |= {"run_s": run_s, "first_call_s": first_s, "episode_s": cfg.sim.episode_s, "scaled": False, "reps": reps}
+    inputs = (genomes(key, batch, cfg), worlds, jax.tree.map(jnp.asarray, model_params(cfg)))
+    model, inputs = jax.device_put((model, inputs), placement)
+    call = lambda k: compiled(jax.device_put(k, placement), model, *inputs)  # noqa: E731
+    (stats, _), first_s = timed(call, key)
+    run_s = statistics.median([timed(call, jax.random.fold_in(key, r))[1] for r in range(reps)])
+    devices = sorted(jax.tree.leaves(inputs)[0].devices(), key=lambda d: d.id)
+    backend = "xla_cpu" if devices[0].platform == "cpu" and placement is not None else "mjx"
+    row = {"backend": backend, "batch": batch, "steps_per_s": robot_steps(cfg, batch) / run_s, "compile_s": compile_s}
+    row |= {"run_s": run_s * full.sim.num_control_steps / cfg.sim.num_control_steps, "first_call_s": first_s}
+    row |= {"episode_s": cfg.sim.episode_s, "scaled": cfg.sim.episode_s < full.sim.episode_s, "reps": reps}
+    row |= {"device": devices[0].device_kind, "devices": len(devices), "platform": devices[0].platform}
     return row | {"compile_concurrent": concurrent}, jax.tree.map(np.asarray, stats)
 
 
 def bench_cpu(cfg: EnvConfig, batch: int, sim: cpu.CpuSim, max_steps: float) -> tuple[dict, rollout.EpisodeStats]:
-    """One call of the CPU version; a shorter episode (whole control periods) where the full one is too long."""
-    steps = cfg.sim.num_control_steps
-    if robot_steps(cfg, batch) > max_steps:
-        steps = max(1, int(max_steps // (batch * cfg.sim.substeps)))
-    short = with_sim(cfg, episode_s=steps * cfg.sim.control_period)
+    """One call of the C twin; a shorter episode (whole control periods) where the full one is too long."""
+    short = capped_episode(cfg, batch, max_steps)
     worlds = throughput_worlds(cfg, batch)
     population = jax.tree.map(np.asarray, genomes(jax.random.key(batch), batch, cfg))
     start = time.perf_counter()
     stats, _ = cpu.evaluate(batch, sim, population, worlds, model_params(short), short)
     run_s = time.perf_counter() - start
-    scaled = steps < cfg.sim.num_control_steps
+    scaled = short.sim.num_control_steps < cfg.sim.num_control_steps
     row = {"backend": "cpu", "batch": batch, "steps_per_s": robot_steps(short, batch) / run_s, "compile_s": 0.0}
-    row |= {"run_s": run_s * (cfg.sim.num_control_steps / steps), "first_call_s": run_s, "reps": 1}
-    row |= {"episode_s": short.sim.episode_s, "scaled": scaled, "threads": sim.nthread, "mode": sim.mode}
+    row |= {"run_s": run_s * cfg.sim.num_control_steps / short.sim.num_control_steps, "first_call_s": run_s}
+    row |= {"episode_s": short.sim.episode_s, "scaled": scaled, "threads": sim.nthread, "mode": sim.mode, "reps": 1}
     return row, None if scaled else stats
 
 
@@ -64,9 +73,10 @@ def choose_cpu_sim(cfg: EnvConfig, args: argparse.Namespace) -> tuple[cpu.CpuSim
         start = time.perf_counter()
         sim = cpu.make_sim(cfg, args.cpu_threads, mode, args.cpu_ls_iterations, args.cpu_min_chunk)
         setup_s = time.perf_counter() - start
-        rate = bench_cpu(probe, batch, sim, math.inf)[0]["steps_per_s"] if len(modes) > 1 else math.nan
-        probes.append(_log({"mode": mode, "batch": batch, "steps_per_s": rate, "setup_s": setup_s}))
-        if best is None or rate > best[1]:
+        rate = bench_cpu(probe, batch, sim, math.inf)[0]["steps_per_s"] if len(modes) > 1 else None
+        probe_row = {"mode": mode, "batch": batch, "episode_s": probe.sim.episode_s, "steps_per_s": rate}
+        probes.append(_log(probe_row | {"setup_s": setup_s}, probe_line(probe_row | {"setup_s": setup_s})))
+        if best is None or (rate or 0.0) > (best[1] or 0.0):
             if best is not None:
                 cpu.close_sim(best[0])
             best = (sim, rate)
@@ -75,24 +85,48 @@ def choose_cpu_sim(cfg: EnvConfig, args: argparse.Namespace) -> tuple[cpu.CpuSim
     return best[0], probes
 
 
-def crossover(rows: list[dict]) -> float | None:
-    """The batch where MJX's steps/s first equals the CPU's, log-log interpolated between measured batches."""
-    mjx_rate = {r["batch"]: r["steps_per_s"] for r in rows if r["backend"] == "mjx" and "variant" not in r}
-    cpu_rate = {r["batch"]: r["steps_per_s"] for r in rows if r["backend"] == "cpu"}
-    common = sorted(set(mjx_rate) & set(cpu_rate))
-    ratio = [math.log(mjx_rate[b] / cpu_rate[b]) for b in common]
-    if not common or ratio[0] >= 0:
-        return float(common[0]) if common else None
-    for (b0, r0), (b1, r1) in zip(zip(common, ratio), zip(common[1:], ratio[1:])):
-        if r0 < 0 <= r1:
-            return float(math.exp(math.log(b0) + (math.log(b1) - math.log(b0)) * -r0 / (r1 - r0)))
-    return None
+CPU_BACKENDS = ("xla_cpu", "cpu")  # the rows MJX is measured against
+
+
+def _rates(rows: list[dict]) -> dict[str, dict[int, float]]:
+    """backend -> batch -> robot-steps/s of the main rows (variants left out)."""
+    rates: dict[str, dict[int, float]] = {}
+    for r in (r for r in rows if "variant" not in r):
+        rates.setdefault(r["backend"], {})[r["batch"]] = r["steps_per_s"]
+    return rates
 
 
 def ratios(rows: list[dict]) -> list[dict]:
-    mjx_rate = {r["batch"]: r["steps_per_s"] for r in rows if r["backend"] == "mjx" and "variant" not in r}
-    cpu_rate = {r["batch"]: r["steps_per_s"] for r in rows if r["backend"] == "cpu"}
-    return [{"batch": b, "mjx_over_cpu": mjx_rate[b] / cpu_rate[b]} for b in sorted(set(mjx_rate) & set(cpu_rate))]
+    """At each batch where MJX and a CPU row both ran: MJX's rate over each CPU row's and over the best one's."""
+    rates = _rates(rows)
+    mjx_rate, out = rates.get("mjx", {}), []
+    for batch in sorted(mjx_rate):
+        cpu_rates = {b: rates[b][batch] for b in CPU_BACKENDS if batch in rates.get(b, {})}
+        if not cpu_rates:
+            continue
+        best = max(cpu_rates, key=cpu_rates.get)
+        row = {"batch": batch, "best_cpu": best, "mjx_over_best_cpu": mjx_rate[batch] / cpu_rates[best]}
+        out.append(row | {f"mjx_over_{b}": mjx_rate[batch] / rate for b, rate in cpu_rates.items()})
+    return out
+
+
+def crossover(rows: list[dict]) -> dict:
+    """Where MJX's rate first equals the best CPU row's: {"batch": the batch, log-log interpolated between the
+    measured batches that bracket it, or None; "verdict": "crossed", "mjx_faster_throughout",
+    "cpu_faster_throughout", "mixed" or "not_measured"; "batches": the batches compared}."""
+    compared = ratios(rows)
+    batches = [r["batch"] for r in compared]
+    logs = [math.log(r["mjx_over_best_cpu"]) for r in compared]
+    out = {"batch": None, "batches": batches}
+    if not compared:
+        return out | {"verdict": "not_measured"}
+    for (b0, r0), (b1, r1) in zip(zip(batches, logs), zip(batches[1:], logs[1:])):
+        if r0 < 0 <= r1:
+            batch = math.exp(math.log(b0) + (math.log(b1) - math.log(b0)) * -r0 / (r1 - r0))
+            return out | {"batch": float(batch), "verdict": "crossed"}
+    if min(logs) >= 0 or max(logs) < 0:
+        return out | {"verdict": "mjx_faster_throughout" if min(logs) >= 0 else "cpu_faster_throughout"}
+    return out | {"verdict": "mixed"}  # MJX ahead at small batches and behind at large ones
 
 
 def parse_variants(text: str) -> list[tuple[str, list[str]]]:
@@ -135,5 +169,5 @@ def bench_variants(variants: list, args: argparse.Namespace, cache: dict) -> lis
         for batch in (int(b) for b in args.variant_batches.split(",")):
             row, _ = bench_mjx(variant, batch, args.reps, model, cache[(name, batch)])
             row |= {"variant": name, "overrides": overrides, "robot_s_per_s": row["steps_per_s"] * variant.sim.timestep}
-            rows.append(_log(row))
+            rows.append(_log(row, row_line(row)))
     return rows

@@ -1,40 +1,53 @@
 """The throughput benchmark keeps working: `--quick` runs on 2 CPU cores and writes the promised JSON schema,
-Markdown table and plot; the crossover is interpolated where the ratio changes sign."""
+Markdown table and plot, with MJX, XLA:CPU and C twin rows and labelled lines on stdout; the crossover against the
+best CPU row is interpolated where the ratio changes sign and said to be out of range where it does not; every
+option documents itself; a large run without a GPU is announced."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 
 import pytest
 
-from mjx_khepera.bench.__main__ import main
-from mjx_khepera.bench.throughput import crossover
+from mjx_khepera.bench.__main__ import build_parser, main
+from mjx_khepera.bench.report import crossover_sentence, markdown
+from mjx_khepera.bench.runner import cpu_only_notice
+from mjx_khepera.bench.throughput import crossover, ratios
 
 
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench") / "quick.json"
-    assert main(["--quick", "--out", str(out)]) == 0
-    return out, json.loads(out.read_text())
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert main(["--quick", "--out", str(out)]) == 0
+    return out, json.loads(out.read_text()), printed.getvalue()
 
 
 @pytest.mark.slow
 def test_quick_writes_json_table_and_plot(quick):
-    out, _ = quick
-    assert out.with_suffix(".md").read_text().startswith("# Throughput")
+    out, _, _ = quick
+    text = out.with_suffix(".md").read_text()
+    assert text.startswith("# Throughput") and "| XLA:CPU" in text and "| C twin" in text
     assert out.with_suffix(".png").read_bytes()[:4] == b"\x89PNG"
 
 
 @pytest.mark.slow
 def test_quick_json_schema(quick):
-    _, result = quick
-    assert isinstance(result["device"], str) and result["cpu_threads"] >= 1
+    _, result, _ = quick
+    assert isinstance(result["device"], str) and result["cpu_threads"] >= 1 and result["xla_cpu_devices"] >= 1
     assert {"jax", "mujoco", "mujoco_mjx"} <= set(result["versions"])
     assert {"timestep_s", "control_period_s", "episode_s", "solver_iterations"} <= set(result["settings"])
     backends = {row["backend"] for row in result["rows"]}
-    assert backends == {"mjx", "cpu"}
+    assert backends == {"mjx", "xla_cpu", "cpu"}
     for row in result["rows"]:
         assert isinstance(row["batch"], int) and row["steps_per_s"] > 0 and row["compile_s"] >= 0
+    (ratio,) = result["ratios"]  # batch 30 ran on all three
+    assert ratio["batch"] == 30 and ratio["best_cpu"] in ("xla_cpu", "cpu")
+    assert ratio["mjx_over_best_cpu"] == pytest.approx(min(ratio["mjx_over_xla_cpu"], ratio["mjx_over_cpu"]))
+    assert result["crossover"]["verdict"] in ("mjx_faster_throughout", "cpu_faster_throughout")
     assert set(result["paper_experiment_s"]) >= {"mjx", "cpu"}
     assert all(result["paper_experiment_s"][k] > 0 for k in ("mjx", "cpu"))
     assert result["generation"]["mjx"]["run_s"] > 0 and result["generation"]["cpu"]["run_s"] > 0
@@ -43,9 +56,66 @@ def test_quick_json_schema(quick):
     assert paired["trajectory"]["contact_free_max_position_m"] < 1e-4
 
 
-def test_crossover_interpolates_in_log_log():
-    rows = [{"backend": "mjx", "batch": b, "steps_per_s": r} for b, r in ((30, 1.0), (300, 10.0), (3000, 100.0))]
-    rows += [{"backend": "cpu", "batch": b, "steps_per_s": r} for b, r in ((30, 10.0), (300, 10.0), (3000, 10.0))]
-    assert crossover(rows) == pytest.approx(300.0)
-    rows[0]["steps_per_s"] = 20.0
-    assert crossover(rows) == 30.0
+@pytest.mark.slow
+def test_quick_prints_labelled_lines(quick):
+    *_, printed = quick
+    lines = printed.strip().splitlines()
+    assert lines and not any(line.lstrip().startswith(("{", "[")) or "NaN" in line for line in lines), printed
+    for label in ("MJX (", "XLA:CPU (", "C twin (", "one generation with MJX", "wrote "):
+        assert any(line.startswith(label) for line in lines), (label, printed)
+
+
+def _rows(mjx, xla_cpu, cpu, batches=(30, 300, 3000)):
+    rows = []
+    for backend, rates in (("mjx", mjx), ("xla_cpu", xla_cpu), ("cpu", cpu)):
+        rows += [{"backend": backend, "batch": b, "steps_per_s": r} for b, r in zip(batches, rates)]
+    return rows
+
+
+def test_crossover_interpolates_in_log_log_against_the_best_cpu_row():
+    rows = _rows(mjx=(1.0, 10.0, 100.0), xla_cpu=(10.0, 10.0, 10.0), cpu=(5.0, 5.0, 5.0))
+    assert crossover(rows)["batch"] == pytest.approx(300.0) and crossover(rows)["verdict"] == "crossed"
+    best = [r["best_cpu"] for r in ratios(rows)]
+    assert best == ["xla_cpu"] * 3 and ratios(rows)[2]["mjx_over_cpu"] == pytest.approx(20.0)
+
+
+def test_crossover_outside_the_measured_batches_is_said_so():
+    rows = _rows(mjx=(20.0, 30.0, 40.0), xla_cpu=(10.0, 10.0, 10.0), cpu=(5.0, 5.0, 5.0))
+    found = crossover(rows)
+    assert found["batch"] is None and found["verdict"] == "mjx_faster_throughout"
+    assert "not reached in the measured batches (30, 300, 3 000)" in crossover_sentence(found)
+    slower = crossover(_rows(mjx=(1.0, 2.0, 3.0), xla_cpu=(10.0,) * 3, cpu=(5.0,) * 3))
+    assert slower["batch"] is None and slower["verdict"] == "cpu_faster_throughout"
+
+
+def test_every_option_has_help_and_its_default_is_shown():
+    parser = build_parser()
+    for action in parser._actions:
+        if action.option_strings and action.dest != "help":
+            assert action.help, action.dest
+    text = " ".join(parser.format_help().split())  # as wrapped at any width
+    assert "(default: 300,3000,30000,100000)" in text and "(default: 60.0)" in text
+    assert "None" not in text and parser.description.splitlines()[0].endswith(".")
+
+
+def test_a_large_run_without_a_gpu_is_announced_and_a_quick_one_is_not():
+    parser = build_parser()
+    full = parser.parse_args(["--out", "b.json"])
+    full.xla_cpu_batches = full.cpu_batches
+    notice = cpu_only_notice(full)
+    assert notice is not None and "100 000" in notice and "--quick" in notice
+    small = parser.parse_args(["--out", "b.json", "--batches", "30", "--cpu-batches", "30", "--episode-s", "1.28"])
+    small.xla_cpu_batches = small.cpu_batches
+    assert cpu_only_notice(small) is None
+    quick = parser.parse_args(["--out", "b.json", "--quick"])
+    quick.xla_cpu_batches = quick.cpu_batches
+    assert cpu_only_notice(quick) is None
+
+
+def test_markdown_reads_a_file_of_the_previous_version():
+    """Committed results (benchmarks/h100.json) predate the XLA:CPU rows: the table still reads them."""
+    from pathlib import Path
+
+    old = json.loads((Path(__file__).parents[2] / "benchmarks" / "h100.json").read_text())
+    text = markdown(old)
+    assert "| C twin" in text and "Crossover" in text
