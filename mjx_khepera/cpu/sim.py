@@ -25,7 +25,7 @@ from mujoco import rollout as mj_rollout
 from mjx_khepera.config import EnvConfig
 from mjx_khepera.cpu.cores import MODES, available_cores
 from mjx_khepera.sim.arena import box_clearance, compile_model
-from mjx_khepera.sim.env import ROBOT_GEOM, wedged
+from mjx_khepera.sim.env import ROBOT_GEOM, WEDGE_COSINE
 
 _MOCAP = int(mujoco.mjtState.mjSTATE_MOCAP_POS)
 _QPOS, _QVEL = slice(1, 4), slice(4, 7)  # in a FULLPHYSICS state: time, qpos (3), qvel (3)
@@ -160,26 +160,54 @@ def resolve(
     """env.resolve for a batch with MuJoCo C's collision detection: the poses (B, 3) after kinematic moves from qpos
     to moved against each world's walls (obstacle centres mocap (B, 1, 3 n), the same as boxes (B, 4 + n, 4)),
     and which moves were blocked; wedge_rule (B,) bool per world (env.resolve). Only the worlds whose body
-    (radius) comes near a box ask MuJoCo, one by one."""
-    model, data = models[0], stepper.datas[0]
-    robot = model.geom(ROBOT_GEOM).id
+    (radius) comes near a box ask MuJoCo, one C call each (`near_contacts`); what follows from the contacts is
+    numpy over all of them at once."""
     out, blocked = moved.copy(), np.zeros(moved.shape[0], bool)
-    near = box_clearance(moved[:, :2], boxes) < radius + NEAR_M  # the others touch nothing
-    for i in np.flatnonzero(near):
-        data.qpos[:] = moved[i]
-        data.mocap_pos[:] = mocap[i, 0].reshape(-1, 3)
+    index = np.flatnonzero(box_clearance(moved[:, :2], boxes) < radius + NEAR_M)  # the others touch nothing
+    if index.size == 0:
+        return out, blocked
+    touching, push = near_contacts(stepper, models[0], mocap[index], moved[index])
+    hit = touching.any(-1)
+    if mode == "stop":
+        out[index[hit], :2], blocked[index[hit]] = qpos[index[hit], :2], True
+        return out, blocked
+    mean_push = push.sum(1) / np.maximum(touching.sum(-1), 1)[:, None]  # Webots averages the pushes
+    stuck = np.asarray(wedge_rule, bool)[index] & wedged_each(touching, push)
+    slid = np.where(stuck[:, None], qpos[index, :2], moved[index, :2] + mean_push)
+    out[index, :2] = np.where(hit[:, None], slid, moved[index, :2])
+    return out, blocked
+
+
+def near_contacts(stepper: Stepper, model: mujoco.MjModel, mocap: np.ndarray, poses: np.ndarray):
+    """MuJoCo C's contacts of the robot at each pose (K, 3) (obstacle centres mocap (K, 1, 3 n)), padded to the
+    most any pose has: (penetrating (K, C) bool, push (K, C, 2) m out of each along its normal, zero where not
+    penetrating), as env.contacts gives them for one pose."""
+    data, robot = stepper.datas[0], model.geom(ROBOT_GEOM).id
+    found = []
+    for pose, centres in zip(poses, mocap):
+        data.qpos[:] = pose
+        data.mocap_pos[:] = centres[0].reshape(-1, 3)
         mujoco.mj_kinematics(model, data)
         mujoco.mj_collision(model, data)
-        touching = [c for c in data.contact[: data.ncon] if c.dist < 0.0]
-        if not touching:
-            continue
-        if mode == "stop":
-            out[i, :2], blocked[i] = qpos[i, :2], True
-            continue
-        pushes = np.array([(-1.0 if c.geom[0] == robot else 1.0) * -c.dist * c.frame[:2] for c in touching])
-        stuck = wedge_rule[i] and wedged(np, np.ones(len(pushes), bool), pushes)
-        out[i, :2] = qpos[i, :2] if stuck else out[i, :2] + np.mean(pushes, axis=0)  # Webots averages the pushes
-    return out, blocked
+        contact = data.contact  # arrays over the data.ncon contacts: no Python object per contact
+        found.append((contact.dist.copy(), contact.geom[:, 0].copy(), contact.frame[:, :2].copy()))
+    width = max(1, max(len(dist) for dist, _, _ in found))
+    dist, side, normal = (
+        np.full((len(found), width), np.inf),
+        np.ones((len(found), width)),
+        np.zeros((len(found), width, 2)),
+    )
+    for k, (d, g, n) in enumerate(found):
+        dist[k, : len(d)], side[k, : len(d)], normal[k, : len(d)] = d, np.where(g == robot, -1.0, 1.0), n
+    touching = dist < 0.0  # the normal points from geom 1 to geom 2
+    return touching, (side * -np.where(touching, dist, 0.0))[..., None] * normal
+
+
+def wedged_each(touching: np.ndarray, push: np.ndarray) -> np.ndarray:
+    """env.wedged for each of K poses at once: touching (K, C), push (K, C, 2) -> (K,) bool."""
+    unit = push / np.maximum(np.linalg.norm(push, axis=-1, keepdims=True), 1e-12)
+    cosine = unit @ np.swapaxes(unit, -1, -2)
+    return np.any((cosine < WEDGE_COSINE) & touching[:, :, None] & touching[:, None, :], axis=(1, 2))
 
 
 def physics_step(stepper: Stepper, models: list, mocap: np.ndarray, qpos, qvel, warmstart, timestep: float):

@@ -211,3 +211,20 @@ def test_a_wedged_robot_keeps_its_place_on_both_backends():
     # paths may part by up to a slide step (2.6 mm), as at any contact (the tests above compare contact-free
     # paths).
     np.testing.assert_allclose(cpu_path[0, -1, :2], mjx_path[0, -1, :2], atol=3e-3)
+
+
+def test_batched_wedge_test_is_env_wedged_pose_by_pose():
+    """cpu.sim.wedged_each (the batch of near-wall poses at once) against env.wedged, one pose at a time: opposed
+    pushes, a corner's perpendicular ones, a single push, padding that touches nothing."""
+    from mjx_khepera.cpu.sim import wedged_each
+    from mjx_khepera.sim.env import wedged
+
+    rng = np.random.default_rng(0)
+    push = rng.normal(size=(200, 4, 2)) * 1e-3
+    touching = rng.random((200, 4)) < 0.6
+    push = np.where(touching[..., None], push, 0.0)
+    push[0, :2], touching[0] = [[1e-3, 0], [-1e-3, 0]], [True, True, False, False]  # a 50 mm gap's two sides
+    push[1, :2], touching[1] = [[1e-3, 0], [0, 1e-3]], [True, True, False, False]  # a corner slides
+    expected = [wedged(np, touching[k], push[k]) for k in range(len(push))]
+    np.testing.assert_array_equal(wedged_each(touching, push), expected)
+    assert expected[0] and not expected[1] and 0 < sum(expected) < len(expected)
