@@ -39,6 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m mjx_khepera.bench", description=__doc__, formatter_class=_HelpFormatter)
     cores = available_cores()
     p.add_argument("--out", required=True, type=Path, help="the JSON file to write; FILE.md and FILE.png go beside it")
+    p.add_argument("--overwrite", action="store_true", help="replace FILE (and FILE.md, FILE.png) if it exists")
     p.add_argument("--quick", action="store_true", help="tiny sizes for CI: about a minute on 2 CPU cores")
     rows = p.add_argument_group("batches and episodes")
     rows.add_argument("--batches", default="300,3000,30000,100000", help="MJX batch sizes, comma separated")
@@ -124,6 +125,8 @@ def check(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
     blocked = unwritable_ancestor(args.out.absolute().parent)
     if blocked is not None:
         parser.error(f"--out {args.out}: {blocked} is not a writable folder")
+    if args.out.exists() and not args.overwrite:
+        parser.error(f"--out {args.out}: exists; pass --overwrite to replace it")
     from mjx_khepera.bench.setup import env_config  # noqa: PLC0415 (after --help: JAX takes a moment)
     from mjx_khepera.config import ConfigError  # noqa: PLC0415
     from mjx_khepera.tasks import get  # noqa: PLC0415

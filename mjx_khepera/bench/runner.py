@@ -39,9 +39,10 @@ from mjx_khepera.config import EnvConfig
 from mjx_khepera.files import write_json, write_text
 from mjx_khepera.sim.arena import mjx_model
 
-# Robot-steps per second per core of the JAX program and the C twin on a 2-core development CPU (Intel Xeon,
-# shared; benchmarks/NOTES.md), for the time a run without a GPU is announced to take: an estimate, not a promise.
-CPU_RATE_PER_CORE = 0.1e6
+# Robot-steps per second per core of the JAX program on XLA:CPU and of the C twin, about what a shared 2-core
+# development CPU (AMD EPYC) gave at batches 30-300 (benchmarks/NOTES.md): for the time a run without a GPU is
+# announced to take, an estimate, not a promise.
+CPU_RATE_PER_CORE = 0.05e6
 
 
 def _sizes(text: str | None) -> list[int]:

@@ -119,3 +119,11 @@ def test_markdown_reads_a_file_of_the_previous_version():
     old = json.loads((Path(__file__).parents[2] / "benchmarks" / "h100.json").read_text())
     text = markdown(old)
     assert "| C twin" in text and "Crossover" in text
+
+
+def test_an_existing_result_is_kept_unless_overwrite_is_asked_for(tmp_path, capsys):
+    out = tmp_path / "b.json"
+    out.write_text("{}")
+    with pytest.raises(SystemExit) as stop:
+        main(["--quick", "--out", str(out)])
+    assert stop.value.code == 2 and "--overwrite" in capsys.readouterr().err and out.read_text() == "{}"
