@@ -70,7 +70,7 @@ def backend_label(row: dict) -> str:
     if row["backend"] == "cpu":
         return f"C twin ({row['threads']} {row['mode']})"
     if row["backend"] == "xla_cpu":
-        return f"XLA:CPU ({row['devices']} devices)"
+        return f"XLA:CPU ({row['devices']} device{'s' if row['devices'] > 1 else ''})"
     return f"MJX ({row.get('device', 'JAX default device')})"
 
 
