@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from mjx_khepera.config import ExperimentConfig, moving_source_config, shift_names
 from mjx_khepera.evolution.algorithms import algorithm_of
@@ -250,26 +251,27 @@ def write_plots(out: Path, summary: dict, trajectories: dict, cfg: ExperimentCon
     plots.save(plots.plot_hypervolume(hypervolume, reference=reference).figure, out / "hypervolume.png")
     labels = trajectories.get("labels", {})
     shown, tested = len(trajectories["tests"]), sum(row["controllers"] for row in summary["tests"]["trials"])
-    title = f"Tests in the evolution environment:\n{shown} of {tested} tested controllers"
+    some = f"the {shown} fittest of {tested}" if shown < tested else f"all {tested}"
+    title = f"Tests in the evolution environment:\n{some} tested controllers"
     title += "\n(as many as evaluation.num_trajectories)" if shown < tested else ""
     tests = [("", make_world(cfg.env, obstacles=False), trajectories["tests"])]
     _paths_figure(out / "paths_tests.png", cfg, tests, labels.get("tests"), title)
     if "start_positions" in trajectories:
         panels = [(f"start {name}", make_world(cfg.env, start=name, obstacles=False), paths)
                   for name, paths in trajectories["start_positions"]]  # fmt: skip
-        title = "Robustness: other start positions (one controller, named in the legend)"
+        title = "Robustness: other start positions (the fittest tested controller)"
         _paths_figure(out / "paths_start_positions.png", cfg, panels, labels.get("robustness"), title)
     if "obstacles" in trajectories:
         shifts = shift_names(cfg.evaluation.obstacle_shift_m)
         panels = [(f"{name}: {SHIFT_WORDS[name[:2]] if name != 'original' else 'in place'}",
                    make_world(cfg.env, obstacle_shift=shifts[name]), paths)
                   for name, paths in trajectories["obstacles"]]  # fmt: skip
-        title = "Robustness: obstacles moved (one controller, named in the legend)\n"
+        title = "Robustness: obstacles moved (the fittest tested controller)\n"
         title += "in the paper's Webots axes, X is our y (up) and Z our -x (left)"
         _paths_figure(out / "paths_obstacles.png", cfg, panels, labels.get("robustness"), title)
     if "moving_source" in trajectories:
         moving = moving_source_config(cfg)
-        panels = [("moving source", make_world(moving.env, obstacles=False), trajectories["moving_source"])]
+        panels = [("", make_world(moving.env, obstacles=False), trajectories["moving_source"])]
         title = f"Robustness: a source that moves every {moving.env.arena.source_period_s:g} s"
         _paths_figure(out / "paths_moving_source.png", moving, panels, labels.get("moving_source"), title)
 
