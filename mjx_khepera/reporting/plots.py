@@ -162,7 +162,7 @@ def paths_figure(
     own_column = bool(labels) and rows * columns == len(panels)
     ratios = [1.0] * columns + ([0.95] if own_column else [])
     width = 3.7 * sum(ratios)
-    fig = Figure(figsize=(width, 3.9 * rows + 0.3 * (title.count("\n") + 1)), layout="constrained")
+    fig = Figure(figsize=(width, 3.9 * rows + 0.35 * (title.count("\n") + 1) + 0.15), layout="constrained")
     grid = fig.subplots(rows, len(ratios), squeeze=False, gridspec_kw={"width_ratios": ratios})
     axes = list(grid[:, :columns].ravel())
     for ax, (name, world, paths) in zip(axes, panels):
