@@ -20,6 +20,7 @@ from pde.params import PARENT_SELECTIONS  # JAX-free: the config still loads wit
 
 ROBUSTNESS_TESTS = ("start_positions", "obstacles", "moving_source")
 START_SAMPLINGS = ("episode", "generation", "run")
+NSGA2_TOURNAMENTS = ("dominance", "rank")  # pde.baselines.nsga2.TOURNAMENTS (which imports JAX)
 TESTED_CONTROLLERS = ("front", "paper", "population")
 HELD_OUT_FROM = 1000  # seeds 0-999 select model choices; 1000 and up are held out (see ExperimentConfig.seed)
 
@@ -36,8 +37,8 @@ PAPER_OBSTACLES = (
 class OptimiserConfig:
     """Paper Table 1 and Section III; see `pde.PDEParams` for the optimiser's own choices."""
 
-    algorithm: str = "pde"  # a registered algorithm (mjx_khepera.evolution.algorithms): pde, es, weighted_de,
-    # evosax_open_es, evosax_cma_es, evosax_snes (the evosax extra)
+    algorithm: str = "pde"  # a registered algorithm (mjx_khepera.evolution.algorithms): pde, nsga2, es,
+    # weighted_de, evosax_open_es, evosax_cma_es, evosax_snes (the evosax extra)
     generations: int = 100  # Table 1
     population: int = 30  # Table 1
     repeats: int = 10  # Table 1: "Number of Repeated Simulations", run as one batch
@@ -65,6 +66,15 @@ class OptimiserConfig:
     es_learning_rate: float = 0.03
     es_weight_decay: float = 0.0
     hidden_weight: float = 0.01
+    # NSGA-II (optimiser.algorithm nsga2): pymoo 0.6's NSGA2 defaults (SBX prob 0.9 and eta 15, polynomial
+    # mutation eta 20; pde.baselines.nsga2 lists the rest), binary tournaments by Pareto dominance (pymoo) or by
+    # "rank" (Deb 2002), the weights and biases in [-nsga2_weight_bound, nsga2_weight_bound] (choice: 10, where a
+    # logistic unit on inputs of order 1 saturates). min_hidden applies to its children as to PDE's.
+    nsga2_weight_bound: float = 10.0
+    nsga2_crossover_prob: float = 0.9
+    nsga2_crossover_eta: float = 15.0
+    nsga2_mutation_eta: float = 20.0
+    nsga2_tournament: str = "dominance"
 
     def validate(self, path: str) -> None:
         if not isinstance(self.algorithm, str) or not self.algorithm:
@@ -91,6 +101,15 @@ class OptimiserConfig:
         for name in ("es_weight_decay", "hidden_weight"):
             if not 0 <= getattr(self, name) < float("inf"):
                 raise ConfigError(f"{path}.{name}: must be a number >= 0, got {getattr(self, name)}")
+        for name in ("nsga2_weight_bound", "nsga2_crossover_eta", "nsga2_mutation_eta"):
+            if not 0 < getattr(self, name) < float("inf"):
+                raise ConfigError(f"{path}.{name}: must be a positive number, got {getattr(self, name)}")
+        if not 0.0 <= self.nsga2_crossover_prob <= 1.0:
+            raise ConfigError(f"{path}.nsga2_crossover_prob: must be in [0, 1], got {self.nsga2_crossover_prob}")
+        if self.nsga2_tournament not in NSGA2_TOURNAMENTS:
+            raise ConfigError(
+                f"{path}.nsga2_tournament: {self.nsga2_tournament!r} is not one of {list(NSGA2_TOURNAMENTS)}"
+            )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -307,6 +326,11 @@ SWEEPABLE_OPTIMISER = (
     "es_sigma",
     "es_learning_rate",
     "es_weight_decay",
+    "nsga2_weight_bound",
+    "nsga2_crossover_prob",
+    "nsga2_crossover_eta",
+    "nsga2_mutation_eta",
+    "nsga2_tournament",
     "episodes_per_evaluation",
     "start_sampling",
 )

@@ -19,16 +19,26 @@ from pde import baselines
 from pde.params import PARENT_SELECTIONS
 
 
+def _evaluated(state: Any, evaluated: pde.MaskedNetwork, objectives: Any) -> tuple[pde.MaskedNetwork, Any]:
+    del state
+    return evaluated, objectives
+
+
 @dataclasses.dataclass(frozen=True)
 class AlgorithmEntry:
     """name: `optimiser.algorithm`; algorithm: its pure functions; params_from(optimiser) -> its tunables;
-    check(optimiser, path) raises ConfigError for settings it cannot run; label: the reports' name."""
+    check(optimiser, path) raises ConfigError for settings it cannot run; label: the reports' name;
+    population_of(state, evaluated, objectives) -> (population, objectives): the run's population after a
+    generation, the members to test, from an `Evolution`'s state, evaluated members and their objectives (every
+    leaf with the leading repeat axis): the evaluated members for most algorithms; for NSGA-II, whose evaluated
+    members are offspring still to be judged, its survivors."""
 
     name: str
     algorithm: baselines.Algorithm
     params_from: Callable[[OptimiserConfig], Any]
     label: str
     check: Callable[[OptimiserConfig, str], None] = lambda optimiser, path: None
+    population_of: Callable[[Any, pde.MaskedNetwork, Any], tuple[pde.MaskedNetwork, Any]] = _evaluated
 
 
 ALGORITHMS = Registry("algorithm", "optimiser.algorithm")
@@ -69,6 +79,33 @@ register(
             o.hidden_weight, o.crossover_rate, o.mutation_rate, o.max_parent_fraction, o.min_hidden
         ),
         "weighted-sum DE (baseline)",
+    )
+)
+
+
+def _nsga2_params(optimiser: OptimiserConfig) -> baselines.NSGA2Params:
+    """pymoo's NSGA2 defaults, with the optimiser's bound, crossover, mutation index, tournament and min_hidden
+    (floats as floats, so an integer in a YAML file gives the same traced dtypes and no new compile)."""
+    o, bound = optimiser, float(optimiser.nsga2_weight_bound)
+    return baselines.NSGA2Params(
+        low=-bound,
+        high=bound,
+        crossover_prob=float(o.nsga2_crossover_prob),
+        crossover_eta=float(o.nsga2_crossover_eta),
+        mutation_eta=float(o.nsga2_mutation_eta),
+        tournament=baselines.nsga2.TOURNAMENTS.index(o.nsga2_tournament),
+        min_hidden=int(o.min_hidden),
+    )
+
+
+# NSGA-II on the same genome, objectives and budget: P offspring evaluated a generation, (P + P) survival.
+register(
+    AlgorithmEntry(
+        "nsga2",
+        baselines.NSGA2,
+        _nsga2_params,
+        "NSGA-II (baseline)",
+        population_of=lambda state, evaluated, objectives: baselines.nsga2.survivors(state),
     )
 )
 
