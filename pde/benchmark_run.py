@@ -24,27 +24,39 @@ import numpy as np
 
 from pde.baselines import nsga2
 from pde.genome import init_real_population
-from pde.params import PDEParams
+from pde.params import PARENT_SELECTIONS, PDEParams
 from pde.pareto import first_occurrence_mask, global_front_mask, hypervolume, nondominated_mask
 from pde.problems import Problem, get_problem, true_front_hypervolume
 from pde.runner import RunHistory, RunState, advance, init_state
 from pde.variation import real_vector_variation
 
+# Integer codes that --set also takes by name, e.g. parent_selection=extremes, tournament=rank.
+NAMED_CODES = {"parent_selection": PARENT_SELECTIONS, "tournament": nsga2.TOURNAMENTS}
+
 
 def parse_overrides(pairs: Sequence[str], params_type: type = PDEParams, defaults: dict | None = None):
-    """`name=value` pairs -> a params NamedTuple (PDEParams or nsga2.NSGA2Params) over `defaults`, with a clear
-    error naming an unknown or malformed key."""
+    """`name=value` pairs -> a params NamedTuple (PDEParams or nsga2.NSGA2Params) over `defaults`; a ValueError
+    naming an unknown or malformed key."""
     values: dict[str, float | int | bool] = dict(defaults or {})
     for pair in pairs:
         name, sep, text = pair.partition("=")
         if not sep or name not in params_type._fields:
-            raise SystemExit(f"--set {pair!r}: expected NAME=VALUE, NAME one of {params_type._fields}")
+            raise ValueError(f"--set {pair!r}: expected NAME=VALUE, NAME one of {params_type._fields}")
         kind = type(params_type._field_defaults[name])
+        if text in NAMED_CODES.get(name, ()):
+            values[name] = NAMED_CODES[name].index(text)
+            continue
         try:
-            values[name] = text.lower() in ("1", "true") if kind is bool else kind(text)
+            values[name] = _boolean(text) if kind is bool else kind(text)
         except ValueError:
-            raise SystemExit(f"--set {name}: {text!r} is not a valid {kind.__name__}") from None
+            raise ValueError(f"--set {name}: {text!r} is not a valid {kind.__name__}") from None
     return params_type(**values)
+
+
+def _boolean(text: str) -> bool:
+    if text.lower() not in ("0", "1", "true", "false"):
+        raise ValueError(text)
+    return text.lower() in ("1", "true")
 
 
 def _plain(value):
@@ -219,16 +231,22 @@ def algorithm_params(parser: argparse.ArgumentParser, args: argparse.Namespace, 
         if args.overrides:
             parser.error("--set: pymoo_nsga2 runs pymoo's NSGA2 with its defaults; --set is for pde and nsga2")
         return None
-    if args.algorithm == "nsga2":
-        bounds = {"low": problem.low, "high": problem.high, "min_hidden": 0}
-        params = parse_overrides(args.overrides, nsga2.NSGA2Params, bounds)
-        unit = ("crossover_prob", "crossover_var_prob", "mutation_prob")
-    else:
-        params = parse_overrides(args.overrides)
-        unit = ("crossover_rate", "mutation_rate", "max_parent_fraction")
+    try:
+        if args.algorithm == "nsga2":
+            bounds = {"low": problem.low, "high": problem.high, "min_hidden": 0}
+            params = parse_overrides(args.overrides, nsga2.NSGA2Params, bounds)
+            unit = ("crossover_prob", "crossover_var_prob", "mutation_prob")
+        else:
+            params = parse_overrides(args.overrides)
+            unit = ("crossover_rate", "mutation_rate", "max_parent_fraction")
+    except ValueError as error:
+        parser.error(str(error))
     for name in unit:
         if not 0.0 <= getattr(params, name) <= 1.0:
             parser.error(f"--set {name}: must be in [0, 1], got {getattr(params, name)}")
+    for name, names in NAMED_CODES.items():
+        if name in params._fields and not 0 <= getattr(params, name) < len(names):
+            parser.error(f"--set {name}: one of {list(names)} (or 0-{len(names) - 1}), got {getattr(params, name)}")
     return params
 
 

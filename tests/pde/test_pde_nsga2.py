@@ -224,29 +224,51 @@ def test_a_step_on_masked_networks_keeps_the_genome_and_its_bounds() -> None:
     assert np.all(np.asarray(children.hidden_mask).sum(-1) >= 2)  # min_hidden repair
 
 
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["--algorithm", "nsga3"], ["--algorithm", "nsga3", "pymoo_nsga2"]),
+        (["--algorithm", "nsga2", "--set", "crossover_rate=0.5"], ["--set", "crossover_rate", "crossover_prob"]),
+        (["--algorithm", "nsga2", "--set", "crossover_prob=1.5"], ["crossover_prob", "[0, 1]"]),
+        (["--algorithm", "nsga2", "--set", "tournament=crowded"], ["tournament", "'crowded'", "int"]),
+        (["--algorithm", "nsga2", "--set", "eliminate_duplicates=maybe"], ["eliminate_duplicates", "'maybe'"]),
+        (["--set", "parent_selection=2"], ["parent_selection", "pareto", "extremes"]),
+        (["--set", "crossover_prob=0.5"], ["--set", "crossover_prob", "crossover_rate"]),  # a PDEParams field
+        (["--algorithm", "pymoo_nsga2", "--set", "crossover_prob=0.5"], ["--set", "pymoo_nsga2"]),
+    ],
+)
+def test_benchmark_bad_algorithm_flags_are_one_line(argv, words, tmp_path, capsys) -> None:
+    if "pymoo_nsga2" in argv and importlib.util.find_spec("pymoo") is None:
+        words = ["pymoo", "not installed"]
+    with pytest.raises(SystemExit) as stop:
+        benchmark([*argv, "--json", str(tmp_path / "z.json")])
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and all(word in err for word in words), err
+    assert not (tmp_path / "z.json").exists()
+
+
+def test_benchmark_takes_selection_names(tmp_path) -> None:
+    """--set parent_selection=extremes (a name for the code) runs PDE with the paper's step-3.2 parents."""
+    out = tmp_path / "z.json"
+    argv = ["--population", "8", "--generations", "2", "--num-variables", "3", "--progress-every", "2"]
+    benchmark([*argv, "--set", "parent_selection=extremes", "--json", str(out)])
+    result = json.loads(out.read_text())
+    assert result["params"]["parent_selection"] == 1 and result["evaluations"] == 8 * 3
+
+
 @pytest.mark.slow
 @needs_pymoo
 def test_zdt1_hypervolume_matches_pymoo_at_equal_evaluations(tmp_path) -> None:
-    """Population 100, 100 generations (10 100 evaluations), 5 seeds each: our NSGA-II's mean hypervolume at
-    (1.1, 1.1) within 0.01 of pymoo's NSGA2 (measured: see benchmarks/zdt1_nsga2.md)."""
+    """Population 100, 250 generations (25 100 evaluations), 3 runs each: our NSGA-II's mean hypervolume at
+    (1.1, 1.1) within 0.003 of pymoo's NSGA2. Measured over 10 runs each (benchmarks/zdt1_nsga2.md): 0.8695 and
+    0.8697, standard deviations 0.0004 and 0.0002; our PDE, at the same budget, 0.8613: a different optimiser
+    fails this test."""
     results = {}
     for algorithm in ("nsga2", "pymoo_nsga2"):
         out = tmp_path / f"{algorithm}.json"
-        benchmark(
-            [
-                "--algorithm",
-                algorithm,
-                "--generations",
-                "100",
-                "--runs",
-                "5",
-                "--progress-every",
-                "100",
-                "--json",
-                str(out),
-            ]
-        )
+        argv = ["--algorithm", algorithm, "--generations", "250", "--runs", "3", "--progress-every", "250"]
+        benchmark([*argv, "--json", str(out)])
         results[algorithm] = json.loads(out.read_text())
     ours, theirs = (results[a]["per_run_hypervolume"]["mean"] for a in ("nsga2", "pymoo_nsga2"))
-    assert results["nsga2"]["evaluations"] == results["pymoo_nsga2"]["evaluations"] == 100 * 101
-    assert abs(ours - theirs) < 0.01, (ours, theirs)
+    assert results["nsga2"]["evaluations"] == results["pymoo_nsga2"]["evaluations"] == 100 * 251
+    assert abs(ours - theirs) < 0.003, (ours, theirs)
