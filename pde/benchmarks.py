@@ -40,7 +40,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--generations", type=int, default=250)
     parser.add_argument("--population", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--runs", type=int, default=1, help="independent runs, vmapped")
+    parser.add_argument(
+        "--runs",
+        type=int,
+        default=1,
+        help="independent runs (ours vmapped; pymoo's one after another, seeds --seed, ...)",
+    )
     parser.add_argument("--num-variables", type=int, default=None, help="default: the problem's (30)")
     parser.add_argument("--reference", type=float, nargs=2, default=(1.1, 1.1))
     parser.add_argument("--progress-every", type=int, default=25)

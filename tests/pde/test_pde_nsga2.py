@@ -247,13 +247,15 @@ def test_benchmark_bad_algorithm_flags_are_one_line(argv, words, tmp_path, capsy
     assert not (tmp_path / "z.json").exists()
 
 
-def test_benchmark_takes_selection_names(tmp_path) -> None:
-    """--set parent_selection=extremes (a name for the code) runs PDE with the paper's step-3.2 parents."""
-    out = tmp_path / "z.json"
-    argv = ["--population", "8", "--generations", "2", "--num-variables", "3", "--progress-every", "2"]
-    benchmark([*argv, "--set", "parent_selection=extremes", "--json", str(out)])
-    result = json.loads(out.read_text())
-    assert result["params"]["parent_selection"] == 1 and result["evaluations"] == 8 * 3
+def test_benchmark_takes_codes_by_name() -> None:
+    """--set parent_selection=extremes, tournament=rank: names for the integer codes."""
+    from pde.benchmark_run import parse_overrides
+    from pde.params import PARENT_SELECTIONS, PDEParams
+
+    assert parse_overrides(["parent_selection=extremes"]) == PDEParams(parent_selection=1)
+    assert PARENT_SELECTIONS[1] == "extremes"
+    params = parse_overrides(["tournament=rank", "eliminate_duplicates=false"], nsga2.NSGA2Params)
+    assert params.tournament == nsga2.TOURNAMENTS.index("rank") and params.eliminate_duplicates is False
 
 
 @pytest.mark.slow
