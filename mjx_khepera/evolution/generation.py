@@ -90,11 +90,12 @@ def advance(
 ) -> tuple[Evolution, pde.RunHistory]:
     """The algorithm's step for every repeat (PDE: steps 3.2-4.2) from the evaluated population's scores, and the
     generation's log (hypervolume, front size, parents). keys: (repeats,) the step's keys."""
-    step = jax.vmap(ALGORITHMS[algorithm_name].algorithm.step)
+    entry = ALGORITHMS[algorithm_name]
     reference = hypervolume_reference(num_hidden)
-    state, children, info = step(keys, e.state, e.population, scores, settings.algorithm)
-    front = jax.vmap(pde.nondominated_mask)(scores)
-    volume = jax.vmap(lambda s, mask: pde.hypervolume(s, reference, mask))(scores, front)
+    state, children, info = jax.vmap(entry.algorithm.step)(keys, e.state, e.population, scores, settings.algorithm)
+    _, kept = entry.population_of(state, e.population, scores)  # the run's population (NSGA-II: its survivors)
+    front = jax.vmap(pde.nondominated_mask)(kept)
+    volume = jax.vmap(lambda s, mask: pde.hypervolume(s, reference, mask))(kept, front)
     history = pde.RunHistory(volume, jnp.sum(front, axis=-1), info.num_parents)
     return Evolution(e.key, children, e.population, scores, e.generation + 1, state), history
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from mjx_khepera.config import HELD_OUT_FROM, ExperimentConfig, to_dict
 from mjx_khepera.evolution import checkpoint
+from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.evolution.generation import generation_of, init_evolution, make_generation
 from mjx_khepera.evolution.settings import run_seeds, run_settings
 from mjx_khepera.experiment import assess, budget, compiles, outdir, records
@@ -92,7 +93,8 @@ def run_experiment(
     compiled_before = compiles.snapshot()
     warming = precompile_tests(cfg)
     evolution, log_rows, timing = evolve_all(cfg, out, resume, stop_after, bar)
-    final = (evolution.evaluated, np.asarray(evolution.objectives))
+    population, objectives = algorithm_of(cfg).population_of(evolution.state, evolution.evaluated, evolution.objectives)
+    final = (population, np.asarray(objectives))  # the run's population: NSGA-II's survivors, not its offspring
     controllers = assess.pareto_controllers(*final)
     t_tests = time.perf_counter()
     bar.phase("testing every final controller (the paper's Tables 4-8, under each reading)")
@@ -100,7 +102,7 @@ def run_experiment(
     warming.join()
     tested = assess.assess(key, model, *final, settings, cfg)
     timing["tests_s"] = time.perf_counter() - t_tests
-    records.save_genomes(out / "genomes.npz", evolution.evaluated, evolution.objectives, controllers)
+    records.save_genomes(out / "genomes.npz", *final, controllers)
     records.write_csv(out / "controllers.csv", tested.controllers)
     summary = {
         "behaviour": cfg.behaviour,
