@@ -1,10 +1,12 @@
 """python -m mjx_khepera.ablation: the model choices side by side, from experiment folders: one row per sweep
-variant or single run, test success with a 95 % interval (mjx_khepera.reporting.ablation)."""
+variant or single run, test success with a 95 % interval (mjx_khepera.reporting.ablation). Exit codes: 0 done, 1 a
+file-system fault, 2 a bad input (a missing or corrupt summary.json, an --out another command owns)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -17,9 +19,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from mjx_khepera.reporting.ablation import ablate  # after --help: its imports take a moment
+    from mjx_khepera.reporting.ablation import ablate, rows_of  # after --help: its imports take a moment
+    from mjx_khepera.summaries import guarded
 
-    return ablate(args.runs, args.out, args.notes)
+    if args.notes and not Path(args.notes).is_file():
+        print(f"error: --notes {args.notes}: not found", file=sys.stderr)
+        return 2
+
+    return guarded(
+        args.runs,
+        args.out,
+        "python -m mjx_khepera.ablation",
+        lambda: ablate(args.runs, args.out, args.notes),
+        lambda folder, _: rows_of(Path(folder), {}),
+    )
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
 """python -m mjx_khepera.compare: PDE-EMO against the baselines, from experiments' summary.json files: one row per
-(behaviour, algorithm) with the spread over repeats (mjx_khepera.reporting.comparison)."""
+(behaviour, algorithm) with the spread over repeats (mjx_khepera.reporting.comparison). Exit codes: 0 done, 1 a
+file-system fault, 2 a bad input (a missing or corrupt summary.json, an --out another command owns)."""
 
 from __future__ import annotations
 
@@ -16,9 +17,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from mjx_khepera.reporting.comparison import compare  # after --help: its imports take a moment
+    from mjx_khepera.reporting.comparison import compare, row  # after --help: its imports take a moment
+    from mjx_khepera.summaries import guarded
 
-    return compare(args.runs, args.out)
+    return guarded(
+        args.runs,
+        args.out,
+        "python -m mjx_khepera.compare",
+        lambda: compare(args.runs, args.out),
+        lambda _, summary: row(summary),
+    )
 
 
 if __name__ == "__main__":

@@ -7,7 +7,9 @@
 
 Everything is pure: an `Environment` holds the config, the compiled model and the traced settings, and its
 functions were jitted when it was made (for the config's static part, so environments that differ only in traced
-settings share them).
+settings share them). Arguments are checked where they come in, from their shapes and types only (so the checks
+hold under jit, vmap and scan too): a wrong one is a TypeError or ValueError naming the argument, what it must be
+and what was given, never an error from deep inside JAX.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from mujoco import mjx
 
 import pde
@@ -43,23 +46,37 @@ class Environment:
     _step: Callable = dataclasses.field(repr=False)
     _evaluate: Callable = dataclasses.field(repr=False)
 
+    def __repr__(self) -> str:  # short: the MJX model alone prints as tens of thousands of characters
+        c = self.cfg
+        return (
+            f"Environment(task={self.task.name!r}, inputs={self.task.num_inputs}, hidden={c.controller.num_hidden}, "
+            f"episode_s={c.sim.episode_s:g}, noise={c.sim.noise}, obstacles={len(c.arena.obstacles)})"
+        )
+
     def world(self, start: str | None = None, obstacles: bool = False, **kwargs: Any) -> World:
         """A world variant (arena.make_world): a named start or "random", obstacles placed or parked, ..."""
         return make_world(self.cfg, start=start, obstacles=obstacles, **kwargs)
 
     def reset(self, key: jax.Array, world: World | None = None) -> sim_env.EnvState:
         """The robot at rest at the world's start (default: the task's evolution world)."""
+        check_key(key, "reset")
         world = jax.tree.map(jnp.asarray, self.world() if world is None else world)
         return sim_env.reset(key, self.model, world, jax.tree.map(jnp.asarray, self.params), self.cfg)
 
     def observe(self, key: jax.Array, state: sim_env.EnvState, world: World | None = None) -> jax.Array:
         """The network's inputs now (sensor noise drawn from key)."""
+        check_key(key, "observe")
+        _check_state(state, "observe")
         world = jax.tree.map(jnp.asarray, self.world() if world is None else world)
         readings = sim_env.sense(key, state, world, self.params, self.cfg)
         return self.task.observe(jnp, readings, self.params)
 
     def step(self, key: jax.Array, state: sim_env.EnvState, command: jax.Array) -> sim_env.EnvState:
         """One control period with wheel commands (2,) in [-1, 1] (jitted)."""
+        check_key(key, "step")
+        _check_state(state, "step")
+        if not _is_array(command) or jnp.shape(command) != (NUM_OUTPUTS,):
+            raise ValueError(f"step: command must be the wheel commands, shape ({NUM_OUTPUTS},), got {_shape(command)}")
         return self._step(key, self.model, state, command, self.params)[0]
 
     def act(self, genome: pde.MaskedNetwork, inputs: jax.Array) -> jax.Array:
@@ -69,6 +86,9 @@ class Environment:
     def init_population(self, key: jax.Array, size: int, min_hidden: int = 1) -> pde.MaskedNetwork:
         """`size` random networks for this task (the paper's step 2.0)."""
         num_hidden = self.cfg.controller.num_hidden
+        check_key(key, "init_population")
+        _check_int(size, "init_population: size", 1, None)
+        _check_int(min_hidden, "init_population: min_hidden", 0, num_hidden)
         return pde.init_population(key, size, self.task.num_inputs, num_hidden, NUM_OUTPUTS, min_hidden=min_hidden)
 
     def evaluate(
@@ -76,7 +96,9 @@ class Environment:
     ) -> tuple[EpisodeStats, jax.Array | None]:
         """One episode per genome (any leading batch shape), in one jitted call. worlds: of the genomes' batch
         shape, or one world for all (default: the task's evolution world)."""
-        batch = genomes.hidden_mask.shape[:-1]
+        check_key(key, "evaluate")
+        batch = check_genomes(genomes, self.task.num_inputs, self.cfg.controller.num_hidden, "evaluate")
+        _check_int(record_every, "evaluate: record_every", 0, None)
         world = jax.tree.map(jnp.asarray, self.world() if worlds is None else worlds)
         if world.start_pose.shape[:-1] != batch:
             world = jax.tree.map(lambda x: jnp.broadcast_to(x, batch + x.shape), world)
@@ -85,7 +107,9 @@ class Environment:
 
 def make(task: str, **overrides: Any) -> Environment:
     """The task's world (its `default_env`) with overrides of any EnvConfig key, "__" standing for "."."""
-    spec = get(task, "task")
+    if not isinstance(task, str):
+        raise TypeError(f"make: task must be a registered task's name (a str), got {type(task).__name__} {task!r}")
+    spec = get(task, "make: task")
     data = apply_overrides(
         to_dict(spec.default_env()), [f"{k.replace('__', '.')}={_text(v)}" for k, v in overrides.items()]
     )
@@ -98,4 +122,68 @@ def make(task: str, **overrides: Any) -> Environment:
 
 def _text(value: Any) -> str:
     """A value as the YAML text `apply_overrides` parses back to it (JSON is YAML)."""
-    return json.dumps(value)
+    try:
+        return json.dumps(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"make: an override must be plain data (number, string, list), got {value!r}") from None
+
+
+# --- the checks at the edge (shapes and types only: they hold for tracers too) ---------------------------------
+
+
+def _is_array(x: Any) -> bool:
+    return isinstance(x, (jax.Array, np.ndarray)) or hasattr(x, "shape") and hasattr(x, "dtype")
+
+
+def _shape(x: Any) -> str:
+    return f"shape {tuple(x.shape)}" if _is_array(x) else f"{type(x).__name__} {x!r}"[:80]
+
+
+def check_key(key: Any, where: str) -> None:
+    """A JAX random key: one typed key (jax.random.key(seed)) or one legacy uint32 (2,) key (PRNGKey)."""
+    ok = _is_array(key) and (
+        (jax.dtypes.issubdtype(key.dtype, jax.dtypes.prng_key) and key.shape == ())
+        or (key.dtype == jnp.uint32 and key.shape == (2,))
+    )
+    if not ok:
+        given = f"dtype {key.dtype}, {_shape(key)}" if _is_array(key) else _shape(key)
+        raise TypeError(f"{where}: key must be one JAX random key, e.g. jax.random.key(0), got {given}")
+
+
+def check_genomes(genomes: Any, num_inputs: int, num_hidden: int, where: str) -> tuple[int, ...]:
+    """A MaskedNetwork of this task's sizes with any leading batch shape; returns the batch shape."""
+    if not isinstance(genomes, pde.MaskedNetwork):
+        raise TypeError(f"{where}: genomes must be a pde.MaskedNetwork (env.init_population), got {_shape(genomes)}")
+    want = {
+        "w_in": (num_inputs, num_hidden),
+        "w_out": (num_hidden, NUM_OUTPUTS),
+        "hidden_mask": (num_hidden,),
+        "b_hidden": (num_hidden,),
+        "b_out": (NUM_OUTPUTS,),
+    }
+    leaf = genomes.hidden_mask
+    if not _is_array(leaf) or leaf.ndim < 1:
+        raise ValueError(f"{where}: genomes.hidden_mask must have shape (..., {num_hidden}), got {_shape(leaf)}")
+    batch = tuple(leaf.shape[:-1])
+    for name, tail in want.items():
+        value = getattr(genomes, name)
+        if not _is_array(value) or tuple(value.shape) != batch + tail:
+            shape = ", ".join(map(str, ("...", *tail))) if not batch else ", ".join(map(str, batch + tail))
+            raise ValueError(
+                f"{where}: genomes.{name} must have shape ({shape}) for this task ({num_inputs} inputs, "
+                f"{num_hidden} hidden units, {NUM_OUTPUTS} outputs), got {_shape(value)}"
+            )
+    return batch
+
+
+def _check_state(state: Any, where: str) -> None:
+    if not isinstance(state, sim_env.EnvState):
+        raise TypeError(f"{where}: state must be an EnvState (from env.reset or env.step), got {_shape(state)}")
+
+
+def _check_int(value: Any, what: str, low: int, high: int | None) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{what}: must be an integer, got {type(value).__name__} {value!r}")
+    if value < low or (high is not None and value > high):
+        bound = f"in [{low}, {high}]" if high is not None else f">= {low}"
+        raise ValueError(f"{what}: must be {bound}, got {value}")

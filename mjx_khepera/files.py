@@ -1,26 +1,92 @@
 """Every file the toolkit writes, written one way: atomically (a temporary file beside the target, then a rename),
 with ordinary permissions, and no temporary file left behind on failure. JSON has no NaN: `clean` turns NaN and
-inf into null, numpy scalars into Python numbers."""
+inf into null, numpy scalars into Python numbers.
+
+Temporary names are unique per process and call (`.NAME.PID-HEX.tmp.SUFFIX`), so two processes writing into one
+folder never share one, and only this toolkit's own leftovers are ever removed (`stale_temporaries`). A folder can
+be watched (`watching`): every write into it is announced before it happens, which is how a run folder keeps the
+manifest of the files it owns (mjx_khepera.experiment.outdir). A write that fails says which file it was writing.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import json
 import math
 import os
+import re
+import secrets
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
 
+TEMPORARY = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)-[0-9a-f]{6}\.tmp(\.[A-Za-z0-9]+)?$")
+_WATCHERS: list[tuple[Path, Callable[[Path], None]]] = []
 
-def _atomic(path: Path, write: Callable[[Path], None]) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
+
+def temporary_name(path: Path) -> Path:
+    """A hidden name beside `path`, unique to this process and call, ending in path's suffix (so writers that
+    pick a format by extension, like Pillow's GIF writer, still can)."""
+    return path.with_name(f".{path.name}.{os.getpid()}-{secrets.token_hex(3)}.tmp{path.suffix}")
+
+
+def stale_temporaries(folder: Path) -> list[Path]:
+    """The temporary files this toolkit left in `folder` from processes that no longer run (killed mid-write).
+    Files of any other name, `.draft.tmp` included, are never listed."""
+    found = []
+    for path in Path(folder).glob(".*.tmp*"):
+        match = TEMPORARY.match(path.name)
+        if match and not process_alive(int(match["pid"])):
+            found.append(path)
+    return found
+
+
+def process_alive(pid: int) -> bool:
+    """Whether a process with this id runs on this machine (signal 0 only checks)."""
+    if pid <= 0:
+        return False
     try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # it runs, under another user
+        return True
+    return True
+
+
+@contextlib.contextmanager
+def watching(folder: Path, before_write: Callable[[Path], None]) -> Iterator[None]:
+    """Within the block, every file written (by this module) under `folder` first calls before_write(path)."""
+    entry = (Path(folder).absolute(), before_write)
+    _WATCHERS.append(entry)
+    try:
+        yield
+    finally:
+        _WATCHERS.remove(entry)
+
+
+def _announce(path: Path) -> None:
+    target = path.absolute()
+    for folder, before_write in list(_WATCHERS):
+        if target.is_relative_to(folder):
+            before_write(target)
+
+
+def atomic(path: str | os.PathLike, write: Callable[[Path], None]) -> Path:
+    """`write(tmp)` writes the file's content to a temporary path, which then replaces `path` in one rename. An
+    OSError names `path` (a full disk, a missing permission)."""
+    path = Path(path)
+    _announce(path)
+    tmp = temporary_name(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
         write(tmp)
         os.replace(tmp, path)
+    except OSError as error:
+        raise OSError(error.errno, error.strerror or str(error), str(path)) from None
     finally:
         tmp.unlink(missing_ok=True)
     return path
@@ -42,7 +108,7 @@ def unwritable_ancestor(folder: str | os.PathLike) -> Path | None:
 
 
 def write_text(path: str | os.PathLike, text: str) -> Path:
-    return _atomic(Path(path), lambda tmp: tmp.write_text(text))
+    return atomic(Path(path), lambda tmp: tmp.write_text(text))
 
 
 def clean(value):
@@ -71,9 +137,22 @@ def write_npz(path: str | os.PathLike, arrays: dict) -> Path:
         with open(tmp, "wb") as f:  # a file object: np.savez would add ".npz" to the temporary name
             np.savez(f, **arrays)
 
-    return _atomic(Path(path), save)
+    return atomic(Path(path), save)
 
 
 def write_png(path: str | os.PathLike, fig, dpi: int = 120) -> Path:
     """A matplotlib figure as a PNG."""
-    return _atomic(Path(path), lambda tmp: fig.savefig(tmp, dpi=dpi, format="png"))
+    return atomic(Path(path), lambda tmp: fig.savefig(tmp, dpi=dpi, format="png"))
+
+
+def describe(error: OSError) -> str:
+    """One line for a file-system fault: the file, what went wrong, and what usually fixes it."""
+    where = f"{error.filename}: " if error.filename else ""
+    hint = {
+        errno.ENOSPC: " (the disk is full: free some space, or choose another --out)",
+        errno.EDQUOT: " (the disk quota is used up: free some space, or choose another --out)",
+        errno.EACCES: " (no permission: choose another --out)",
+        errno.EPERM: " (no permission: choose another --out)",
+        errno.EROFS: " (a read-only file system: choose another --out)",
+    }
+    return f"{where}{error.strerror or error}{hint.get(error.errno, '')}"

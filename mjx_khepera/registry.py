@@ -8,18 +8,32 @@ from mjx_khepera.config import ConfigError
 
 
 class Registry(dict):
-    """name -> entry. `kind` and `key` only shape the error: "<key>: 'x' is not a registered <kind>; known: ..."."""
+    """name -> entry. `kind` and `key` only shape the error: "<key>: 'x' is not a registered <kind>; known: ...";
+    `entry_type`, where given, is the class every entry must be."""
 
-    def __init__(self, kind: str, key: str):
+    def __init__(self, kind: str, key: str, entry_type: type | None = None):
         super().__init__()
-        self.kind, self.key = kind, key
+        self.kind, self.key, self.entry_type = kind, key, entry_type
 
-    def register(self, entry: Any) -> Any:
-        """Add (or replace) an entry under its name; returns it."""
-        self[entry.name] = entry
+    def register(self, entry: Any, replace: bool = False) -> Any:
+        """Add an entry under its name and return it. A name taken already (a built-in's too) is replaced only
+        with `replace=True`, so a typo'd or clashing name cannot silently change what a config runs."""
+        if self.entry_type is not None and not isinstance(entry, self.entry_type):
+            raise TypeError(
+                f"register: entry must be a {self.entry_type.__name__}, got {type(entry).__name__} {entry!r}"[:200]
+            )
+        name = getattr(entry, "name", None)
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"register: the {self.kind}'s name must be a non-empty string, got {name!r}")
+        if name in self and not replace:
+            raise ValueError(
+                f"register: a {self.kind} named {name!r} is registered already; pass replace=True to replace it, "
+                "or choose another name"
+            )
+        self[name] = entry
         return entry
 
     def lookup(self, name: str, key: str | None = None) -> Any:
-        if name not in self:
+        if not isinstance(name, str) or name not in self:
             raise ConfigError(f"{key or self.key}: {name!r} is not a registered {self.kind}; known: {sorted(self)}")
         return self[name]

@@ -3,13 +3,16 @@
 With no arguments it runs the embedded default, RF-localization at the paper's settings (Table 1: 10 repeats x 100
 generations x 30 members x 60 s, crossover 0.7, mutation 0.01, 15 hidden units, noise on), then the tests and
 robustness tests of Sections VII-VIII, into a fresh folder runs/NAME-YYYYmmdd-HHMMSS. configs/smoke.yaml is the
-same pipeline, tiny. Exit codes: 0 done, 2 a bad input (one line naming what to fix), 3 the run finished but is
-invalid (summary.json's validity says why).
+same pipeline, tiny. Exit codes: 0 done, 1 a file-system fault (a full disk, a missing permission: one line naming
+the file), 2 a bad input (one line naming what to fix, and the command that works where a flag would), 3 the run
+finished but is invalid (summary.json's validity says why), 130 interrupted (Ctrl-C finishes the generation in
+hand and writes a checkpoint; the line says the command that continues).
 """
 
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 import time
 
@@ -77,7 +80,24 @@ def enable_compilation_cache() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
+    try:
+        return _run(args, argv)
+    except ConfigError as error:
+        print(f"error: {error}{_fix(error, args, argv)}", file=sys.stderr)
+        return 2
+    except OSError as error:  # a full disk, a missing permission: one line, the file named
+        from mjx_khepera.files import describe  # noqa: PLC0415
+
+        print(f"error: {describe(error)}; {_resume_hint(args, argv)}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt as stop:
+        print(f"interrupted{_where(stop)}: {_resume_hint(args, argv)}", file=sys.stderr)
+        return 130
+
+
+def _run(args: argparse.Namespace, argv: list[str]) -> int:
     if args.coordinator:  # before any JAX computation: every host's devices join one mesh
         import jax
 
@@ -86,21 +106,16 @@ def main(argv: list[str] | None = None) -> int:
 
     if not args.no_cache:
         enable_compilation_cache()
+    overrides = args.set + ([f"devices={args.devices}"] if args.devices is not None else [])
+    cfg = load_experiment(args.config, overrides)
+    if args.out is None:
+        if args.resume:
+            raise ConfigError("--resume: name the run's folder with --out")
+        args.out = _default_out(cfg.name)
+    print(f"{cfg.name}: writing to {args.out}", file=sys.stderr)
+    from mjx_khepera.experiment.pipeline import run_experiment
 
-    try:
-        overrides = args.set + ([f"devices={args.devices}"] if args.devices is not None else [])
-        cfg = load_experiment(args.config, overrides)
-        if args.out is None:
-            if args.resume:
-                raise ConfigError("--resume: name the run's folder with --out")
-            args.out = f"runs/{cfg.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-        print(f"{cfg.name}: writing to {args.out}", file=sys.stderr)
-        from mjx_khepera.experiment.pipeline import run_experiment
-
-        summary = run_experiment(cfg, args.out, resume=args.resume, progress=not args.quiet, overwrite=args.overwrite)
-    except ConfigError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
+    summary = run_experiment(cfg, args.out, resume=args.resume, progress=not args.quiet, overwrite=args.overwrite)
     rate = summary["tests"]["average"]["success_rate"]
     print(
         f"done: {args.out}/summary.json, report.md; test success "
@@ -111,6 +126,50 @@ def main(argv: list[str] | None = None) -> int:
         print("INVALID RUN: " + "; ".join(summary["validity"]["reasons"]), file=sys.stderr)
         return 3
     return 0
+
+
+RUNS = "runs"  # where runs go without --out
+
+
+def _default_out(name: str) -> str:
+    """runs/NAME-YYYYmmdd-HHMMSS, which must stay inside runs/ (config.name is validated as one plain name)."""
+    from pathlib import Path  # noqa: PLC0415
+
+    out = f"{RUNS}/{name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    if Path(out).resolve().parent != Path(RUNS).resolve():
+        raise ConfigError(f"config.name: {name!r} would put the run outside {RUNS}/; use letters, digits, - _ .")
+    return out
+
+
+def command(args: argparse.Namespace, argv: list[str], flag: str) -> str:
+    """This command line again, with --out spelled out and `flag` (--resume, --overwrite or "") in place of
+    either."""
+    kept = [a for a in argv if a not in ("--resume", "--overwrite")]
+    if args.out is not None and "--out" not in kept and not any(a.startswith("--out=") for a in kept):
+        kept += ["--out", str(args.out)]
+    return shlex.join(["python", "-m", "mjx_khepera.run", *kept, *([flag] if flag else [])])
+
+
+def _fix(error: ConfigError, args: argparse.Namespace, argv: list[str]) -> str:
+    fix = getattr(error, "fix", None)
+    if fix is None:
+        return ""
+    return f"; run: {command(args, argv, fix)}" + (" (or --overwrite to replace it)" if fix == "--resume" else "")
+
+
+def _resume_hint(args: argparse.Namespace, argv: list[str]) -> str:
+    from pathlib import Path  # noqa: PLC0415
+
+    if args.out is None or not (Path(args.out) / "config.json").is_file():
+        return f"nothing was kept; start again with: {command(args, argv, '')}" if args.out else "nothing was written"
+    if args.overwrite:
+        return f"{args.out} holds what it held before; replace it again with: {command(args, argv, '--overwrite')}"
+    return f"continue with: {command(args, argv, '--resume')}"
+
+
+def _where(stop: KeyboardInterrupt) -> str:
+    generation, total = getattr(stop, "generation", None), getattr(stop, "total", None)
+    return "" if generation is None else f" after generation {generation} of {total} (checkpoint written)"
 
 
 if __name__ == "__main__":

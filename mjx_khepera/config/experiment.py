@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 import typing
 
 from mjx_khepera.config.checks import ConfigError, in_range, non_negative
@@ -19,6 +20,9 @@ from mjx_khepera.config.traced import is_traced
 from pde.params import PARENT_SELECTIONS  # JAX-free: the config still loads without importing JAX
 
 ROBUSTNESS_TESTS = ("start_positions", "obstacles", "moving_source")
+TEST_SEED_OFFSET = 10_000  # the tests' key is jax.random.key(seed + this), apart from every run's seed
+SEED_LIMIT = 2**31  # seeds are int32 keys: a larger one, or a negative one, would alias another seed's key
+NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9._-]{0,99}")
 START_SAMPLINGS = ("episode", "generation", "run")
 NSGA2_TOURNAMENTS = ("dominance", "rank")  # pde.baselines.nsga2.TOURNAMENTS (which imports JAX)
 TESTED_CONTROLLERS = ("front", "paper", "population")
@@ -171,6 +175,12 @@ class EvaluationConfig:
             raise ConfigError(f"{path}.num_trajectories: must be >= 0")
         if not 0 <= self.stay_s < float("inf"):
             raise ConfigError(f"{path}.stay_s: must be a number >= 0, got {self.stay_s}")
+        for name in ("start_positions", "moving_source"):  # the tests index these lists
+            if name in self.robustness and not getattr(self, name):
+                raise ConfigError(
+                    f"{path}.{name}: empty while the {name} test is on; name at least one spot, or leave "
+                    f"{name} out of {path}.robustness"
+                )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -206,9 +216,11 @@ class ValidityConfig:
 
 @dataclasses.dataclass(frozen=True)
 class ExperimentConfig:
-    name: str = "rf_localization"
+    name: str = "rf_localization"  # one plain name: letters, digits, - _ . (it names the folder under runs/)
     # Repeat r runs seed + r. Seeds below HELD_OUT_FROM are selection seeds (every model choice is made on them:
     # results/ablation.md); the figures a reader meets come from held-out seeds, which chose nothing.
+    # 0 <= seed and seed + max(optimiser.repeats - 1, TEST_SEED_OFFSET) < 2**31: the tests run with seed + 10 000,
+    # and every key must be a distinct non-negative int32.
     seed: int = 2000
     devices: int = 0  # local devices the batch is split across (0: all of them); results do not depend on it
     # Several experiments in one compiled run: each entry overrides sweepable keys (`sweepable_keys`: the seed,
@@ -243,6 +255,18 @@ class ExperimentConfig:
         self.validity.validate("validity")
         if self.devices < 0:
             raise ConfigError("config.devices: must be >= 0 (0 = all local devices)")
+        self._check_name_and_seed()
+        if self.optimiser.min_hidden > self.env.controller.num_hidden:
+            raise ConfigError(
+                f"optimiser.min_hidden: {self.optimiser.min_hidden} is more than env.controller.num_hidden "
+                f"({self.env.controller.num_hidden})"
+            )
+        period = self.env.sim.control_period
+        if "moving_source" in self.evaluation.robustness and self.evaluation.moving_source_period_s < period:
+            raise ConfigError(
+                f"evaluation.moving_source_period_s: shorter than one control period (env.sim.control_period "
+                f"{period:g} s)"
+            )
         if len(self.env.arena.source) != 1:
             raise ConfigError("env.arena.source: evolution uses a static source (one spot); moving sources are tests")
         self._check_starts_clear_of_obstacles()
@@ -258,6 +282,21 @@ class ExperimentConfig:
                 )
         variants(self)  # each variant is built and validated, naming the entry
         return self
+
+    def _check_name_and_seed(self) -> None:
+        """The name makes a folder's name (runs/NAME-...): one plain name. Every key the run derives from the
+        seed (repeat r: seed + r; the tests: seed + TEST_SEED_OFFSET) must be a distinct non-negative int32."""
+        if not (isinstance(self.name, str) and NAME.fullmatch(self.name)):
+            raise ConfigError(
+                f"config.name: {self.name!r} is not one plain name (letters, digits, - _ ., at most 100, not "
+                "starting with a dot); it names the run's folder under runs/"
+            )
+        largest = max(self.optimiser.repeats - 1, TEST_SEED_OFFSET)
+        if not 0 <= self.seed < SEED_LIMIT - largest:
+            raise ConfigError(
+                f"config.seed: must be in [0, {SEED_LIMIT - largest - 1}] (seed + {largest}, the largest offset "
+                f"used, must stay below 2**31), got {self.seed}"
+            )
 
     def _check_starts_clear_of_obstacles(self) -> None:
         """No tested start pose may overlap an obstacle, in place or shifted (the robot would start inside it)."""

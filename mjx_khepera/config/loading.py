@@ -18,7 +18,7 @@ def from_dict(cls: type, data: Any, path: str) -> Any:
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping, got {type(data).__name__}")
     fields = {f.name: f for f in dataclasses.fields(cls)}
-    unknown = sorted(set(data) - set(fields))
+    unknown = sorted(set(data) - set(fields), key=str)
     if unknown:
         raise ConfigError(f"{path}: unknown key(s) {unknown}; known: {sorted(fields)}")
     hints = typing.get_type_hints(cls)
@@ -46,7 +46,9 @@ def _coerce(hint: Any, value: Any, path: str) -> Any:
     if origin is dict:
         if not isinstance(value, dict):
             raise ConfigError(f"{path}: expected a mapping, got {type(value).__name__}")
-        return {str(k): _coerce(args[1], v, f"{path}.{k}") for k, v in value.items()}
+        if not all(isinstance(k, str) for k in value):
+            raise ConfigError(f"{path}: every key must be a name, got {[k for k in value if not isinstance(k, str)]}")
+        return {k: _coerce(args[1], v, f"{path}.{k}") for k, v in value.items()}
     if hint is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f"{path}: expected a number, got {type(value).__name__} {value!r}")
@@ -77,17 +79,112 @@ def to_dict(config: Any) -> Any:
     return config
 
 
+MAX_DEPTH = 32  # nested sections and lists; a config needs 5
+MAX_NODES = 100_000  # values once every alias is expanded; the largest shipped config has about 300
+MAX_KEY_PARTS = 16  # the dots in a --set key
+
+
+class _Loader(yaml.SafeLoader):
+    """YAML's safe subset, stricter: a key given twice in one mapping is an error (YAML says keys are unique;
+    PyYAML keeps the last silently), and only plain data (no dates, sets, binary) is built."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            self.flatten_mapping(node)
+            seen = {}
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.setdefault(key, key_node)
+                except TypeError:  # an unhashable key (a list): let the base class say so
+                    continue
+                if first is not key_node:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"the key {key!r} is given twice (first {_line(first)})", key_node.start_mark
+                    )
+        return super().construct_mapping(node, deep)
+
+    def construct_undefined(self, node):
+        raise yaml.constructor.ConstructorError(None, None, f"the tag {node.tag} is not plain data", node.start_mark)
+
+
+for _tag in ("timestamp", "binary", "set", "omap", "pairs"):
+    _Loader.add_constructor(f"tag:yaml.org,2002:{_tag}", _Loader.construct_undefined)
+# A date-like value (2026-12-17) stays a string, as everything else a config does not expect.
+_Loader.yaml_implicit_resolvers = {
+    first: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:timestamp"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+
+
+def _line(node) -> str:
+    return f"on line {node.start_mark.line + 1}"
+
+
+def parse_yaml(text: str) -> Any:
+    """Plain data from YAML text, or a yaml.YAMLError (or ValueError) saying why not. Bounded before anything is
+    built: nesting deeper than MAX_DEPTH, or aliases expanding to more than MAX_NODES values (a few hundred bytes
+    of nested aliases can stand for billions), are refused at once."""
+    depth = 0
+    for event in yaml.parse(text, Loader=_Loader):
+        if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise ValueError(f"nested deeper than {MAX_DEPTH} levels ({_line(event)})")
+        elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            depth -= 1
+    loader = _Loader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _count_nodes(node, {}, set())
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
+def _count_nodes(node, sizes: dict, open_: set) -> int:
+    """Values under `node` with every alias expanded (memoised, so linear in the document); a node inside itself
+    (a recursive alias) or a total over MAX_NODES is an error."""
+    key = id(node)
+    if key in sizes:
+        return sizes[key]
+    if key in open_:
+        raise ValueError(f"an alias refers to a value that contains it ({_line(node)})")
+    open_.add(key)
+    children = node.value if isinstance(node, yaml.SequenceNode) else []
+    if isinstance(node, yaml.MappingNode):
+        children = [n for pair in node.value for n in pair]
+    total = 1 + sum(_count_nodes(child, sizes, open_) for child in children)
+    open_.discard(key)
+    if total > MAX_NODES:
+        raise ValueError(f"aliases expand to more than {MAX_NODES} values ({_line(node)})")
+    sizes[key] = total
+    return total
+
+
+def _parse(text: str, where: str) -> Any:
+    try:
+        return parse_yaml(text)
+    except yaml.YAMLError as error:
+        raise ConfigError(f"{where}: not valid YAML: {_first_line(error)}") from None
+    except (ValueError, OverflowError) as error:  # e.g. an integer of more digits than Python converts
+        raise ConfigError(f"{where}: not a usable config: {_first_line(error)}") from None
+
+
 def read_yaml(path: str | Path) -> dict:
     """A config file's mapping; an empty file is an error (leave --config out to run the embedded default)."""
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"config file not found: {path}")
     try:
-        data = yaml.safe_load(path.read_text())
+        text = path.read_text()
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not a text file (a YAML config is text)") from None
-    except yaml.YAMLError as error:
-        raise ConfigError(f"{path}: not valid YAML: {_first_line(error)}") from None
+    except OSError as error:
+        raise ConfigError(f"{path}: cannot be read ({error.strerror})") from None
+    data = _parse(text, str(path))
     if data is None:
         raise ConfigError(f"{path}: the file is empty; leave --config out to run the embedded default")
     if not isinstance(data, dict):
@@ -99,23 +196,29 @@ def _first_line(error: Exception) -> str:
     return " ".join(str(error).split())
 
 
+EXAMPLE = "optimiser.generations=20"  # a key that exists (tests check the example loads)
+
+
 def apply_overrides(data: dict, overrides: list[str]) -> dict:
     """Apply `a.b.c=value` strings (value parsed as YAML) to nested plain data, returning a new dict."""
     data = _deep_copy(data)
     for item in overrides:
+        if not isinstance(item, str):
+            raise ConfigError(f"--set {item!r}: expected a KEY=VALUE string, e.g. {EXAMPLE}")
         key, sep, raw = item.partition("=")
-        if not sep or not key:
-            raise ConfigError(f"--set {item!r}: expected KEY=VALUE, e.g. pde.generations=20")
+        parts = key.split(".")
+        if not sep or not key or not all(parts):
+            raise ConfigError(f"--set {item!r}: expected KEY=VALUE, e.g. {EXAMPLE}")
+        if len(parts) > MAX_KEY_PARTS:
+            raise ConfigError(f"--set {item[:60]!r}...: a key of more than {MAX_KEY_PARTS} parts")
         node = data
-        *parents, leaf = key.split(".")
+        *parents, leaf = parts
         for part in parents:
             node = node.setdefault(part, {})
             if not isinstance(node, dict):
                 raise ConfigError(f"--set {item!r}: {part!r} is not a section")
-        try:
-            node[leaf] = yaml.safe_load(raw)
-        except yaml.YAMLError as error:
-            raise ConfigError(f"--set {item!r}: the value is not valid YAML ({_first_line(error)})") from None
+        value = _parse(raw, f"--set {item!r}: the value")
+        node[leaf] = value
     return data
 
 

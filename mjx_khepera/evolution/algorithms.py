@@ -41,8 +41,8 @@ class AlgorithmEntry:
     population_of: Callable[[Any, pde.MaskedNetwork, Any], tuple[pde.MaskedNetwork, Any]] = _evaluated
 
 
-ALGORITHMS = Registry("algorithm", "optimiser.algorithm")
-register = ALGORITHMS.register  # register(AlgorithmEntry(...))
+ALGORITHMS = Registry("algorithm", "optimiser.algorithm", AlgorithmEntry)
+register = ALGORITHMS.register  # register(AlgorithmEntry(...)); replace=True to replace a registered one
 get = ALGORITHMS.lookup  # get(name): the entry, or a ConfigError naming the key and the known algorithms
 
 

@@ -1,71 +1,398 @@
-"""The output folder's guard: results are never overwritten without being asked to, and a resume names every
-setting that differs from the run it continues.
+"""Output folders: every writer owns what it writes, and nothing it does not own is ever removed or replaced.
 
-Checked before anything is compiled: the folder is (or can be made) a writable directory; a folder holding any
-finished output is written to only with `resume` (to continue its checkpoint) or `overwrite` (its outputs are
-removed first); a resumed run's config must equal the saved one but for settings that cannot change its results
-(`RESULT_NEUTRAL`). Temporary files a killed write left behind are removed.
+A folder a command writes into carries a marker, `.mjx_khepera.json`, naming the command and listing every file
+it wrote (the manifest, kept up to date before each write, so a killed run's partial files are listed too). Only a
+folder with the marker is ever cleared, and then only of its manifest's files:
+
+- `claim(out, cfg, resume, overwrite)` (the run command) checks the folder before anything is compiled: a
+  finished or interrupted run is continued only with `resume` (its config must equal the saved one but for
+  result-neutral settings, `RESULT_NEUTRAL`) and replaced only with `overwrite`; a folder holding only the saved
+  config (a run killed before its first checkpoint) simply starts again from generation 0;
+- `overwrite` moves the old files aside into `.previous-PID/` and deletes them only once the new run has finished;
+  a new run that fails or is interrupted puts them back, and one killed outright (kill -9) leaves them there for
+  the next command on the folder, which puts them back first and says so;
+- a lock (`.mjx_khepera.lock`, an flock held for the command's life, so the kernel drops it when the process
+  dies) keeps two commands out of one folder; a lock file left by a dead process is named and taken over;
+- `check_not_owned(path, writer)`: the other commands (compare, ablation, replay, sanity, bench) refuse a path
+  another command owns, naming both.
 """
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
+import fcntl
 import json
+import os
+import shutil
+import socket
+import sys
+import time
+from collections.abc import Iterator
 from pathlib import Path
 
 from mjx_khepera.config import ConfigError, ExperimentConfig, to_dict
-from mjx_khepera.files import clean, unwritable_ancestor
+from mjx_khepera.files import atomic, clean, process_alive, stale_temporaries, unwritable_ancestor, watching
 
+MARKER = ".mjx_khepera.json"
+LOCK = ".mjx_khepera.lock"
+PREVIOUS = ".previous-"
 CHECKPOINT = "checkpoint.npz"
-OUTPUTS = ("summary.json", "report.md", "genomes.npz", "generations.csv", "config.json", CHECKPOINT)
+RUN = "python -m mjx_khepera.run"
+OUTPUTS = ("summary.json", "report.md", "genomes.npz", "generations.csv", "controllers.csv", "config.json", CHECKPOINT)
 RESULT_NEUTRAL = ("devices", "name")  # results do not depend on the device count (per-episode keys) or the name
+# What each command's folder holds, beyond its manifest: the names it will write (a run in progress has not yet
+# written its summary, but compare must not write one into it).
+RESERVED = {RUN: (OUTPUTS, (".png",)), "python -m mjx_khepera.replay": (("replay.json",), (".png", ".gif"))}
 
 
-def prepare(out: Path, cfg: ExperimentConfig, resume: bool, overwrite: bool) -> None:
-    """Make `out` ready to be written, or raise a ConfigError saying what to do."""
-    if resume and overwrite:
-        raise ConfigError("--resume and --overwrite: choose one (continue the run, or start it afresh)")
+def reserved(command: str, name: str) -> bool:
+    names, suffixes = RESERVED.get(command, ((), ()))
+    return name in names or name.endswith(suffixes)
+
+
+# --- the marker ------------------------------------------------------------------------------------------------
+
+
+def read_marker(folder: Path) -> dict | None:
+    """The folder's marker (command, files, previous), or None for a folder no command of this toolkit marked."""
+    path = Path(folder) / MARKER
+    if not path.is_file():
+        return None
+    try:
+        marker = json.loads(path.read_text())
+        if isinstance(marker, dict) and isinstance(marker.get("made_by"), str) and isinstance(marker["files"], list):
+            return marker
+    except (OSError, ValueError, KeyError):
+        pass
+    raise ConfigError(f"{path}: the folder's marker is corrupt; delete {path.name} if the folder is yours")
+
+
+def _write_marker(folder: Path, marker: dict) -> None:
+    text = json.dumps(marker, indent=1) + "\n"
+    atomic(folder / MARKER, lambda tmp: tmp.write_text(text))
+
+
+def check_not_owned(path: str | os.PathLike, writer: str, flag: str = "--out") -> None:
+    """Refuse to write `path` where another command owns it (its folder's manifest lists it, or it is a name that
+    command writes), naming both."""
+    path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"{flag} {path}: is a folder; name a file")
+    marker = read_marker(path.parent)
+    if marker is None or marker["made_by"] == writer:
+        return
+    owner = marker["made_by"]
+    if path.name in marker["files"] or reserved(owner, path.name):
+        raise ConfigError(
+            f"{flag} {path}: {path.parent} is the folder of `{owner}`, which owns {path.name}; `{writer}` would "
+            "replace it: choose another path"
+        )
+
+
+# --- the lock --------------------------------------------------------------------------------------------------
+
+
+@dataclasses.dataclass
+class Lock:
+    """An flock on `folder/LOCK`, with who holds it written inside (pid, host, command, start)."""
+
+    folder: Path
+    fd: int = -1
+
+    def acquire(self, command: str) -> str | None:
+        """Take the lock or raise a ConfigError naming the process holding it; returns a note naming a stale
+        lock file (of a process that died) that was taken over, else None."""
+        path = self.folder / LOCK
+        for _ in range(5):
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                raise ConfigError(f"{self.folder} is in use by {_holder(path)}: wait for it to finish") from None
+            try:
+                same = os.fstat(fd).st_ino == os.stat(path).st_ino
+            except FileNotFoundError:
+                same = False
+            if not same:  # its holder removed the file as we opened it: take the new one
+                os.close(fd)
+                continue
+            stale = _holder(path) if os.fstat(fd).st_size else None
+            info = {"pid": os.getpid(), "host": socket.gethostname(), "command": command, "started": _now()}
+            os.ftruncate(fd, 0)
+            os.write(fd, (json.dumps(info) + "\n").encode())
+            self.fd = fd
+            return f"took over the stale lock of {stale}, which no longer runs" if stale else None
+        raise ConfigError(f"{self.folder}: could not take its lock ({LOCK}); try again")
+
+    def release(self) -> None:
+        if self.fd >= 0:
+            (self.folder / LOCK).unlink(missing_ok=True)  # before unlocking: a waiter then sees a new file
+            os.close(self.fd)
+            self.fd = -1
+
+
+def _holder(path: Path) -> str:
+    try:
+        info = json.loads(path.read_text())
+        return f"process {info['pid']} on {info['host']} (`{info['command']}`, since {info['started']})"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "another process"
+
+
+def _now() -> str:
+    return time.strftime("%Y-%m-%d %H:%M:%S")
+
+
+# --- claiming a folder -----------------------------------------------------------------------------------------
+
+
+@dataclasses.dataclass
+class Claim:
+    """A folder held by one command: its lock, its marker, and whether the run continues a checkpoint."""
+
+    folder: Path
+    command: str
+    marker: dict
+    lock: Lock
+    resume: bool = False
+    notes: list[str] = dataclasses.field(default_factory=list)
+
+    def record(self, path: Path) -> None:
+        """Called before each write into the folder: the file joins the manifest first, so a kill leaves no
+        unlisted file; a file there that no command of ours wrote is never replaced."""
+        name = path.relative_to(self.folder.absolute()).as_posix()
+        if name in (MARKER, LOCK) or name in self.marker["files"]:
+            return
+        if path.exists():
+            raise ConfigError(f"{path}: not written by `{self.command}`; it would be replaced: move it away")
+        self.marker["files"].append(name)
+        _write_marker(self.folder, self.marker)
+
+    def commit(self) -> None:
+        """The new results are complete: the old ones set aside (if any) are deleted."""
+        previous = self.marker.pop("previous", None)
+        if previous:
+            _write_marker(self.folder, self.marker)
+            shutil.rmtree(self.folder / previous["folder"], ignore_errors=True)
+
+    def abandon(self) -> bool:
+        """The new run failed: its files go and the old ones come back. Returns whether there were old ones."""
+        if not self.marker.get("previous"):
+            return False
+        self.marker = restore(self.folder, self.marker)
+        return True
+
+
+def restore(folder: Path, marker: dict) -> dict:
+    """Undo an overwrite: delete the new run's files, move the old ones back from `.previous-PID/`, and return the
+    old marker. Safe to repeat after a kill part-way."""
+    previous = marker["previous"]
+    aside = folder / previous["folder"]
+    for name in marker["files"]:
+        (folder / name).unlink(missing_ok=True)
+    for name in previous["files"]:
+        if (aside / name).exists():
+            os.replace(aside / name, folder / name)
+    old = {**marker, "files": previous["files"]}
+    old.pop("previous")
+    _write_marker(folder, old)
+    shutil.rmtree(aside, ignore_errors=True)
+    return old
+
+
+def set_aside(folder: Path, marker: dict) -> dict:
+    """Move the manifest's files into `.previous-PID/`, the marker saying so first (so a kill at any point leaves
+    a folder `restore` puts back)."""
+    present = [name for name in marker["files"] if (folder / name).exists()]
+    if not present:
+        return {**marker, "files": []}
+    aside = f"{PREVIOUS}{os.getpid()}"
+    marker = {**marker, "files": [], "previous": {"folder": aside, "files": present, "pid": os.getpid()}}
+    _write_marker(folder, marker)
+    for name in present:
+        (folder / aside / name).parent.mkdir(parents=True, exist_ok=True)
+        os.replace(folder / name, folder / aside / name)
+    return marker
+
+
+def _recover(folder: Path, marker: dict, notes: list[str]) -> dict:
+    """What a killed command left: an overwrite's old files put back, its own stale temporary files removed."""
+    if marker.get("previous"):
+        pid = marker["previous"].get("pid", "?")
+        marker = restore(folder, marker)
+        notes.append(f"put back the results that an interrupted --overwrite (process {pid}) had set aside")
+    for stale in stale_temporaries(folder):
+        stale.unlink(missing_ok=True)
+    for aside in folder.glob(f"{PREVIOUS}*"):  # an overwrite killed after it finished (already committed)
+        pid = aside.name[len(PREVIOUS) :]
+        if aside.is_dir() and pid.isdigit() and not process_alive(int(pid)):
+            shutil.rmtree(aside, ignore_errors=True)
+    return marker
+
+
+@contextlib.contextmanager
+def hold(folder: Path, command: str, marker: dict | None) -> Iterator[Claim]:
+    """Lock `folder`, put back what a killed command left, and watch every write into it; on leaving, the lock
+    goes (whatever happened) and an overwrite is committed, or undone if the block raised."""
+    folder.mkdir(parents=True, exist_ok=True)
+    lock = Lock(folder)
+    stale = lock.acquire(command)
+    try:
+        notes = [stale] if stale else []
+        fresh = marker is None
+        marker = _recover(folder, marker or {"made_by": command, "version": 1, "files": []}, notes)
+        if fresh:
+            _write_marker(folder, marker)
+        claim = Claim(folder, command, marker, lock, notes=notes)
+        try:
+            with watching(folder, claim.record):
+                yield claim
+        except BaseException:
+            claim.abandon()
+            raise
+        claim.commit()
+    finally:
+        lock.release()
+
+
+def check_folder(out: Path, command: str) -> dict | None:
+    """The folder can be written (or made), and if it has a marker, it is `command`'s; returns the marker."""
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out {out}: exists and is not a folder")
-    found = [name for name in OUTPUTS if (out / name).exists()]
-    if resume:
-        _check_resume(out, cfg)
-    elif found and not overwrite:
-        raise ConfigError(
-            f"--out {out} holds results already ({', '.join(found)}): pass --resume to continue its run, "
-            "--overwrite to replace it, or choose another --out"
-        )
-    _check_writable(out)
-    for stale in out.glob(".*.tmp"):  # a write killed half-way
-        stale.unlink()
-    if overwrite:
-        for name in found:
-            (out / name).unlink()
-
-
-def _check_writable(out: Path) -> None:
     blocked = unwritable_ancestor(out)
     if blocked is not None:
         raise ConfigError(f"--out {out}: nothing can be written in {blocked}; choose another --out")
+    marker = read_marker(out) if out.is_dir() else None
+    if marker is not None and marker["made_by"] != command:
+        raise ConfigError(f"--out {out}: is the folder of `{marker['made_by']}`, not of `{command}`; choose another")
+    return marker
+
+
+def unmarked_collisions(out: Path, command: str) -> list[str]:
+    """In a folder without a marker, the files `command` would write over (they are someone else's)."""
+    if not out.is_dir():
+        return []
+    return sorted(p.name for p in out.iterdir() if reserved(command, p.name))
+
+
+# --- the run command's folder ----------------------------------------------------------------------------------
+
+
+class FolderError(ConfigError):
+    """A folder that cannot be used as asked; `fix` is the flag that would work: "--resume", "--overwrite", or ""
+    (neither: start afresh)."""
+
+    def __init__(self, message: str, fix: str | None = None):
+        super().__init__(message)
+        self.fix = fix
+
+
+@contextlib.contextmanager
+def claim(out: Path, cfg: ExperimentConfig, resume: bool, overwrite: bool) -> Iterator[Claim]:
+    """The run folder `out`, held for the run's life (see the module's docstring); `Claim.resume` says whether
+    the run continues a checkpoint."""
+    if resume and overwrite:
+        raise ConfigError("--resume and --overwrite: choose one (continue the run, or start it afresh)")
+    out = Path(out)
+    marker = check_folder(out, RUN)
+    if marker is None:
+        marker = _adopt(out, resume)
+        if marker is None and resume:
+            raise FolderError(f"--resume: {out} holds no run to continue", "")
+    with hold(out, RUN, marker) as held:
+        for note in held.notes:  # what was put back, first: the folder's state is now what the checks see
+            print(f"note: {out}: {note}", file=sys.stderr)
+        held.notes = []
+        held.resume = _mode(out, held, cfg, resume, overwrite)
+        for note in held.notes:
+            print(f"note: {out}: {note}", file=sys.stderr)
+        yield held
+
+
+def _adopt(out: Path, resume: bool) -> dict | None:
+    """A folder without a marker: new or empty (None, a fresh marker follows), an interrupted run of an earlier
+    version to resume (its run files become the manifest), else never touched."""
+    taken = unmarked_collisions(out, RUN)
+    if not taken:
+        return None
+    if resume and {CHECKPOINT, "config.json"} <= set(taken):
+        return {"made_by": RUN, "version": 1, "files": taken}
+    raise FolderError(
+        f"--out {out}: holds {', '.join(taken)} but no {MARKER}, so no run of this toolkit recorded writing them; "
+        "they are never replaced or removed: move them away, or choose another --out"
+    )
+
+
+def _mode(out: Path, held: Claim, cfg: ExperimentConfig, resume: bool, overwrite: bool) -> bool:
+    """Whether the run continues its checkpoint; sets the old results aside for `overwrite`; raises a FolderError
+    naming the flag that works."""
+    present = [name for name in held.marker["files"] if (out / name).exists()]
+    results = [name for name in present if name != "config.json"]
+    if overwrite:
+        held.marker = set_aside(out, held.marker)
+        return False
+    if resume:
+        if (out / CHECKPOINT).is_file():
+            _check_resume(out, cfg)
+            return True
+        if results:
+            raise FolderError(f"--resume: {out} holds {', '.join(results)} but no {CHECKPOINT}", "--overwrite")
+        if "config.json" in present and _saved_differences(out, cfg):
+            raise FolderError(
+                f"--resume: {out} was started with another config ({', '.join(_saved_differences(out, cfg))}) "
+                "and killed before its first checkpoint; start this config afresh",
+                "",
+            )
+        held.notes.append("no checkpoint yet (killed before the first one): starting from generation 0")
+        return False
+    if CHECKPOINT in results and "summary.json" not in results:
+        raise FolderError(f"--out {out} holds an interrupted run ({_checkpoint_generation(out)})", "--resume")
+    if results:
+        raise FolderError(f"--out {out} holds a finished run's results ({', '.join(results)})", "--overwrite")
+    return False
+
+
+def _checkpoint_generation(out: Path) -> str:
+    try:
+        import numpy as np  # noqa: PLC0415
+
+        with np.load(out / CHECKPOINT) as f:
+            return f"checkpoint at generation {int(f['generation'].max())}"
+    except Exception:  # noqa: BLE001 (only a description: --resume reports a corrupt checkpoint itself)
+        return CHECKPOINT
+
+
+def _saved_differences(out: Path, cfg: ExperimentConfig) -> list[str]:
+    try:
+        saved = json.loads((out / "config.json").read_text())
+    except (OSError, ValueError):
+        return ["config.json unreadable"]
+    return differences(saved, clean(to_dict(cfg))) if isinstance(saved, dict) else ["config.json not a mapping"]
 
 
 def _check_resume(out: Path, cfg: ExperimentConfig) -> None:
-    if not (out / CHECKPOINT).is_file():
-        raise ConfigError(f"--resume: no {CHECKPOINT} in {out}; run without --resume to start afresh")
     saved_path = out / "config.json"
     if not saved_path.is_file():
-        raise ConfigError(f"--resume: no config.json in {out}, so the run cannot be identified")
+        raise FolderError(f"--resume: no config.json in {out}, so the run cannot be identified", "--overwrite")
     try:
         saved = json.loads(saved_path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError):
-        raise ConfigError(f"--resume: {saved_path} is not valid JSON") from None
+    except (ValueError, UnicodeDecodeError):
+        raise FolderError(f"--resume: {saved_path} is not valid JSON", "--overwrite") from None
+    if not isinstance(saved, dict):
+        raise FolderError(f"--resume: {saved_path} is not a run's config", "--overwrite")
     differing = differences(saved, clean(to_dict(cfg)))
     if differing:
-        raise ConfigError(f"--resume: the config differs from the one that started {out} in {differing}")
+        raise FolderError(
+            f"--resume: the config differs from the one that started {out} in {differing}; resume with the same "
+            "--config and --set"
+        )
 
 
 def differences(saved: dict, current: dict, prefix: str = "") -> list[str]:
     """The keys (dotted) whose values differ, but for the result-neutral ones."""
-    keys = sorted(set(saved) | set(current))
+    keys = sorted(set(saved) | set(current), key=str)
     out = []
     for key in keys:
         path = f"{prefix}{key}"
@@ -77,3 +404,15 @@ def differences(saved: dict, current: dict, prefix: str = "") -> list[str]:
         elif a != b:
             out.append(path)
     return out
+
+
+def settle(folder: Path) -> list[str]:
+    """Before reading a run folder (replay, compare, ablation): refuse one being written, and put back what an
+    interrupted --overwrite set aside. Returns notes to print."""
+    folder = Path(folder)
+    marker = read_marker(folder) if folder.is_dir() else None
+    lock = folder / LOCK
+    if marker is None or not (marker.get("previous") or lock.exists()):
+        return []
+    with hold(folder, marker["made_by"], marker) as held:
+        return held.notes

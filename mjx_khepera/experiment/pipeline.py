@@ -17,11 +17,13 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_khepera.config import HELD_OUT_FROM, ExperimentConfig, to_dict
+from mjx_khepera.config.experiment import TEST_SEED_OFFSET
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.evolution.generation import generation_of, init_evolution, make_generation
 from mjx_khepera.evolution.settings import run_seeds, run_settings
 from mjx_khepera.experiment import assess, budget, compiles, outdir, records
+from mjx_khepera.experiment.interrupt import Interrupted, deferred_interrupts
 from mjx_khepera.experiment.outdir import CHECKPOINT
 from mjx_khepera.experiment.progress import Progress
 from mjx_khepera.files import clean, write_json
@@ -29,8 +31,6 @@ from mjx_khepera.provenance import provenance
 from mjx_khepera.reporting import report
 from mjx_khepera.reporting.comparison import sweep_section
 from mjx_khepera.sim.arena import mjx_model
-
-TEST_SEED_OFFSET = 10_000  # the tests' key is jax.random.key(cfg.seed + this), apart from every run's seed
 
 
 def evolve_all(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int | None, bar: Progress):
@@ -46,20 +46,22 @@ def evolve_all(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int |
     t1, seconds = time.perf_counter(), []
     if done < total:
         bar.phase("compiling the generation (the first one runs with it)")
-    while done < total:
-        tick = time.perf_counter()
-        evolution, history = jax.block_until_ready(generation(evolution, settings))
-        seconds.append(time.perf_counter() - tick)
-        done += 1
-        rows = records.generation_rows(done, evolution.objectives, history, cfg.env.controller.num_hidden)
-        log_rows += rows
-        bar.generation(done, rows)
-        if done % cfg.output.checkpoint_every == 0 or done == total:
-            checkpoint.save_checkpoint(out / CHECKPOINT, evolution, log_rows)
-            records.write_csv(out / "generations.csv", log_rows)
-        if stop_after is not None and done >= stop_after and done < total:
-            bar.close()
-            raise KeyboardInterrupt(f"stopped after generation {done} (stop_after)")
+    with deferred_interrupts() as interrupt:  # Ctrl-C: finish this generation, checkpoint, stop
+        while done < total:
+            tick = time.perf_counter()
+            evolution, history = jax.block_until_ready(generation(evolution, settings))
+            seconds.append(time.perf_counter() - tick)
+            done += 1
+            rows = records.generation_rows(done, evolution.objectives, history, cfg.env.controller.num_hidden)
+            log_rows += rows
+            bar.generation(done, rows)
+            stop = interrupt.requested or (stop_after is not None and stop_after <= done < total)
+            if done % cfg.output.checkpoint_every == 0 or done == total or stop:
+                checkpoint.save_checkpoint(out / CHECKPOINT, evolution, log_rows)
+                records.write_csv(out / "generations.csv", log_rows)
+            if stop:
+                bar.close()
+                raise Interrupted(done, total)
     bar.close()
     # The first call compiles (unless this process compiled the same config before); a later one does not.
     steady = float(np.median(seconds[1:])) if len(seconds) > 1 else 0.0
@@ -81,14 +83,18 @@ def run_experiment(
     overwrite: bool = False,
 ) -> dict:
     """Evolve, test and write everything under `out`; returns summary.json's content. A folder holding results
-    is written to only with `resume` (continue its checkpoint) or `overwrite` (outdir.prepare)."""
-    start = time.perf_counter()
+    is written to only with `resume` (continue its checkpoint) or `overwrite` (the old results are set aside and
+    deleted once this run has finished, put back if it fails): outdir.claim. Ctrl-C (or `stop_after`
+    generations) stops after a checkpoint with `interrupt.Interrupted`."""
     out = Path(out)
     budget.check(cfg)
-    outdir.prepare(out, cfg, resume, overwrite)
-    out.mkdir(parents=True, exist_ok=True)
+    with outdir.claim(out, cfg, resume, overwrite) as held:
+        return _experiment(cfg, out, held.resume, stop_after, Progress(cfg.optimiser.generations, progress))
+
+
+def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int | None, bar: Progress) -> dict:
+    start = time.perf_counter()
     write_json(out / "config.json", to_dict(cfg))
-    bar = Progress(cfg.optimiser.generations, progress)
     compiles.listen()
     compiled_before = compiles.snapshot()
     warming = precompile_tests(cfg)

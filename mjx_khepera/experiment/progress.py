@@ -1,6 +1,7 @@
 """What a run is doing, as it does it: its phases named on stderr, and a tqdm bar over the generations (a widget in
-Jupyter, one line in a terminal) whose estimate starts after the first generation, which compiles. Nothing at all
-when disabled (--quiet)."""
+Jupyter, one line in a terminal) whose rate starts after the first generation, which compiles. After a few timed
+generations one line gives the measured time per generation and when the evolution will end. Nothing at all when
+disabled (--quiet)."""
 
 from __future__ import annotations
 
@@ -10,10 +11,15 @@ import time
 import numpy as np
 from tqdm.auto import tqdm
 
+ESTIMATE_AFTER = 3  # timed generations (after the compiling one) before the estimate is printed
+BEST_NOTE = "best = the highest fitness this generation, every member re-scored from fresh random starts"
+
 
 class Progress:
     def __init__(self, total: int, enabled: bool = True):
         self.total, self.enabled, self.bar, self.t0 = total, enabled, None, time.perf_counter()
+        self.ticks: list[float] = []  # when each generation after the first (compiling) one ended
+        self.estimated = False
 
     def phase(self, name: str) -> None:
         """A named phase starts: building, compiling, evolving, testing, writing."""
@@ -25,15 +31,40 @@ class Progress:
         if not self.enabled:
             return
         if self.bar is None:  # the first generation compiled: start the bar (and its rate) after it
-            self.phase(f"evolving ({self.total} generations)")
+            first = f"generation {done}" if done == self.total else f"generations {done}-{self.total}"
+            self.phase(f"evolving ({first} of {self.total}; {BEST_NOTE})")
             self.bar = tqdm(total=self.total, initial=done, unit="gen", file=sys.stderr, dynamic_ncols=True)
         else:
             self.bar.update(1)
+        self.ticks.append(time.perf_counter())
         best = max((r["best_fitness"] for r in rows if r["best_fitness"] is not None), default=float("nan"))
         front = np.mean([r["front_size"] for r in rows])
         self.bar.set_postfix(best=f"{best:.4f}", front=f"{front:.1f}", diverged=sum(r["diverged"] for r in rows))
+        self._estimate(done)
+
+    def _estimate(self, done: int) -> None:
+        """Once, after ESTIMATE_AFTER timed generations: the measured median and the evolution's end."""
+        if self.estimated or len(self.ticks) <= ESTIMATE_AFTER or done >= self.total:
+            return
+        self.estimated = True
+        per = float(np.median(np.diff(self.ticks)))
+        left = per * (self.total - done)
+        end = time.strftime("%H:%M", time.localtime(time.time() + left))
+        tqdm.write(
+            f"estimate: {per:.2f} s a generation, so about {_duration(left)} more for the evolution (until about "
+            f"{end}), then the tests",
+            file=sys.stderr,
+        )
 
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
             self.bar = None
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"

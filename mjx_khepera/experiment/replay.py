@@ -22,9 +22,10 @@ from numpy.typing import ArrayLike
 
 import pde
 from mjx_khepera.config import EnvConfig, ExperimentConfig
+from mjx_khepera.config.experiment import TEST_SEED_OFFSET
 from mjx_khepera.evolution.settings import run_settings
 from mjx_khepera.experiment import assess
-from mjx_khepera.experiment.pipeline import TEST_SEED_OFFSET
+from mjx_khepera.files import atomic
 from mjx_khepera.reporting import plots
 from mjx_khepera.sim.arena import World, mjx_model, source_at
 
@@ -110,9 +111,11 @@ def animate(
         plots.draw_robot(ax, path[i], cfg)
         ax.set_title(f"{title}  t = {t:4.1f} s".strip(), fontsize=9)
 
-    writer = PillowWriter(fps=fps)
-    with writer.saving(fig, out, dpi):
-        for i in picks.tolist():
-            draw(i)
-            writer.grab_frame()
-    return out
+    def save(tmp: Path) -> None:  # atomically, like every other file (the temporary name ends in .gif)
+        writer = PillowWriter(fps=fps)
+        with writer.saving(fig, tmp, dpi):
+            for i in picks.tolist():
+                draw(i)
+                writer.grab_frame()
+
+    return atomic(out, save)

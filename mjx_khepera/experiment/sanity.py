@@ -14,6 +14,7 @@ from mjx_khepera.config import shift_names
 from mjx_khepera.control.network import NUM_OUTPUTS
 from mjx_khepera.episode.rollout import make_evaluator
 from mjx_khepera.experiment import load_experiment
+from mjx_khepera.experiment.progress import Progress
 from mjx_khepera.sim.arena import arena_boxes, box_clearance, make_world, mjx_model, stack_worlds
 from mjx_khepera.tasks import task_of
 from pde.genome import init_population
@@ -34,7 +35,10 @@ def clearance(paths: np.ndarray, obstacle_xy: np.ndarray, env) -> np.ndarray:
     return box_clearance(paths[..., :2], boxes).min(-1)
 
 
-def check(config: str | None, episodes: int, episode_s: float, seed: int) -> dict:
+def check(config: str | None, episodes: int, episode_s: float, seed: int, progress: Progress | None = None) -> dict:
+    """The check's result; `passed`: no non-finite fitness, no diverged world, and the deepest penetration below
+    the config's validity.max_penetration_m (`penetration_bound_m`)."""
+    progress = progress or Progress(0, enabled=False)
     cfg = load_experiment(config, [f"env.sim.episode_s={episode_s}"])
     env = cfg.env
     worlds = variant_worlds(env, cfg.evaluation.obstacle_shift_m)
@@ -46,23 +50,29 @@ def check(config: str | None, episodes: int, episode_s: float, seed: int) -> dic
     )
     genomes = genomes._replace(w_out=genomes.w_out * 3.0)  # drive hard, into walls
     evaluate = make_evaluator(env, record_every=4)
+    progress.phase(f"{episodes} random-genome episodes of {episode_s:g} s in {n_worlds} worlds (compiling first)")
     start = time.perf_counter()
     stats, paths = jax.block_until_ready(evaluate(jax.random.key(seed + 1), mjx_model(env), genomes, batch))
     seconds = time.perf_counter() - start
     paths = np.asarray(paths)
     gaps = clearance(paths, np.asarray(batch.obstacle_xy), env)
     radius = env.robot.body_radius
+    progress.phase(f"checked in {seconds:.1f} s")
+    penetration, bound = float(max(0.0, radius - gaps.min())), cfg.validity.max_penetration_m
+    non_finite, diverged = int((~np.isfinite(np.asarray(stats.fitness))).sum()), int(np.asarray(stats.diverged).sum())
     return {
+        "passed": non_finite == 0 and diverged == 0 and penetration < bound,
         "device": str(jax.devices()[0].device_kind),
         "behaviour": env.task.behaviour,
         "episodes": episodes,
         "episode_s": episode_s,
         "worlds": n_worlds,
         "seconds": seconds,
-        "non_finite_fitness": int((~np.isfinite(np.asarray(stats.fitness))).sum()),
+        "non_finite_fitness": non_finite,
         "non_finite_poses": int((~np.isfinite(paths)).sum()),
-        "diverged": int(np.asarray(stats.diverged).sum()),
-        "max_penetration_m": float(max(0.0, radius - gaps.min())),
+        "diverged": diverged,
+        "max_penetration_m": penetration,
+        "penetration_bound_m": bound,
         "episodes_touching": int((gaps < radius + 2e-3).sum()),
         "sim": dataclasses.asdict(env.sim),
     }

@@ -43,8 +43,8 @@ class Task:
     source_area: Callable[[EnvConfig], float] | None = None
 
 
-TASKS = Registry("task", "env.task.behaviour")
-register = TASKS.register  # register(Task(...)): add (or replace) a task under its name
+TASKS = Registry("task", "env.task.behaviour", Task)
+register = TASKS.register  # register(Task(...)): add a task under its name (replace=True to replace one)
 get = TASKS.lookup  # get(name): the registered task, or a ConfigError naming the key and the known tasks
 
 

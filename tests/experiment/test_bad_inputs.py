@@ -5,6 +5,7 @@ Each case calls a command's `main` in this process, watching JAX's compile event
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 import jax
@@ -19,6 +20,12 @@ jax.monitoring.register_event_duration_secs_listener(
     lambda name, *args, **kwargs: COMPILES.append(name) if name.endswith("backend_compile_duration") else None
 )
 SMOKE = str(Path(__file__).parents[2] / "configs" / "smoke.yaml")
+# 9 ** 9 = 387 million values in 300 bytes once the aliases are expanded ("a billion laughs")
+ALIASES = (
+    "a0: &a0 [x, x, x, x, x, x, x, x, x]\n"
+    + "".join(f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 9)}]\n" for i in range(1, 9))
+    + "optimiser: {generations: *a8}\n"
+).encode()
 
 # (--set overrides, words the message must hold)
 BAD_SETTINGS = [
@@ -69,6 +76,22 @@ BAD_SETTINGS = [
     (["optimiser.generations=[1, 2"], ["--set", "not valid YAML"]),
     (["devices=-1"], ["config.devices", ">= 0"]),
     (["devices=64"], ["devices", "available"]),
+    (["seed=-1"], ["config.seed", "[0, 2147473647]", "-1"]),
+    (["seed=9223372036854775808"], ["config.seed", "2**31"]),
+    (["seed=2147480000"], ["config.seed", "seed + 10000"]),
+    (["sweep=[{seed: 0}, {seed: -5}]"], ["config.sweep[1]", "config.seed"]),
+    (["evaluation.start_positions=[]"], ["evaluation.start_positions", "empty while the start_positions test is on"]),
+    (["evaluation.moving_source=[]"], ["evaluation.moving_source", "empty"]),
+    (["evaluation.moving_source_period_s=0.01"], ["evaluation.moving_source_period_s", "control period"]),
+    (["optimiser.min_hidden=99"], ["optimiser.min_hidden", "env.controller.num_hidden"]),
+    (["output.record_every=-1"], ["output.record_every", ">= 1"]),
+    (["name=../../outside"], ["config.name", "plain name"]),
+    (["name=.hidden"], ["config.name"]),
+    (["a.b.c.d.e.f.g.h.i.j.k.l.m.n.o.p.q=1"], ["more than 16 parts"]),
+    (["optimiser.generations=" + "[" * 40 + "]" * 40], ["--set", "nested deeper than 32"]),
+    (["optimiser.generations=2026-12-17"], ["optimiser.generations", "integer", "'2026-12-17'"]),
+    (["optimiser.generations=!!binary aGk="], ["--set", "not plain data"]),
+    ([".generations=3"], ["KEY=VALUE", "e.g. optimiser.generations=20"]),
 ]
 
 
@@ -112,15 +135,24 @@ def _file(tmp_path: Path, name: str, content: bytes) -> str:
         (b"optimiser: [1, 2", ["not valid YAML"]),
         (b"- 1\n- 2\n", ["top level must be a mapping"]),
         (b"optimiser:\n  generatoins: 3\n", ["unknown key", "generatoins"]),
+        (b"optimiser:\n  generations: 4\noptimiser:\n  generations: 1000\n", ["'optimiser' is given twice", "line 1"]),
+        (b"optimiser: {generations: 4, generations: 5}\n", ["'generations' is given twice"]),
+        (ALIASES, ["aliases expand to more than 100000 values"]),
+        (b"optimiser: " + b"[" * 5000 + b"]" * 5000 + b"\n", ["nested deeper than 32"]),
+        (b"a: &a [*a]\n", ["alias refers to a value that contains it"]),
+        (b"seed: " + b"9" * 5000 + b"\n", ["not a usable config", "digits"]),
+        (b"{1: 2, a: 3}\n", ["unknown key", "1"]),
     ],
-    ids=["empty", "binary", "malformed", "a list", "a typo"],
+    ids=["empty", "binary", "malformed", "a list", "a typo", "twice", "twice inline", "aliases", "deep", "recursive",
+         "huge int", "mixed keys"],  # fmt: skip
 )
 def test_bad_config_files_say_so(content, words, tmp_path, capsys):
     out = tmp_path / "out"
+    start = time.perf_counter()
     code, err = run(["--config", _file(tmp_path, "bad.yaml", content), "--out", str(out)], capsys)
     line = error_line(err)
     assert code == 2 and all(word in line for word in words), line
-    assert not out.exists()
+    assert not out.exists() and time.perf_counter() - start < 5
 
 
 def test_missing_config_file(tmp_path, capsys):
@@ -139,34 +171,52 @@ def test_an_out_where_nothing_can_be_created(capsys):
     assert code == 2 and "nothing can be written in /proc" in error_line(err)
 
 
+def _run_folder(out: Path, files: dict[str, bytes]) -> None:
+    """A folder as this toolkit's run leaves it: its marker listing `files`."""
+    from mjx_khepera.experiment import outdir
+    from mjx_khepera.files import atomic
+
+    with outdir.hold(out, outdir.RUN, None):
+        for name, content in files.items():
+            atomic(out / name, lambda tmp, content=content: tmp.write_bytes(content))
+
+
 def test_finished_results_are_never_overwritten_without_asking(tmp_path, capsys):
     out = tmp_path / "done"
-    out.mkdir()
-    (out / "summary.json").write_text("{}")
+    _run_folder(out, {"summary.json": b"{}", "config.json": b"{}"})
     code, err = run(["--config", SMOKE, "--out", str(out)], capsys)
     line = error_line(err)
-    assert code == 2 and "holds results" in line and "--overwrite" in line and "--resume" in line
+    assert code == 2 and "holds a finished run's results (summary.json)" in line, line
+    assert line.endswith(f"run: python -m mjx_khepera.run --config {SMOKE} --out {out} --no-cache --overwrite")
     assert (out / "summary.json").read_text() == "{}"
 
 
 @pytest.mark.parametrize(
     "files, extra, words",
     [
-        ({}, [], ["no checkpoint.npz"]),
-        ({"checkpoint.npz": b"PK\x03\x04truncated"}, [], ["no config.json"]),
+        ({"summary.json": b"{}"}, [], ["holds summary.json but no checkpoint.npz", "--overwrite"]),
+        ({"checkpoint.npz": b"PK\x03\x04truncated"}, [], ["no config.json", "--overwrite"]),
         ({"checkpoint.npz": b"x", "config.json": b"{"}, [], ["not valid JSON"]),
+        ({"checkpoint.npz": b"x", "config.json": b"[]"}, [], ["not a run's config"]),
+        ({"config.json": b'{"seed": 5}'}, [], ["started with another config", "killed before its first checkpoint"]),
         ({"checkpoint.npz": b"x", "config.json": b"{}"}, ["--overwrite"], ["--resume and --overwrite"]),
     ],
-    ids=["no checkpoint", "no config", "bad config json", "resume and overwrite"],
+    ids=["no checkpoint", "no config", "bad config json", "config a list", "another config", "resume and overwrite"],
 )
 def test_resume_says_why_it_cannot(files, extra, words, tmp_path, capsys):
     out = tmp_path / "run"
-    out.mkdir()
-    for name, content in files.items():
-        (out / name).write_bytes(content)
+    _run_folder(out, files)
     code, err = run(["--config", SMOKE, "--out", str(out), "--resume", *extra], capsys)
     line = error_line(err)
     assert code == 2 and all(word in line for word in words), line
+    assert {name: (out / name).read_bytes() for name in files} == files
+
+
+def test_the_error_messages_example_key_is_valid():
+    from mjx_khepera.config.loading import EXAMPLE
+    from mjx_khepera.experiment import load_experiment
+
+    assert load_experiment(SMOKE, [EXAMPLE]).optimiser.generations == 20
 
 
 def test_resume_names_the_differing_keys_and_ignores_the_device_count(tmp_path, capsys):

@@ -1,0 +1,76 @@
+"""What compare and ablation share at their edge: each run's summary.json read and checked, the --out paths they
+write (FILE and FILE.json beside it) refused where another command owns them, and every fault one line."""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+
+def read_summary(folder: str | Path) -> dict:
+    """A run folder's summary.json, or a ConfigError naming the file and what is wrong with it."""
+    from mjx_khepera.config import ConfigError  # noqa: PLC0415
+    from mjx_khepera.experiment.outdir import settle  # noqa: PLC0415
+
+    for note in settle(Path(folder)):
+        print(f"note: {folder}: {note}", file=sys.stderr)
+    path = Path(folder) / "summary.json"
+    if not path.is_file():
+        raise ConfigError(f"{path} not found (not a finished run's folder)")
+    try:
+        summary = json.loads(path.read_text())
+    except (ValueError, UnicodeDecodeError):
+        raise ConfigError(f"{path}: not valid JSON (corrupt or cut short)") from None
+    if not isinstance(summary, dict) or not {"behaviour", "config", "evolution", "tests"} <= set(summary):
+        raise ConfigError(f"{path}: not a run's summary (it lacks behaviour, config, evolution or tests)")
+    return summary
+
+
+def check_outputs(out: str | Path, writer: str) -> None:
+    """`out` (Markdown) and the JSON beside it may be written by `writer`."""
+    from mjx_khepera.config import ConfigError  # noqa: PLC0415
+    from mjx_khepera.experiment.outdir import check_not_owned  # noqa: PLC0415
+    from mjx_khepera.files import unwritable_ancestor  # noqa: PLC0415
+
+    out = Path(out)
+    if out.suffix == ".json":
+        raise ConfigError(f"--out {out}: name the Markdown file (the JSON is written beside it, as {out.stem}.json)")
+    for path in (out, out.with_suffix(".json")):
+        check_not_owned(path, writer)
+    blocked = unwritable_ancestor(out.absolute().parent)
+    if blocked is not None:
+        raise ConfigError(f"--out {out}: nothing can be written in {blocked}; choose another --out")
+
+
+def guarded(
+    runs: list[str], out: str, writer: str, body: Callable[[], int], check_row: Callable[[str, dict], object]
+) -> int:
+    """Check the inputs and outputs, then run `body`; every fault one line: 2 a bad input, 1 a file-system fault,
+    130 interrupted. `check_row(folder, summary)` builds one run's rows, so a summary that lacks what the table needs is
+    named before anything is written."""
+    from mjx_khepera.config import ConfigError  # noqa: PLC0415
+    from mjx_khepera.files import describe  # noqa: PLC0415
+
+    try:
+        check_outputs(out, writer)
+        for folder in runs:
+            summary = read_summary(folder)
+            try:
+                check_row(folder, summary)
+            except (KeyError, TypeError, ValueError, IndexError) as error:
+                raise ConfigError(
+                    f"{Path(folder) / 'summary.json'}: lacks what the table needs ({type(error).__name__}: "
+                    f"{error}); was it written by another version?"
+                ) from None
+        return body()
+    except ConfigError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    except OSError as error:
+        print(f"error: {describe(error)}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("interrupted: nothing more was written", file=sys.stderr)
+        return 130

@@ -1,0 +1,221 @@
+"""Output folders: every writer owns what it writes (marker and manifest), --overwrite sets old results aside and puts
+them back when the new run fails or is killed, a lock keeps two commands out of one folder, and no command writes a
+path another owns. Nothing here compiles: the folders are made through the same code a run uses, with small files.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from mjx_khepera.config import ConfigError, to_dict
+from mjx_khepera.experiment import load_experiment, outdir
+from mjx_khepera.files import TEMPORARY, temporary_name, write_text
+from mjx_khepera.run import main as run_main
+
+ROOT = Path(__file__).parents[2]
+SMOKE = str(ROOT / "configs" / "smoke.yaml")
+RUN = outdir.RUN
+
+
+def old_run(folder: Path, names=("summary.json", "report.md", "config.json")) -> dict[str, bytes]:
+    """A folder as a finished run leaves it (marker, manifest, files), with small made-up contents."""
+    with outdir.hold(folder, RUN, None):
+        for name in names:
+            write_text(folder / name, f"old {name}\n")
+    return {name: (folder / name).read_bytes() for name in names}
+
+
+def one_error(err: str) -> str:
+    lines = [line for line in err.splitlines() if line.startswith("error:")]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    return lines[0]
+
+
+def dead_pid() -> int:
+    process = subprocess.Popen(["true"])
+    process.wait()
+    return process.pid
+
+
+def test_the_marker_lists_every_file_written_before_it_is_written(tmp_path):
+    seen = []
+    with outdir.hold(tmp_path, RUN, None) as held:
+        write_text(tmp_path / "a.txt", "a")
+        seen.append(list(held.marker["files"]))
+        write_text(tmp_path / "sub" / "b.txt", "b")
+    marker = outdir.read_marker(tmp_path)
+    assert marker["made_by"] == RUN and marker["files"] == ["a.txt", "sub/b.txt"] and seen == [["a.txt"]]
+    assert not (tmp_path / outdir.LOCK).exists(), "the lock goes with the command"
+
+
+def test_overwrite_sets_aside_then_deletes_only_manifest_files_once_finished(tmp_path):
+    old = old_run(tmp_path)
+    (tmp_path / "mine.md").write_text("the user's notes")
+    with outdir.hold(tmp_path, RUN, outdir.read_marker(tmp_path)) as held:
+        held.marker = outdir.set_aside(tmp_path, held.marker)
+        aside = tmp_path / held.marker["previous"]["folder"]
+        assert sorted(p.name for p in aside.iterdir()) == sorted(old)  # moved, not deleted, while the run runs
+        write_text(tmp_path / "summary.json", "new")
+    assert (tmp_path / "summary.json").read_text() == "new" and not aside.exists()
+    assert not (tmp_path / "report.md").exists() and (tmp_path / "mine.md").read_text() == "the user's notes"
+    assert outdir.read_marker(tmp_path)["files"] == ["summary.json"]
+
+
+def test_a_failing_overwrite_puts_the_old_results_back(tmp_path):
+    old = old_run(tmp_path)
+    with pytest.raises(RuntimeError), outdir.hold(tmp_path, RUN, outdir.read_marker(tmp_path)) as held:
+        held.marker = outdir.set_aside(tmp_path, held.marker)
+        write_text(tmp_path / "summary.json", "new, half done")
+        write_text(tmp_path / "partial.png", "new")
+        raise RuntimeError("the new run crashed")
+    assert {name: (tmp_path / name).read_bytes() for name in old} == old
+    assert not (tmp_path / "partial.png").exists() and not list(tmp_path.glob(".previous-*"))
+    assert sorted(outdir.read_marker(tmp_path)["files"]) == sorted(old)
+
+
+def test_a_folder_without_the_marker_is_never_emptied(tmp_path, capsys):
+    user = {"report.md": b"mine", "config.json": b'{"mine": 1}', ".notes.tmp": b"draft"}
+    for name, content in user.items():
+        (tmp_path / name).write_bytes(content)
+    code = run_main(["--config", SMOKE, "--out", str(tmp_path), "--overwrite", "--no-cache"])
+    line = one_error(capsys.readouterr().err)
+    assert code == 2 and "never replaced or removed" in line and "config.json, report.md" in line
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == user
+
+
+def test_only_this_toolkits_own_stale_temporary_files_are_removed(tmp_path):
+    (tmp_path / ".draft.tmp").write_text("the user's")
+    ours_dead = tmp_path / f".summary.json.{dead_pid()}-abcdef.tmp.json"
+    ours_alive = temporary_name(tmp_path / "report.md")  # this process's: still being written
+    for path in (ours_dead, ours_alive):
+        path.write_text("half")
+    assert TEMPORARY.match(ours_alive.name)
+    with outdir.hold(tmp_path, RUN, None):
+        pass
+    assert (tmp_path / ".draft.tmp").exists() and ours_alive.exists() and not ours_dead.exists()
+
+
+@pytest.mark.parametrize(
+    "command, argv",
+    [
+        ("compare", ["RUN", "--out", "RUN/summary.md"]),
+        ("ablation", ["RUN", "--out", "RUN/report.md"]),
+        ("sanity", ["--out", "RUN/summary.json", "--episodes", "1"]),
+        ("replay", ["RUN", "--out", "RUN"]),
+    ],
+)
+def test_no_command_writes_what_another_owns(command, argv, tmp_path, capsys):
+    run = tmp_path / "run"
+    old = old_run(run, ("summary.json", "report.md", "config.json", "genomes.npz"))
+    module = __import__(f"mjx_khepera.{command}", fromlist=["main"])
+    code = module.main([a.replace("RUN", str(run)) for a in argv])
+    line = one_error(capsys.readouterr().err)
+    assert code == 2 and "python -m mjx_khepera.run" in line and str(run) in line, line
+    assert {name: (run / name).read_bytes() for name in old} == old
+
+
+def test_bench_refuses_a_run_folders_files(tmp_path, capsys):
+    from mjx_khepera.bench.__main__ import main as bench_main
+
+    old_run(tmp_path)
+    with pytest.raises(SystemExit) as stop:
+        bench_main(["--quick", "--out", str(tmp_path / "summary.json")])
+    assert stop.value.code == 2 and "python -m mjx_khepera.run" in capsys.readouterr().err
+
+
+def test_the_lock_names_its_holder_and_a_stale_one_is_named_and_taken_over(tmp_path, capsys):
+    holder = subprocess.Popen(
+        [sys.executable, "-c", HOLD_LOCK, str(tmp_path)], stdout=subprocess.PIPE, text=True, cwd=ROOT
+    )
+    assert holder.stdout.readline().strip() == "locked"
+    code = run_main(["--config", SMOKE, "--out", str(tmp_path), "--no-cache"])
+    line = one_error(capsys.readouterr().err)
+    assert code == 2 and f"in use by process {holder.pid}" in line
+    os.kill(holder.pid, signal.SIGKILL)  # a crash: the kernel drops the flock, the lock file stays
+    holder.wait()
+    assert (tmp_path / outdir.LOCK).exists()
+    with outdir.hold(tmp_path, RUN, outdir.read_marker(tmp_path)) as held:
+        assert any(f"stale lock of process {holder.pid}" in note for note in held.notes)
+
+
+# Another process holding a folder's lock as outdir.Lock does (flock, then who it is), without importing JAX.
+HOLD_LOCK = """
+import fcntl, json, os, sys, time
+fd = os.open(os.path.join(sys.argv[1], ".mjx_khepera.lock"), os.O_RDWR | os.O_CREAT)
+fcntl.flock(fd, fcntl.LOCK_EX)
+info = {"pid": os.getpid(), "host": "here", "command": "python -m mjx_khepera.run", "started": "now"}
+os.write(fd, json.dumps(info).encode())
+print("locked", flush=True)
+time.sleep(120)
+"""
+
+
+def test_kill_9_during_overwrite_leaves_the_old_results_and_the_next_command_restores_them(tmp_path, capsys):
+    out = tmp_path / "run"
+    old = old_run(out)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    argv = [sys.executable, "-m", "mjx_khepera.run", "--config", SMOKE, "--out", str(out), "--overwrite"]
+    process = subprocess.Popen([*argv, "--quiet", "--no-cache"], env=env, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while not (out / "config.json").exists() or (out / "config.json").read_bytes() == old["config.json"]:
+        assert process.poll() is None and time.monotonic() < deadline, "the run ended before it wrote its config"
+        time.sleep(0.02)
+    os.kill(process.pid, signal.SIGKILL)  # the new run had set the old results aside and begun
+    process.wait()
+    (aside,) = out.glob(".previous-*")
+    assert {name: (aside / name).read_bytes() for name in old} == old, "restorable: every old file kept"
+    code = run_main(["--config", SMOKE, "--out", str(out), "--no-cache"])
+    err = capsys.readouterr().err
+    assert "put back the results that an interrupted --overwrite" in err
+    assert code == 2 and "--overwrite" in one_error(err)  # the folder holds the old finished run again
+    assert {name: (out / name).read_bytes() for name in old} == old and not list(out.glob(".previous-*"))
+
+
+def _interrupted_before_a_checkpoint(out: Path, cfg) -> None:
+    """A folder as a run killed before its first checkpoint leaves it: marker, config.json."""
+    with outdir.hold(out, RUN, None):
+        write_text(out / "config.json", json.dumps(to_dict(cfg)))
+
+
+def test_resume_and_a_fresh_run_agree_on_a_run_killed_before_its_first_checkpoint(tmp_path, capsys):
+    cfg = load_experiment(SMOKE)
+    _interrupted_before_a_checkpoint(tmp_path, cfg)
+    with outdir.claim(tmp_path, cfg, resume=True, overwrite=False) as held:
+        assert held.resume is False  # nothing to continue: it starts at generation 0
+    assert "starting from generation 0" in capsys.readouterr().err
+    with outdir.claim(tmp_path, cfg, resume=False, overwrite=False) as held:
+        assert held.resume is False
+
+
+def test_a_run_with_a_checkpoint_names_the_one_command_that_continues_it(tmp_path, capsys):
+    cfg = load_experiment(SMOKE)
+    _interrupted_before_a_checkpoint(tmp_path, cfg)
+    with outdir.hold(tmp_path, RUN, outdir.read_marker(tmp_path)):
+        write_text(tmp_path / "checkpoint.npz", "not read by the folder checks")
+    code = run_main(["--config", SMOKE, "--out", str(tmp_path), "--no-cache"])
+    line = one_error(capsys.readouterr().err)
+    assert code == 2 and "interrupted run" in line
+    assert f"run: python -m mjx_khepera.run --config {SMOKE} --out {tmp_path} --no-cache --resume" in line
+    with outdir.claim(tmp_path, cfg, resume=True, overwrite=False) as held:
+        assert held.resume is True
+
+
+def test_resume_in_a_folder_with_no_run_says_to_start_one(tmp_path, capsys):
+    code = run_main(["--config", SMOKE, "--out", str(tmp_path / "new"), "--resume", "--no-cache"])
+    line = one_error(capsys.readouterr().err)
+    assert code == 2 and "holds no run to continue" in line and line.endswith(f"--out {tmp_path / 'new'} --no-cache")
+    assert not (tmp_path / "new").exists()
+
+
+def test_a_corrupt_marker_is_one_line(tmp_path):
+    (tmp_path / outdir.MARKER).write_text("{")
+    with pytest.raises(ConfigError, match="marker is corrupt"):
+        outdir.read_marker(tmp_path)
