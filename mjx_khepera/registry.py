@@ -27,7 +27,7 @@ class Registry(dict):
             raise ValueError(f"register: the {self.kind}'s name must be a non-empty string, got {name!r}")
         if name in self and not replace:
             raise ValueError(
-                f"register: a {self.kind} named {name!r} is registered already; pass replace=True to replace it, "
+                f"register: {self.kind} {name!r} is registered already; pass replace=True to replace it, "
                 "or choose another name"
             )
         self[name] = entry

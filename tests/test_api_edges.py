@@ -1,0 +1,85 @@
+"""The public API checks its arguments where they come in: a wrong one is a TypeError or ValueError naming the
+argument, what it must be and what was given, before anything is compiled; registries refuse to replace a name
+silently. One environment (no compile: every call here fails at the edge)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import pytest
+
+import mjx_khepera
+from mjx_khepera.tasks import TASKS
+
+COMPILES: list[str] = []
+jax.monitoring.register_event_duration_secs_listener(
+    lambda name, *args, **kwargs: COMPILES.append(name) if name.endswith("backend_compile_duration") else None
+)
+
+
+@pytest.fixture(scope="module")
+def env():
+    return mjx_khepera.make("rf_localization", sim__episode_s=0.64)
+
+
+@pytest.fixture(scope="module")
+def genomes(env):
+    return env.init_population(jax.random.key(0), 4)
+
+
+def calls(env, genomes):
+    """(call, exception, words the message must hold)."""
+    key = jax.random.key(1)
+    wrong_inputs = genomes._replace(w_in=genomes.w_in[..., :3, :])
+    state, two_keys, three, two = env.reset(key), jax.random.split(key, 2), jnp.zeros(3), jnp.zeros(2)
+    return [
+        (lambda: env.evaluate(key, wrong_inputs), ValueError, ["genomes.w_in", "(4, 9, 15)", "(4, 3, 15)"]),
+        (lambda: env.evaluate(key, genomes.w_in), TypeError, ["genomes", "MaskedNetwork"]),
+        (lambda: env.evaluate({"seed": 0}, genomes), TypeError, ["key", "jax.random.key(0)", "dict"]),
+        (lambda: env.evaluate(3, genomes), TypeError, ["key", "int 3"]),
+        (lambda: env.evaluate(two_keys, genomes), TypeError, ["key", "shape (2,)"]),
+        (lambda: env.evaluate(key, genomes, record_every=-1), ValueError, ["record_every", ">= 0", "-1"]),
+        (lambda: env.evaluate(key, genomes, record_every=1.5), TypeError, ["record_every", "integer"]),
+        (lambda: env.step(key, state, three), ValueError, ["command", "(2,)", "(3,)"]),
+        (lambda: env.step(key, {"state": 1}, two), TypeError, ["state", "EnvState"]),
+        (lambda: env.init_population(key, 4, min_hidden=99), ValueError, ["min_hidden", "[0, 15]", "99"]),
+        (lambda: env.init_population(key, 0), ValueError, ["size", ">= 1"]),
+        (lambda: env.init_population(7, 4), TypeError, ["init_population: key"]),
+        (lambda: mjx_khepera.make(3), TypeError, ["make: task", "int 3"]),
+        (lambda: mjx_khepera.make("dancing"), ValueError, ["make: task", "'dancing'", "phototaxis"]),
+        (lambda: mjx_khepera.make("phototaxis", sim__episode_s="long"), ValueError, ["env.sim.episode_s"]),
+    ]
+
+
+def test_every_wrong_argument_is_named_before_anything_compiles(env, genomes):
+    cases = calls(env, genomes)  # their arguments made (which compiles small programs)
+    before = len(COMPILES)
+    for call, error, words in cases:
+        with pytest.raises(error) as raised:
+            call()
+        message = str(raised.value)
+        assert all(word in message for word in words), message
+    assert len(COMPILES) == before
+
+
+def test_registering_a_taken_name_needs_replace(env):
+    original = TASKS["phototaxis"]
+    with pytest.raises(ValueError, match="registered already; pass replace=True"):
+        mjx_khepera.register_task(dataclasses.replace(original))
+    with pytest.raises(TypeError, match="must be a Task"):
+        mjx_khepera.register_task({"name": "mine"})
+    try:
+        assert mjx_khepera.register_task(dataclasses.replace(original, source_label="x"), replace=True) is not original
+        assert TASKS["phototaxis"].source_label == "x"
+    finally:
+        mjx_khepera.register_task(original, replace=True)
+    pde_entry = mjx_khepera.ALGORITHMS["pde"]
+    with pytest.raises(ValueError, match="algorithm 'pde' is registered already"):
+        mjx_khepera.register_algorithm(dataclasses.replace(pde_entry))
+
+
+def test_repr_is_short(env):
+    text = repr(env)
+    assert len(text) < 200 and "rf_localization" in text and "hidden=15" in text
