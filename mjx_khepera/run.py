@@ -154,7 +154,7 @@ def _fix(error: ConfigError, args: argparse.Namespace, argv: list[str]) -> str:
     fix = getattr(error, "fix", None)
     if fix is None:
         return ""
-    return f"; run: {command(args, argv, fix)}" + (" (or --overwrite to replace it)" if fix == "--resume" else "")
+    return f"; run: {command(args, argv, fix)}"
 
 
 def _resume_hint(args: argparse.Namespace, argv: list[str]) -> str:

@@ -300,7 +300,7 @@ def claim(out: Path, cfg: ExperimentConfig, resume: bool, overwrite: bool) -> It
     if marker is None:
         marker = _adopt(out, resume)
         if marker is None and resume:
-            raise FolderError(f"--resume: {out} holds no run to continue", "")
+            raise FolderError(f"--resume: {out} holds no run to continue; start one without --resume", "")
     with hold(out, RUN, marker) as held:
         for note in held.notes:  # what was put back, first: the folder's state is now what the checks see
             print(f"note: {out}: {note}", file=sys.stderr)
@@ -338,19 +338,31 @@ def _mode(out: Path, held: Claim, cfg: ExperimentConfig, resume: bool, overwrite
             _check_resume(out, cfg)
             return True
         if results:
-            raise FolderError(f"--resume: {out} holds {', '.join(results)} but no {CHECKPOINT}", "--overwrite")
+            raise FolderError(
+                f"--resume: {out} holds {', '.join(results)} but no {CHECKPOINT} to continue; replace them with "
+                "--overwrite",
+                "--overwrite",
+            )
         if "config.json" in present and _saved_differences(out, cfg):
             raise FolderError(
                 f"--resume: {out} was started with another config ({', '.join(_saved_differences(out, cfg))}) "
-                "and killed before its first checkpoint; start this config afresh",
+                "and killed before its first checkpoint; start this config afresh (without --resume)",
                 "",
             )
         held.notes.append("no checkpoint yet (killed before the first one): starting from generation 0")
         return False
     if CHECKPOINT in results and "summary.json" not in results:
-        raise FolderError(f"--out {out} holds an interrupted run ({_checkpoint_generation(out)})", "--resume")
+        raise FolderError(
+            f"--out {out} holds an interrupted run ({_checkpoint_generation(out)}): continue it with --resume, or "
+            "replace it with --overwrite",
+            "--resume",
+        )
     if results:
-        raise FolderError(f"--out {out} holds a finished run's results ({', '.join(results)})", "--overwrite")
+        raise FolderError(
+            f"--out {out} holds a finished run's results ({', '.join(results)}): replace them with --overwrite, or "
+            "choose another --out",
+            "--overwrite",
+        )
     return False
 
 

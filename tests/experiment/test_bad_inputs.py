@@ -143,8 +143,20 @@ def _file(tmp_path: Path, name: str, content: bytes) -> str:
         (b"seed: " + b"9" * 5000 + b"\n", ["not a usable config", "digits"]),
         (b"{1: 2, a: 3}\n", ["unknown key", "1"]),
     ],
-    ids=["empty", "binary", "malformed", "a list", "a typo", "twice", "twice inline", "aliases", "deep", "recursive",
-         "huge int", "mixed keys"],  # fmt: skip
+    ids=[
+        "empty",
+        "binary",
+        "malformed",
+        "a list",
+        "a typo",
+        "twice",
+        "twice inline",
+        "aliases",
+        "deep",
+        "recursive",
+        "huge int",
+        "mixed keys",
+    ],  # fmt: skip
 )
 def test_bad_config_files_say_so(content, words, tmp_path, capsys):
     out = tmp_path / "out"

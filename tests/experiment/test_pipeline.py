@@ -18,6 +18,7 @@ from mjx_khepera.config import ConfigError
 from mjx_khepera.experiment import load_experiment
 from mjx_khepera.experiment.pipeline import run_experiment
 from mjx_khepera.experiment.records import load_genome
+from mjx_khepera.files import TEMPORARY
 from pde import nondominated_mask
 
 SMOKE = Path(__file__).parents[2] / "configs" / "smoke.yaml"
@@ -199,7 +200,7 @@ def test_kill_9_then_resume_gives_the_uninterrupted_result(smoke, tmp_path):
     assert (out / "checkpoint.npz").exists() and not (out / "summary.json").exists()
     resumed = run_experiment(cfg, out, resume=True, progress=False)
     assert without_timing(resumed) == without_timing(summary)
-    assert not list(out.glob(".*.tmp")), "no temporary file is left behind"
+    assert not [p for p in out.iterdir() if TEMPORARY.match(p.name)], "no temporary file is left behind"
 
 
 def test_validity_is_reported(smoke):
@@ -221,3 +222,59 @@ def test_a_run_that_tested_too_little_or_diverged_is_invalid(smoke):
     assert not verdict["valid"]
     text = " ".join(verdict["reasons"])
     assert "validity.min_test_episodes" in text and "validity.max_diverged_fraction" in text
+
+
+def test_ctrl_c_finishes_the_generation_checkpoints_and_prints_the_command_that_resumes(smoke, tmp_path, monkeypatch):
+    """SIGINT after generation 1 (sent from inside the loop, so the moment is exact): exit 130, one line with the
+    resume command, no traceback; that command finishes the run as if it had never stopped."""
+    import shlex
+    import signal
+
+    from mjx_khepera.experiment.progress import Progress
+    from mjx_khepera.run import main as run_main
+
+    cfg, _, summary = smoke
+    shown = Progress.generation
+
+    def generation_then_ctrl_c(self, done, rows):
+        shown(self, done, rows)
+        if done == 1:
+            signal.raise_signal(signal.SIGINT)
+
+    monkeypatch.setattr(Progress, "generation", generation_then_ctrl_c)
+    out = tmp_path / "run"
+    argv = ["--config", str(SMOKE), "--out", str(out), "--no-cache"]
+    code, err = run_capturing(run_main, argv)
+    command = f"python -m mjx_khepera.run {shlex.join(argv)} --resume"
+    assert code == 130 and "Traceback" not in err, err
+    assert err.splitlines()[-1] == f"interrupted after generation 1 of 4 (checkpoint written): continue with: {command}"
+    assert (out / "checkpoint.npz").is_file() and not (out / "summary.json").exists()
+    monkeypatch.setattr(Progress, "generation", shown)
+    code, err = run_capturing(run_main, shlex.split(command)[3:])
+    assert code == 0 and "evolving (generations 2-4 of 4" in err, err
+    resumed = json.loads((out / "summary.json").read_text())
+    assert without_timing(resumed) == json.loads(json.dumps(without_timing(summary)))
+
+
+def run_capturing(main, argv: list[str]) -> tuple[int, str]:
+    import contextlib
+    import io
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = main(argv)
+    return code, err.getvalue()
+
+
+def test_an_interrupted_overwrite_puts_the_old_results_back(smoke, tmp_path):
+    import shutil
+
+    from mjx_khepera.experiment.interrupt import Interrupted
+
+    cfg, out, _ = smoke
+    copy = tmp_path / "run"
+    shutil.copytree(out, copy)
+    before = {p.name: p.read_bytes() for p in copy.iterdir() if p.is_file()}
+    with pytest.raises(Interrupted):
+        run_experiment(cfg, copy, overwrite=True, stop_after=1, progress=False)
+    assert {p.name: p.read_bytes() for p in copy.iterdir() if p.is_file()} == before
