@@ -120,8 +120,12 @@ class Lock:
                 continue
             stale = _holder(path) if os.fstat(fd).st_size else None
             info = {"pid": os.getpid(), "host": socket.gethostname(), "command": command, "started": _now()}
-            os.ftruncate(fd, 0)
-            os.write(fd, (json.dumps(info) + "\n").encode())
+            try:
+                os.ftruncate(fd, 0)
+                os.write(fd, (json.dumps(info) + "\n").encode())
+            except OSError as error:  # a full disk: let go of the file, and name it
+                os.close(fd)
+                raise OSError(error.errno, error.strerror, str(path)) from None
             self.fd = fd
             return f"took over the stale lock of {stale}, which no longer runs" if stale else None
         raise ConfigError(f"{self.folder}: could not take its lock ({LOCK}); try again")

@@ -219,3 +219,38 @@ def test_a_corrupt_marker_is_one_line(tmp_path):
     (tmp_path / outdir.MARKER).write_text("{")
     with pytest.raises(ConfigError, match="marker is corrupt"):
         outdir.read_marker(tmp_path)
+
+
+def test_a_full_disk_is_one_line(tmp_path, capsys):
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(disk)], capture_output=True).returncode:
+        pytest.skip("a small file system needs mount (root)")
+    try:
+        (disk / "filler").write_bytes(b"x" * 60_000)
+        with pytest.raises(OSError):  # the disk is full: the next page cannot be had
+            (disk / "more").write_bytes(b"x" * 8192)
+        code = run_main(["--config", SMOKE, "--out", str(disk / "run"), "--no-cache"])
+        line = one_error(capsys.readouterr().err)
+        assert code == 1 and "No space left on device" in line and "the disk is full" in line, line
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)
+
+
+def test_replay_replaces_only_its_own_earlier_replay_and_only_when_asked(tmp_path, capsys):
+    from mjx_khepera.replay import REPLAY
+    from mjx_khepera.replay import main as replay_main
+
+    run = tmp_path / "run"
+    old_run(run, ("summary.json", "config.json", "genomes.npz"))
+    earlier = run / "replay"
+    with outdir.hold(earlier, REPLAY, None):
+        write_text(earlier / "replay.json", "{}")
+    assert replay_main([str(run)]) == 2
+    assert "holds a replay already; pass --overwrite" in one_error(capsys.readouterr().err)
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "notes.md").write_text("mine")
+    assert replay_main([str(run), "--out", str(other), "--overwrite"]) == 2
+    assert "not a replay's folder" in one_error(capsys.readouterr().err)
+    assert (earlier / "replay.json").read_text() == "{}" and (other / "notes.md").read_text() == "mine"

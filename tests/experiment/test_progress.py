@@ -1,0 +1,36 @@
+"""Progress lines: the bar's first line says what `best` is and which generations this process runs (a resumed run
+too), and after a few timed generations one line gives the measured time per generation and the time left."""
+
+from __future__ import annotations
+
+import time
+
+from mjx_khepera.experiment.progress import ESTIMATE_AFTER, Progress
+
+ROWS = [{"best_fitness": 0.5, "front_size": 3, "diverged": 0}, {"best_fitness": None, "front_size": 2, "diverged": 1}]
+
+
+def test_a_resumed_run_names_its_generations_and_what_best_is(capsys):
+    bar = Progress(100)
+    bar.generation(51, ROWS)
+    bar.close()
+    err = capsys.readouterr().err
+    assert "evolving (generations 51-100 of 100; best = " in err and "re-scored from fresh random starts" in err
+
+
+def test_an_estimate_follows_the_first_timed_generations(capsys):
+    bar = Progress(100)
+    for done in range(1, ESTIMATE_AFTER + 3):
+        bar.generation(done, ROWS)
+        time.sleep(0.01)
+    bar.close()
+    lines = [line for line in capsys.readouterr().err.splitlines() if "estimate:" in line]
+    assert len(lines) == 1 and "s a generation" in lines[0] and "more for the evolution" in lines[0], lines
+
+
+def test_quiet_is_silent(capsys):
+    bar = Progress(10, enabled=False)
+    bar.phase("testing")
+    for done in range(1, 10):
+        bar.generation(done, ROWS)
+    assert capsys.readouterr().err == ""
