@@ -93,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {describe(error)}; {_resume_hint(args, argv)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as stop:
-        print(f"interrupted{_where(stop)}: {_resume_hint(args, argv)}", file=sys.stderr)
+        print(f"interrupted{'' if args.overwrite else _where(stop)}: {_resume_hint(args, argv)}", file=sys.stderr)
         return 130
 
 

@@ -245,6 +245,7 @@ def hold(folder: Path, command: str, marker: dict | None) -> Iterator[Claim]:
     stale = lock.acquire(command)
     try:
         notes = [stale] if stale else []
+        marker = read_marker(folder) or marker  # as it is now, under the lock
         fresh = marker is None
         marker = _recover(folder, marker or {"made_by": command, "version": 1, "files": []}, notes)
         if fresh:
