@@ -167,6 +167,11 @@ def _count_nodes(node, sizes: dict, open_: set) -> int:
 def _parse(text: str, where: str) -> Any:
     try:
         return parse_yaml(text)
+    except yaml.MarkedYAMLError as error:  # what went wrong, and on which line
+        mark = error.problem_mark or error.context_mark
+        line = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+        context = f"{error.context}: " if error.context else ""
+        raise ConfigError(f"{where}: not valid YAML: {_first_line(context + str(error.problem))}{line}") from None
     except yaml.YAMLError as error:
         raise ConfigError(f"{where}: not valid YAML: {_first_line(error)}") from None
     except (ValueError, OverflowError) as error:  # e.g. an integer of more digits than Python converts
