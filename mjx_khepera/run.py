@@ -12,6 +12,7 @@ hand and writes a checkpoint; the line says the command that continues).
 from __future__ import annotations
 
 import argparse
+import os
 import shlex
 import sys
 import time
@@ -64,7 +65,6 @@ def build_parser() -> argparse.ArgumentParser:
 def enable_compilation_cache() -> str:
     """JAX's persistent compilation cache in a user cache folder ($MJX_KHEPERA_CACHE, else
     ~/.cache/mjx_khepera/jax): a second run of the same shapes loads its programs instead of compiling them."""
-    import os  # noqa: PLC0415
 
     import jax  # noqa: PLC0415
 
@@ -172,5 +172,16 @@ def _where(stop: KeyboardInterrupt) -> str:
     return "" if generation is None else f" after generation {generation} of {total} (checkpoint written)"
 
 
+def _exit(code: int) -> None:
+    """Exit with `code`. After a failure or an interrupt, at once: a test program may still be compiling in its
+    background thread, and tearing the interpreter down under it aborts the process (losing the exit code and
+    the one line printed). Every file is complete by then (atomic writes) and the folder's lock released."""
+    if code in (0, 3):
+        sys.exit(code)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    _exit(main())

@@ -125,16 +125,20 @@ def check(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
     blocked = unwritable_ancestor(args.out.absolute().parent)
     if blocked is not None:
         parser.error(f"--out {args.out}: {blocked} is not a writable folder")
+    from mjx_khepera.config import ConfigError  # noqa: PLC0415
+    from mjx_khepera.experiment.outdir import check_not_owned  # noqa: PLC0415
+
+    try:  # never into files another command owns (a run's summary.json), --overwrite or not
+        for suffix in (".json", ".md", ".png"):
+            check_not_owned(args.out.with_suffix(suffix), "python -m mjx_khepera.bench")
+    except ConfigError as error:
+        parser.error(str(error))
     if args.out.exists() and not args.overwrite:
         parser.error(f"--out {args.out}: exists; pass --overwrite to replace it")
     from mjx_khepera.bench.setup import env_config  # noqa: PLC0415 (after --help: JAX takes a moment)
-    from mjx_khepera.config import ConfigError  # noqa: PLC0415
-    from mjx_khepera.experiment.outdir import check_not_owned  # noqa: PLC0415
     from mjx_khepera.tasks import get  # noqa: PLC0415
 
     try:
-        for suffix in (".json", ".md", ".png"):  # never into files another command owns (a run's summary.json)
-            check_not_owned(args.out.with_suffix(suffix), "python -m mjx_khepera.bench")
         get(args.behaviour, "--behaviour")
         env_config(args)
     except ConfigError as error:

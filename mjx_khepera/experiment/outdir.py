@@ -341,6 +341,7 @@ def _mode(out: Path, held: Claim, cfg: ExperimentConfig, resume: bool, overwrite
     if resume:
         if (out / CHECKPOINT).is_file():
             _check_resume(out, cfg)
+            _check_checkpoint(out / CHECKPOINT)
             return True
         if results:
             raise FolderError(
@@ -379,6 +380,25 @@ def _checkpoint_generation(out: Path) -> str:
             return f"checkpoint at generation {int(f['generation'].max())}"
     except Exception:  # noqa: BLE001 (only a description: --resume reports a corrupt checkpoint itself)
         return CHECKPOINT
+
+
+def _check_checkpoint(path: Path) -> None:
+    """The checkpoint opens and holds its arrays whole (before anything is compiled); the evolution's loader
+    checks their structure against the config."""
+    import zipfile  # noqa: PLC0415
+
+    import numpy as np  # noqa: PLC0415
+
+    try:
+        with np.load(path) as f:
+            for name in f.files:
+                f[name]  # reads, and checks the CRC of, every array
+            int(f["generation"].max())
+    except (zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError) as error:
+        raise FolderError(
+            f"--resume: {path} is corrupt or incomplete ({type(error).__name__}); start afresh with --overwrite",
+            "--overwrite",
+        ) from None
 
 
 def _saved_differences(out: Path, cfg: ExperimentConfig) -> list[str]:
