@@ -13,11 +13,12 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from mjx_khepera.config import ConfigError, to_dict
 from mjx_khepera.experiment import load_experiment, outdir
-from mjx_khepera.files import TEMPORARY, temporary_name, write_text
+from mjx_khepera.files import TEMPORARY, temporary_name, write_npz, write_text
 from mjx_khepera.run import main as run_main
 
 ROOT = Path(__file__).parents[2]
@@ -199,10 +200,10 @@ def test_a_run_with_a_checkpoint_names_the_one_command_that_continues_it(tmp_pat
     cfg = load_experiment(SMOKE)
     _interrupted_before_a_checkpoint(tmp_path, cfg)
     with outdir.hold(tmp_path, RUN, outdir.read_marker(tmp_path)):
-        write_text(tmp_path / "checkpoint.npz", "not read by the folder checks")
+        write_npz(tmp_path / "checkpoint.npz", {"generation": np.array([3, 3])})  # the folder checks read this
     code = run_main(["--config", SMOKE, "--out", str(tmp_path), "--no-cache"])
     line = one_error(capsys.readouterr().err)
-    assert code == 2 and "interrupted run" in line
+    assert code == 2 and "interrupted run (checkpoint at generation 3)" in line
     assert f"run: python -m mjx_khepera.run --config {SMOKE} --out {tmp_path} --no-cache --resume" in line
     with outdir.claim(tmp_path, cfg, resume=True, overwrite=False) as held:
         assert held.resume is True
