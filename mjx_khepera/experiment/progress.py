@@ -1,6 +1,7 @@
 """What a run is doing, as it does it: its phases named on stderr, and a tqdm bar over the generations (a widget in
 Jupyter, one line in a terminal) whose rate starts after the first generation, which compiles. After a few timed
-generations one line gives the measured time per generation and when the evolution will end. Nothing at all when
+generations (ESTIMATE_AFTER, and ESTIMATE_SECONDS of them) one line gives the measured time per generation and when
+the evolution will end. Nothing at all when
 disabled (--quiet)."""
 
 from __future__ import annotations
@@ -11,7 +12,9 @@ import time
 import numpy as np
 from tqdm.auto import tqdm
 
-ESTIMATE_AFTER = 3  # timed generations (after the compiling one) before the estimate is printed
+# The estimate waits for this many timed generations (after the compiling one) and this many seconds of them,
+# and takes the median of the later half: the first generations share the machine with the tests' compile.
+ESTIMATE_AFTER, ESTIMATE_SECONDS = 5, 10.0
 BEST_NOTE = "best = the highest fitness this generation, every member re-scored from fresh random starts"
 
 
@@ -19,7 +22,7 @@ class Progress:
     def __init__(self, total: int, enabled: bool = True):
         self.total, self.enabled, self.bar, self.t0 = total, enabled, None, time.perf_counter()
         self.ticks: list[float] = []  # when each generation after the first (compiling) one ended
-        self.estimated = False
+        self.estimated, self.estimate_seconds = False, ESTIMATE_SECONDS
 
     def phase(self, name: str) -> None:
         """A named phase starts: building, compiling, evolving, testing, writing."""
@@ -43,11 +46,14 @@ class Progress:
         self._estimate(done)
 
     def _estimate(self, done: int) -> None:
-        """Once, after ESTIMATE_AFTER timed generations: the measured median and the evolution's end."""
-        if self.estimated or len(self.ticks) <= ESTIMATE_AFTER or done >= self.total:
+        """Once, after ESTIMATE_AFTER timed generations and ESTIMATE_SECONDS: the measured median of the later
+        half and the evolution's end."""
+        timed = self.ticks[-1] - self.ticks[0]
+        if self.estimated or len(self.ticks) <= ESTIMATE_AFTER or timed < self.estimate_seconds or done >= self.total:
             return
         self.estimated = True
-        per = float(np.median(np.diff(self.ticks)))
+        steps = np.diff(self.ticks)
+        per = float(np.median(steps[len(steps) // 2 :]))
         left = per * (self.total - done)
         end = time.strftime("%H:%M", time.localtime(time.time() + left))
         tqdm.write(

@@ -20,6 +20,7 @@ def test_a_resumed_run_names_its_generations_and_what_best_is(capsys):
 
 def test_an_estimate_follows_the_first_timed_generations(capsys):
     bar = Progress(100)
+    bar.estimate_seconds = 0.02  # a run waits ESTIMATE_SECONDS of timed generations
     for done in range(1, ESTIMATE_AFTER + 3):
         bar.generation(done, ROWS)
         time.sleep(0.01)
