@@ -1,11 +1,12 @@
 """python -m mjx_khepera.heldout: the paper's tables on held-out seeds, every row with its 95 % interval, under each
-reading of the tested set (mjx_khepera.reporting.heldout). Exit 0, or 2 for a folder that is missing, unreadable or
-not held out."""
+reading of the tested set (mjx_khepera.reporting.heldout). Exit codes: 0 done, 1 a file-system fault, 2 a bad input
+(a folder that is missing, unreadable or not on held-out seeds; an --out another command owns)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -18,16 +19,23 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from mjx_khepera.reporting.heldout import HeldOutError, heldout, shortfalls  # after --help: imports take a moment
+    from mjx_khepera.reporting.heldout import (
+        held_out_protocol,
+        heldout,
+        shortfalls,
+    )  # after --help: imports take a moment
+    from mjx_khepera.summaries import guarded
 
-    try:
-        data = heldout(args.runs, args.out, args.notes)
-    except (HeldOutError, OSError, KeyError, ValueError) as error:
-        print(f"error: {error}", file=sys.stderr)
+    if args.notes and not Path(args.notes).is_file():
+        print(f"error: --notes {args.notes}: not found", file=sys.stderr)
         return 2
-    short = shortfalls(data)
-    print(f"wrote {args.out}; rows short of the paper: {', '.join(short) if short else 'none'}")
-    return 0
+
+    def body() -> int:
+        short = shortfalls(heldout(args.runs, args.out, args.notes))
+        print(f"wrote {args.out}; rows short of the paper: {', '.join(short) if short else 'none'}")
+        return 0
+
+    return guarded(args.runs, args.out, "python -m mjx_khepera.heldout", body, held_out_protocol)
 
 
 if __name__ == "__main__":

@@ -59,6 +59,8 @@ def guarded(
             summary = read_summary(folder)
             try:
                 check_row(folder, summary)
+            except ConfigError:
+                raise  # already one line naming what is wrong
             except (KeyError, TypeError, ValueError, IndexError) as error:
                 raise ConfigError(
                     f"{Path(folder) / 'summary.json'}: lacks what the table needs ({type(error).__name__}: "

@@ -14,6 +14,7 @@ import csv
 import json
 from pathlib import Path
 
+from mjx_khepera.config import ConfigError
 from mjx_khepera.files import write_json, write_text
 from mjx_khepera.reporting import paper
 from mjx_khepera.reporting.tables import bootstrap_interval, markdown_table, spread
@@ -27,21 +28,20 @@ TITLES = {
 }
 
 
-class HeldOutError(ValueError):
-    """A folder that cannot stand in a held-out table (missing files, selection seeds)."""
+def held_out_protocol(folder: str, summary: dict) -> None:
+    """A folder may stand in a held-out table: its seeds held out, its readings and controllers.csv there."""
+    seeds = summary.get("protocol", {}).get("seeds")
+    if seeds != "held-out":
+        raise ConfigError(f"{folder}: its seeds are {seeds or 'unrecorded'}, not held-out")
+    if "readings" not in summary or not (Path(folder) / "controllers.csv").is_file():
+        raise ConfigError(f"{folder}: no readings or controllers.csv (made by an earlier version?)")
 
 
 def load_runs(folders: list[str]) -> dict[str, list[tuple[dict, list[dict]]]]:
-    """(summary, controller rows) of each folder, by behaviour; every folder must hold held-out runs."""
+    """(summary, controller rows) of each folder, by behaviour (each checked by `held_out_protocol` first)."""
     out: dict[str, list] = {}
     for folder in folders:
-        path = Path(folder) / "summary.json"
-        if not path.is_file():
-            raise HeldOutError(f"{path}: not found (give experiment folders)")
-        summary = json.loads(path.read_text())
-        seeds = summary.get("protocol", {}).get("seeds")
-        if seeds != "held-out":
-            raise HeldOutError(f"{folder}: its seeds are {seeds or 'unrecorded'}, not held-out")
+        summary = json.loads((Path(folder) / "summary.json").read_text())
         with open(Path(folder) / "controllers.csv", newline="") as f:
             rows = list(csv.DictReader(f))
         out.setdefault(summary["behaviour"], []).append((summary, rows))
@@ -115,7 +115,7 @@ def markdown(behaviour: str, runs: list, readings: dict) -> str:
     for reading, body in readings.items():
         table = [
             [
-                TITLES[r["family"]] if r["environment"] == "average" else r["environment"],
+                TITLES[r["family"]] if r["environment"] == "average" else f"{TITLES[r['family']]}, {r['environment']}",
                 _pct(r["success_rate"]),
                 "—" if r["interval_95"] is None else f"[{r['interval_95'][0]:.1f}, {r['interval_95'][1]:.1f}]",
                 _pct(r["time_taken_s"]),
