@@ -128,6 +128,28 @@ def test_the_paper_report_gathers_the_experiments_tables(smoke, tmp_path):
     assert saved["experiments"]["rf_localization"]["tests_average"] == summary["tests"]["average"]
 
 
+def test_heldout_tables_pool_the_runs_of_held_out_folders(smoke, tmp_path):
+    import shutil
+
+    from mjx_khepera.heldout import main
+
+    _, out, summary = smoke
+    folder = tmp_path / "held_out"
+    shutil.copytree(out, folder)
+    relabelled = {**summary, "protocol": {**summary["protocol"], "seeds": "held-out"}}  # as a seed-2000 run says
+    (folder / "summary.json").write_text(json.dumps(relabelled))
+    assert main([str(folder), str(folder), "--out", str(tmp_path / "h.md")]) == 0
+    data = json.loads((tmp_path / "h.json").read_text())["rf_localization"]
+    assert set(data) == {"front", "paper", "population"}
+    rows = data["paper"]["rows"]
+    assert rows[0]["environment"] == "average" and rows[0]["runs"] == 2 * 2  # two folders of two runs each
+    mean = np.mean([t["success_rate"] for t in summary["readings"]["paper"]["trials"]])
+    assert rows[0]["success_rate"] == pytest.approx(mean)
+    assert {r["family"] for r in rows} == {"tests", "start_positions", "obstacles", "moving_source"}
+    assert all(r["short_of_paper"] == (r["success_rate"] < r["paper_success_rate"]) for r in rows)
+    assert "Table 6: start poses, TL" in (tmp_path / "h.md").read_text()
+
+
 def test_genomes_reload(smoke):
     _, out, summary = smoke
     best = summary["evolution"]["global_front"][0]
