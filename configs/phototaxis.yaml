@@ -4,7 +4,7 @@
 # Success: within 0.15 m of the lamp (a choice: the paper does not define it). The paper ran robustness tests for
 # RF-localization only; we run them here too (start poses, the same two obstacles, the moving lamp).
 name: phototaxis
-seed: 2000  # held-out: model choices are made on seeds 0-999 (results/ablation.md)
+seed: 2000  # held-out: model choices are made on seeds 0-999 (results/ablation_notes.md)
 env:
   controller:
     num_hidden: 15

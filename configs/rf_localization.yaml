@@ -3,7 +3,7 @@
 # The robot starts at the centre (CO) facing north, the emitter (range 0.3 m) near the centre of the south wall behind
 # it. The two obstacles are present in the model but parked during evolution; the robustness tests place them.
 name: rf_localization
-seed: 2000  # held-out: model choices are made on seeds 0-999 (results/ablation.md)
+seed: 2000  # held-out: model choices are made on seeds 0-999 (results/ablation_notes.md)
 env:
   controller:
     num_hidden: 15

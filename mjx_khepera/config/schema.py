@@ -61,14 +61,14 @@ class RobotConfig:
     # The paper-era Khepera world (khepera.wbt, "Author: Simon Blanchoud", "Date: 01 SEP 2006"): its
     # DifferentialWheels sets `wheelRadius 0.008` and `axleLength 0.053`, the fields Webots' kinematic drive moves
     # the robot by (WbDifferentialWheels.cpp). The modern Khepera1.proto's visual wheels (radius 0.0075 m, 0.052 m
-    # apart) were used before; results/ablation.md compares the two.
+    # apart) were used before; the ablation declared in results/ablation_notes.md compares the two.
     wheel_radius: float = 0.008  # m (khepera.wbt, 2006: wheelRadius)
     axle_length: float = 0.053  # m, wheel to wheel (khepera.wbt, 2006: axleLength)
     # rad/s. khepera.wbt sets `maxSpeed 100` in `speedUnit`s; DifferentialWheels worlds older than Webots 6 default
     # speedUnit to 0.1 rad/s (WbDifferentialWheels.cpp), giving 10 rad/s (0.08 m/s at the rim); Webots 6 and later
     # default it to 1 (100 rad/s, 0.8 m/s, which would cross the arena in about 1 s, where the paper's robots take
-    # 20-40 s to reach the source: Tables 4-8). Current Webots motors: 10 rad/s (motor.md). Choice: 10, from the
-    # speed ablation on selection seeds (results/ablation.md).
+    # 20-40 s to reach the source: Tables 4-8). Current Webots motors: 10 rad/s (motor.md). Choice: 10, the
+    # pre-6 reading; 5 and 20 rad/s are rows of the ablation declared in results/ablation_notes.md.
     max_wheel_speed: float = traced(10.0)
     # DifferentialWheels.wrl: slipNoise 0.1, each wheel's speed x (1 + U(-0.1, 0.1)) every basic step, independently
     # (WbDifferentialWheels.cpp prePhysicsStep); khepera.wbt leaves it at that default.
@@ -86,7 +86,8 @@ class RobotConfig:
     wall_contact: str = "slide"
     # Ours, not Webots': under "slide", a robot pushed by opposed contacts (a gap narrower than its body) keeps its
     # place instead of averaging the pushes and squeezing through (sim/env.py WEDGE_COSINE). Off is Webots'
-    # averaged push alone. Choice: on (results/ablation.md).
+    # averaged push alone. Choice: on (it stops the 3.5 mm squeeze through Table 7's 50 mm gap:
+    # tests/sim/test_kinematics.py); off is a row of the ablation declared in results/ablation_notes.md.
     wedge_rule: bool = traced(True)
     sensor_poses: tuple[SensorPose, ...] = WEBOTS_SENSOR_POSES
 
