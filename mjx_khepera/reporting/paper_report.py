@@ -16,7 +16,7 @@ TITLES = {"phototaxis": "Phototaxis (Sections IV.A, VI.A, VII.A)", "rf_localizat
 def headline(summary: dict, folder: Path) -> dict:
     """An experiment's headline figures from its summary.json."""
     return {
-        "folder": str(folder),
+        "folder": str(folder),  # from the paper report's folder
         "protocol": summary["protocol"],
         "reading": summary["config"]["evaluation"]["test_controllers"],
         "tests_average": summary["tests"]["average"],
@@ -46,5 +46,5 @@ def write_paper_report(out: Path, folders: dict[str, Path], wall_s: float) -> No
         body = "\n\n".join(sections).replace("\n## ", "\n### ").replace("## ", "### ", 1)
         parts.append(f"## {TITLES.get(behaviour, behaviour)}\n\n" + _relink(body, folders[behaviour], out))
     write_text(out / "report.md", "\n\n".join(parts) + "\n")
-    lines = {b: headline(s, folders[b]) for b, s in summaries.items()}
+    lines = {b: headline(s, Path(os.path.relpath(folders[b], out))) for b, s in summaries.items()}
     write_json(out / "summary.json", {"wall_s": wall_s, "experiments": lines})
