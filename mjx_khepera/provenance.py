@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import importlib.metadata
 import subprocess
 from pathlib import Path
@@ -21,8 +22,10 @@ def versions() -> dict:
     return {name: version(name) for name in PACKAGES}
 
 
+@functools.cache
 def git_commit() -> str | None:
-    """The checkout's commit (with "+dirty" where files differ from it), or None outside a git checkout."""
+    """The checkout's commit (with "+dirty" where files differ from it), or None outside a git checkout. Read once,
+    at the first call: the code a process runs is what it imported, whatever is committed later."""
     root = Path(__file__).resolve().parent.parent
     try:
         commit = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True)

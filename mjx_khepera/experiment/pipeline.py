@@ -93,7 +93,7 @@ def run_experiment(
 
 
 def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int | None, bar: Progress) -> dict:
-    start = time.perf_counter()
+    start, made = time.perf_counter(), provenance()  # the code as it stands when the run starts
     write_json(out / "config.json", to_dict(cfg))
     compiles.listen()
     compiled_before = compiles.snapshot()
@@ -123,7 +123,7 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
             "device": device_name(),
             **compiles.since(compiled_before),
         },  # fmt: skip
-        "provenance": provenance(),
+        "provenance": made,
     }
     bar.phase("writing summary.json, report.md and the plots")
     summary["validity"] = validity(summary, cfg)
