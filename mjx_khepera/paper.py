@@ -25,7 +25,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m mjx_khepera.paper", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--out", default="results", help="folder for the two experiments and paper/ (default: results)")
+    parser.add_argument(
+        "--out",
+        default="runs/paper",
+        help="folder for the two experiments and paper/ (default: runs/paper; the committed ones: --out results)",
+    )
     parser.add_argument("--configs", default="configs", help="folder holding phototaxis.yaml and rf_localization.yaml")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override, for both runs")
     for flag, words in FLAGS.items():
