@@ -39,22 +39,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {args.run} is not a finished run's folder (no {', '.join(missing)})", file=sys.stderr)
         return 2
     out = args.out or args.run / "replay"
-    from mjx_khepera.config import ConfigError  # noqa: PLC0415 (after --help: JAX takes a moment)
-    from mjx_khepera.files import describe  # noqa: PLC0415
+    from mjx_khepera.summaries import one_line_faults  # noqa: PLC0415 (after --help: JAX takes a moment)
 
-    try:
+    def body() -> int:
         replayed = _guarded(args, out)
-    except ConfigError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    except OSError as error:
-        print(f"error: {describe(error)}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print(f"interrupted: {out} holds what it held before", file=sys.stderr)
-        return 130
-    print(f"replayed into {out}: {', '.join(sorted(p.name for p in replayed))}")
-    return 0
+        print(f"replayed into {out}: {', '.join(sorted(p.name for p in replayed))}")
+        return 0
+
+    return one_line_faults(body, f"{out} holds what it held before")
 
 
 def _guarded(args: argparse.Namespace, out: Path) -> list[Path]:

@@ -38,9 +38,10 @@ def main(argv: list[str] | None = None) -> int:
     from mjx_khepera.experiment.outdir import check_not_owned  # noqa: PLC0415
     from mjx_khepera.experiment.progress import Progress  # noqa: PLC0415
     from mjx_khepera.experiment.sanity import check  # noqa: PLC0415
-    from mjx_khepera.files import describe, unwritable_ancestor, write_json  # noqa: PLC0415
+    from mjx_khepera.files import unwritable_ancestor, write_json  # noqa: PLC0415
+    from mjx_khepera.summaries import one_line_faults  # noqa: PLC0415
 
-    try:
+    def body() -> int:
         if args.out:
             check_not_owned(args.out, SANITY)
             blocked = unwritable_ancestor(Path(args.out).absolute().parent)
@@ -50,16 +51,9 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(result, indent=1))
         if args.out:
             write_json(args.out, result)
-    except ConfigError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    except OSError as error:
-        print(f"error: {describe(error)}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print("interrupted: nothing was written", file=sys.stderr)
-        return 130
-    return 0 if result["passed"] else 1
+        return 0 if result["passed"] else 1
+
+    return one_line_faults(body, "nothing was written")
 
 
 if __name__ == "__main__":

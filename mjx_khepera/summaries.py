@@ -1,5 +1,6 @@
-"""What compare and ablation share at their edge: each run's summary.json read and checked, the --out paths they
-write (FILE and FILE.json beside it) refused where another command owns them, and every fault one line."""
+"""What the commands share at their edge: each run's summary.json read and checked, the --out paths compare,
+ablation and heldout write (FILE and FILE.json beside it) refused where another command owns them, and every fault
+one line (`one_line_faults`)."""
 
 from __future__ import annotations
 
@@ -51,9 +52,8 @@ def guarded(
     130 interrupted. `check_row(folder, summary)` builds one run's rows, so a summary that lacks what the table needs is
     named before anything is written."""
     from mjx_khepera.config import ConfigError  # noqa: PLC0415
-    from mjx_khepera.files import describe  # noqa: PLC0415
 
-    try:
+    def checked() -> int:
         check_outputs(out, writer)
         for folder in runs:
             summary = read_summary(folder)
@@ -67,6 +67,18 @@ def guarded(
                     f"{error}); was it written by another version?"
                 ) from None
         return body()
+
+    return one_line_faults(checked, "nothing more was written")
+
+
+def one_line_faults(body: Callable[[], int], interrupted: str) -> int:
+    """`body()`'s exit code, every fault one line on stderr: 2 a bad input (ConfigError), 1 a file-system fault,
+    130 interrupted (`interrupted` says what is left)."""
+    from mjx_khepera.config import ConfigError  # noqa: PLC0415
+    from mjx_khepera.files import describe  # noqa: PLC0415
+
+    try:
+        return body()
     except ConfigError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
@@ -74,5 +86,5 @@ def guarded(
         print(f"error: {describe(error)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print("interrupted: nothing more was written", file=sys.stderr)
+        print(f"interrupted: {interrupted}", file=sys.stderr)
         return 130
