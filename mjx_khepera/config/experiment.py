@@ -79,8 +79,15 @@ class OptimiserConfig:
     nsga2_crossover_eta: float = 15.0
     nsga2_mutation_eta: float = 20.0
     nsga2_tournament: str = "dominance"
+    # Generations per device call (evolution.generation.make_generations): one call is a host round trip (launch,
+    # loop predicate, the log's fetch), most of a generation's time on a GPU at the paper's batch. Results do not
+    # depend on it (tests/experiment/test_generations_per_call.py); checkpoints, the log and Ctrl-C act between calls.
+    # It changes the compiled program (one more compile), so it is not sweepable.
+    generations_per_call: int = 1
 
     def validate(self, path: str) -> None:
+        if isinstance(self.generations_per_call, bool) or self.generations_per_call < 1:
+            raise ConfigError(f"{path}.generations_per_call: must be an integer >= 1")
         if not isinstance(self.algorithm, str) or not self.algorithm:
             raise ConfigError(f"{path}.algorithm: name an algorithm, got {self.algorithm!r}")
         if self.start_sampling not in START_SAMPLINGS:

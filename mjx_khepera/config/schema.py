@@ -264,6 +264,9 @@ class SimConfig:
     noise: bool = True  # paper Table 1: "Random Noise Feature: Activated"
     solver_iterations: int = 1  # Newton iterations (mjx-measurements.md: 1 is 3x cheaper than 4)
     solver_ls_iterations: int = 1
+    # Control steps per iteration of the episode's `lax.scan` (static: a new compiled program). On a GPU each loop
+    # iteration can cost a host round trip for its predicate; unrolling k steps makes 1/k as many, at k times the
+    # compile. See benchmarks/NOTES.md for what it changes in the results and in time.
     scan_unroll: int = 1
 
     @property

@@ -3,7 +3,8 @@
 The objectives of the paper (Section III): maximise the behaviour fitness (formula 1 or 2), minimise the hidden
 units used (formula 3); `pde` minimises, so a member's objectives are (-fitness, hidden units). A world that
 diverged has NaN fitness, which `pde` ranks worst: it is never averaged into a score. Python only loops over
-generations (`generation` is one jitted step of all repeats), so it can log and checkpoint between them.
+device calls (`generation` is one jitted step of all repeats; `make_generations` runs several in one call), so it
+can log and checkpoint between them.
 """
 
 from __future__ import annotations
@@ -137,22 +138,74 @@ def make_generation(cfg: ExperimentConfig):
     return _generation(static_part(cfg.env), cfg.optimiser.algorithm, cfg.devices)
 
 
-@functools.lru_cache(maxsize=8)
-def _generation(env_static: EnvConfig, algorithm_name: str, devices: int):
+def _generation_body(env_static: EnvConfig, algorithm_name: str, devices: int):
+    """One generation of all repeats, not jitted: (Evolution, RunSettings) -> (Evolution, pde.RunHistory)."""
     model, mesh = mjx_model(env_static), device_mesh(devices)
     num_hidden = env_static.controller.num_hidden
 
-    @jax.jit
     def generation(e: Evolution, settings: RunSettings) -> tuple[Evolution, pde.RunHistory]:
         key, k_eval, k_step = split_keys(e)
         scores = objectives(k_eval, model, e.population, settings, env_static, mesh)
         new, history = advance(k_step, e, scores, settings, algorithm_name, num_hidden)
         return new._replace(key=key), history
 
+    return generation
+
+
+@functools.lru_cache(maxsize=8)
+def _generation(env_static: EnvConfig, algorithm_name: str, devices: int):
+    mesh = device_mesh(devices)
+    generation = jax.jit(_generation_body(env_static, algorithm_name, devices))
     if mesh is None:
         return generation
     replicated = NamedSharding(mesh, PartitionSpec())  # the small PDE state lives on every device
     return lambda e, settings: generation(*jax.device_put((e, settings), replicated))
+
+
+def make_generations(cfg: ExperimentConfig):
+    """`optimiser.generations_per_call` (k) generations in one device call, (Evolution, RunSettings, count) ->
+    (Evolution, objectives, pde.RunHistory), the last two with a leading axis of k: generation i's evaluated
+    objectives and log. Only the first `count` (<= k, traced) generations run; the rest leave the state as it is
+    and their rows are to be dropped, so a last, shorter call reuses the compiled program. Why: each call costs a
+    host round trip (launch, the loop's predicate, the log's fetch), which at the paper's batch is most of a
+    generation's time on a GPU. k = 1 is `make_generation` itself, one call a generation."""
+    k = cfg.optimiser.generations_per_call
+    if k == 1:
+        one = make_generation(cfg)
+
+        def single(e: Evolution, settings: RunSettings, count: int = 1):
+            e, history = one(e, settings)
+            return e, e.objectives[None], jax.tree.map(lambda x: x[None], history)
+
+        return single
+    return _generations(static_part(cfg.env), cfg.optimiser.algorithm, cfg.devices, k)
+
+
+@functools.lru_cache(maxsize=8)
+def _generations(env_static: EnvConfig, algorithm_name: str, devices: int, k: int):
+    one = _generation_body(env_static, algorithm_name, devices)
+
+    @jax.jit
+    def generations(e: Evolution, settings: RunSettings, count: jax.Array):
+        def step(e: Evolution) -> tuple[Evolution, tuple[jax.Array, pde.RunHistory]]:
+            e, history = one(e, settings)
+            return e, (e.objectives, history)
+
+        def skip(e: Evolution) -> tuple[Evolution, tuple[jax.Array, pde.RunHistory]]:
+            shapes = jax.eval_shape(step, e)[1]
+            return e, jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
+
+        def body(e: Evolution, i: jax.Array):
+            return jax.lax.cond(i < count, step, skip, e)
+
+        e, (objectives, history) = jax.lax.scan(body, e, jnp.arange(k))
+        return e, objectives, history
+
+    mesh = device_mesh(devices)
+    if mesh is None:
+        return lambda e, settings, count=k: generations(e, settings, jnp.int32(count))
+    replicated = NamedSharding(mesh, PartitionSpec())
+    return lambda e, settings, count=k: generations(*jax.device_put((e, settings), replicated), jnp.int32(count))
 
 
 def generation_of(evolution: Evolution) -> int:

@@ -40,7 +40,8 @@ PREVIOUS = ".previous-"
 CHECKPOINT = "checkpoint.npz"
 RUN = "python -m mjx_khepera.run"
 OUTPUTS = ("summary.json", "report.md", "genomes.npz", "generations.csv", "controllers.csv", "config.json", CHECKPOINT)
-RESULT_NEUTRAL = ("devices", "name")  # results do not depend on the device count (per-episode keys) or the name
+# Results do not depend on the device count (per-episode keys), the name, or the generations per device call.
+RESULT_NEUTRAL = ("devices", "name", "optimiser.generations_per_call")
 # What each command's folder holds, beyond its manifest: the names it will write (a run in progress has not yet
 # written its summary, but compare must not write one into it).
 RESERVED = {RUN: (OUTPUTS, (".png",)), "python -m mjx_khepera.replay": (("replay.json",), (".png", ".gif"))}

@@ -20,7 +20,7 @@ from mjx_khepera.config import HELD_OUT_FROM, ExperimentConfig, to_dict
 from mjx_khepera.config.experiment import TEST_SEED_OFFSET
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.evolution.algorithms import algorithm_of
-from mjx_khepera.evolution.generation import generation_of, init_evolution, make_generation
+from mjx_khepera.evolution.generation import generation_of, init_evolution, make_generations
 from mjx_khepera.evolution.settings import run_seeds, run_settings
 from mjx_khepera.experiment import assess, budget, compiles, outdir, records
 from mjx_khepera.experiment.interrupt import Interrupted, deferred_interrupts
@@ -34,29 +34,36 @@ from mjx_khepera.sim.arena import mjx_model
 
 
 def evolve_all(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int | None, bar: Progress):
-    """The generation loop with checkpoints. Returns the final Evolution, its log rows and timings."""
+    """The generation loop with checkpoints. Returns the final Evolution, its log rows and timings. Each device call
+    runs up to `optimiser.generations_per_call` generations (fewer to end at `total` or `stop_after`); checkpoints
+    and the log are written after the call in which a multiple of `output.checkpoint_every` is reached."""
     t0 = time.perf_counter()
     bar.phase("building the populations" + (" (resuming)" if resume else ""))
     if resume:
         evolution, log_rows = checkpoint.load_checkpoint(out / CHECKPOINT, cfg)
     else:
         evolution, log_rows = init_evolution(cfg), []
-    generation, settings = make_generation(cfg), run_settings(cfg)
-    done, total = generation_of(evolution), cfg.optimiser.generations
-    t1, seconds = time.perf_counter(), []
+    generations, settings = make_generations(cfg), run_settings(cfg)
+    done, total, every = generation_of(evolution), cfg.optimiser.generations, cfg.output.checkpoint_every
+    t1, calls = time.perf_counter(), []  # (seconds, generations) of each call
     if done < total:
         bar.phase("compiling the generation (the first one runs with it)")
-    with deferred_interrupts() as interrupt:  # Ctrl-C: finish this generation, checkpoint, stop
+    with deferred_interrupts() as interrupt:  # Ctrl-C: finish this call, checkpoint, stop
         while done < total:
+            end = min(total, stop_after) if stop_after is not None and stop_after > done else total
+            count = min(cfg.optimiser.generations_per_call, end - done)
             tick = time.perf_counter()
-            evolution, history = jax.block_until_ready(generation(evolution, settings))
-            seconds.append(time.perf_counter() - tick)
-            done += 1
-            rows = records.generation_rows(done, evolution.objectives, history, cfg.env.controller.num_hidden)
-            log_rows += rows
-            bar.generation(done, rows)
+            evolution, objectives, history = jax.block_until_ready(generations(evolution, settings, count))
+            calls.append((time.perf_counter() - tick, count))
+            before, objectives = done, np.asarray(objectives)
+            for i in range(count):
+                done += 1
+                generation = jax.tree.map(lambda x: x[i], history)  # noqa: B023
+                rows = records.generation_rows(done, objectives[i], generation, cfg.env.controller.num_hidden)
+                log_rows += rows
+                bar.generation(done, rows, last_of_call=i == count - 1)
             stop = interrupt.requested or (stop_after is not None and stop_after <= done < total)
-            if done % cfg.output.checkpoint_every == 0 or done == total or stop:
+            if done // every > before // every or done == total or stop:
                 checkpoint.save_checkpoint(out / CHECKPOINT, evolution, log_rows)
                 records.write_csv(out / "generations.csv", log_rows)
             if stop:
@@ -64,8 +71,8 @@ def evolve_all(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int |
                 raise Interrupted(done, total)
     bar.close()
     # The first call compiles (unless this process compiled the same config before); a later one does not.
-    steady = float(np.median(seconds[1:])) if len(seconds) > 1 else 0.0
-    first_compile = seconds[0] - steady if seconds else 0.0
+    steady = float(np.median([s / n for s, n in calls[1:]])) if len(calls) > 1 else 0.0
+    first_compile = max(0.0, calls[0][0] - steady * calls[0][1]) if calls else 0.0
     timing = {
         "compile_s": first_compile + (t1 - t0),
         "generation_s": steady,

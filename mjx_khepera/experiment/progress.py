@@ -21,7 +21,7 @@ BEST_NOTE = "best = the highest fitness this generation, every member re-scored 
 class Progress:
     def __init__(self, total: int, enabled: bool = True):
         self.total, self.enabled, self.bar, self.t0 = total, enabled, None, time.perf_counter()
-        self.ticks: list[float] = []  # when each generation after the first (compiling) one ended
+        self.ticks: list[tuple[float, int]] = []  # (when, generations done) at the end of each device call
         self.estimated, self.estimate_seconds = False, ESTIMATE_SECONDS
 
     def phase(self, name: str) -> None:
@@ -29,8 +29,9 @@ class Progress:
         if self.enabled:
             print(f"[{time.perf_counter() - self.t0:6.1f} s] {name}", file=sys.stderr, flush=True)
 
-    def generation(self, done: int, rows: list[dict]) -> None:
-        """Generation `done` of `total` finished; rows are its log rows (one per repeat)."""
+    def generation(self, done: int, rows: list[dict], last_of_call: bool = True) -> None:
+        """Generation `done` of `total` finished; rows are its log rows (one per repeat). Several generations may
+        come from one device call: only the call's last is timed (last_of_call)."""
         if not self.enabled:
             return
         if self.bar is None:  # the first generation compiled: start the bar (and its rate) after it
@@ -39,7 +40,8 @@ class Progress:
             self.bar = tqdm(total=self.total, initial=done, unit="gen", file=sys.stderr, dynamic_ncols=True)
         else:
             self.bar.update(1)
-        self.ticks.append(time.perf_counter())
+        if last_of_call:
+            self.ticks.append((time.perf_counter(), done))
         best = max((r["best_fitness"] for r in rows if r["best_fitness"] is not None), default=float("nan"))
         front = np.mean([r["front_size"] for r in rows])
         self.bar.set_postfix(best=f"{best:.4f}", front=f"{front:.1f}", diverged=sum(r["diverged"] for r in rows))
@@ -48,11 +50,14 @@ class Progress:
     def _estimate(self, done: int) -> None:
         """Once, after ESTIMATE_AFTER timed generations and ESTIMATE_SECONDS: the measured median of the later
         half and the evolution's end."""
-        timed = self.ticks[-1] - self.ticks[0]
-        if self.estimated or len(self.ticks) <= ESTIMATE_AFTER or timed < self.estimate_seconds or done >= self.total:
+        if not self.ticks:
+            return
+        timed, generations = self.ticks[-1][0] - self.ticks[0][0], self.ticks[-1][1] - self.ticks[0][1]
+        if self.estimated or generations < ESTIMATE_AFTER or timed < self.estimate_seconds or done >= self.total:
             return
         self.estimated = True
-        steps = np.diff(self.ticks)
+        when, count = np.array(self.ticks).T
+        steps = np.diff(when) / np.diff(count)  # seconds a generation, call by call
         per = float(np.median(steps[len(steps) // 2 :]))
         left = per * (self.total - done)
         end = time.strftime("%H:%M", time.localtime(time.time() + left))

@@ -29,6 +29,18 @@ def test_an_estimate_follows_the_first_timed_generations(capsys):
     assert len(lines) == 1 and "s a generation" in lines[0] and "more for the evolution" in lines[0], lines
 
 
+def test_the_estimate_divides_each_call_by_its_generations(capsys):
+    bar = Progress(1000)
+    bar.estimate_seconds = 0.05
+    for done in range(1, 5 * (ESTIMATE_AFTER + 3)):  # calls of 5 generations, 0.05 s each
+        bar.generation(done, ROWS, last_of_call=done % 5 == 0)
+        if done % 5 == 0:
+            time.sleep(0.05)
+    bar.close()
+    line = next(line for line in capsys.readouterr().err.splitlines() if "estimate:" in line)
+    assert line.startswith("estimate: 0.01 s a generation"), line
+
+
 def test_quiet_is_silent(capsys):
     bar = Progress(10, enabled=False)
     bar.phase("testing")
