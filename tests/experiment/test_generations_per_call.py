@@ -50,6 +50,7 @@ def test_five_per_call_with_a_shorter_last_call_is_the_same_run(one_per_call, tm
     assert_same(results(tmp_path), one_per_call)
 
 
+@pytest.mark.slow
 def test_three_per_call_interrupted_and_resumed_is_the_same_run(one_per_call, tmp_path):
     cfg = load_experiment(SMOKE, ["optimiser.generations_per_call=3"])
     with pytest.raises(KeyboardInterrupt):
