@@ -41,12 +41,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m mjx_khepera.bench.levers", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     p.add_argument("--out", required=True, type=Path, help="the JSON file to write")
-    p.add_argument("--config", default="configs/phototaxis.yaml", help="the experiment (default: the paper's phototaxis)")
+    p.add_argument(
+        "--config", default="configs/phototaxis.yaml", help="the experiment (default: the paper's phototaxis)"
+    )
     p.add_argument("--unrolls", default="1,2,4,8", help="scan_unroll values, comma separated")
     p.add_argument("--ks", default="1,10", help="generations_per_call values, comma separated")
+    sets = ", ".join(list(COMMAND_BUFFERS)[1:])
     p.add_argument("--command-buffers", default="cb_loops",
-                   help=f"XLA flag sets run in a child process at u 1, each k, comma separated: {list(COMMAND_BUFFERS)[1:]}"
-                   " (empty: none)")  # fmt: skip
+                   help=f"XLA flag sets ({sets}), each in a child process at u 1 and each k; '': none")  # fmt: skip
     p.add_argument("--generations", type=int, default=10, help="timed generations per variant (at least 2 calls)")
     p.add_argument("--budget-s", type=float, default=190.0, help="no variant starts after this many seconds")
     p.add_argument("--quick", action="store_true", help="tiny: configs/smoke.yaml, u 1,2, k 1,3, 3 generations")
@@ -132,9 +134,27 @@ def child(args, flags: str, ks: list[int], baseline: np.ndarray, left_s: float) 
     env = {**os.environ, "XLA_FLAGS": f"{os.environ.get('XLA_FLAGS', '')} {COMMAND_BUFFERS[flags]}".strip()}
     out = args.out.with_name(f"{args.out.stem}.{flags}.json")
     np.save(out.with_suffix(".baseline.npy"), baseline)
-    command = [sys.executable, "-m", "mjx_khepera.bench.levers", "--out", str(out), "--config", args.config,
-               "--unrolls", "1", "--ks", ",".join(map(str, ks)), "--command-buffers", "",
-               "--generations", str(args.generations), "--budget-s", str(max(0.0, left_s - 30)), "--flags", flags]
+    command = [
+        sys.executable,
+        "-m",
+        "mjx_khepera.bench.levers",
+        "--out",
+        str(out),
+        "--config",
+        args.config,
+        "--unrolls",
+        "1",
+        "--ks",
+        ",".join(map(str, ks)),
+        "--command-buffers",
+        "",
+        "--generations",
+        str(args.generations),
+        "--budget-s",
+        str(max(0.0, left_s - 30)),
+        "--flags",
+        flags,
+    ]
     command += ["--quick"] if args.quick else []  # fmt: skip
     print(f"{flags}: child process with XLA_FLAGS={env['XLA_FLAGS']!r}", flush=True)
     try:

@@ -21,7 +21,10 @@ def test_quick_run_names_device_settings_and_the_child_variant(tmp_path, capsys)
     result = json.loads(out.read_text())
     assert result["device"].startswith("cpu") and "configs/smoke.yaml" in result["config"]
     rows = result["variants"]
-    assert [(r["flags"], r["unroll"], r["generations_per_call"]) for r in rows] == [("default", 1, 1), ("cb_loops", 1, 1)]
+    assert [(r["flags"], r["unroll"], r["generations_per_call"]) for r in rows] == [
+        ("default", 1, 1),
+        ("cb_loops", 1, 1),
+    ]
     assert "--xla_gpu_enable_command_buffer=" in rows[1]["xla_flags"]
     for row in rows:
         assert row["generation_s"] > 0 and row["first_call_s"] >= row["compile_s"] >= 0
