@@ -68,6 +68,8 @@ BAD_SETTINGS = [
     (["evaluation.start_positions=[XX]"], ["evaluation.start_positions", "XX"]),
     (["validity.max_diverged_fraction=2"], ["validity.max_diverged_fraction", "[0.0, 1.0]"]),
     (["output.checkpoint_every=0"], ["output.checkpoint_every", ">= 1"]),
+    (["optimiser.generations_per_call=0"], ["optimiser.generations_per_call", ">= 1"]),
+    (["env.sim.scan_unroll=0"], ["env.sim.scan_unroll", ">= 1"]),
     (["sweep=[{env.sim.episode_s: 3.2}]"], ["config.sweep[0]", "cannot be swept", "env.sim.episode_s"]),
     (["sweep=[{seed: 1}, {env.controller.hidden_activation: relu}]"], ["config.sweep[1]", "hidden_activation"]),
     (["sweep=[1, 2]"], ["config.sweep", "mapping"]),
@@ -247,6 +249,9 @@ def test_resume_names_the_differing_keys_and_ignores_the_device_count(tmp_path, 
     code, err = run(["--config", SMOKE, "--out", str(out), "--resume", "--devices", "0"], capsys)  # only devices
     line = error_line(err)
     assert code == 2 and "corrupt" in line and "--overwrite" in line  # past the config check: the checkpoint
+    code, err = run(["--config", SMOKE, "--out", str(out), "--resume", "--set", "optimiser.generations_per_call=5"],
+                    capsys)  # fmt: skip
+    assert code == 2 and "corrupt" in error_line(err)  # result-neutral too
 
 
 @pytest.mark.parametrize(
