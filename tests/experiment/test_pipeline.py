@@ -258,8 +258,8 @@ def test_ctrl_c_finishes_the_generation_checkpoints_and_prints_the_command_that_
     cfg, _, summary = smoke
     shown = Progress.generation
 
-    def generation_then_ctrl_c(self, done, rows):
-        shown(self, done, rows)
+    def generation_then_ctrl_c(self, done, rows, **kwargs):
+        shown(self, done, rows, **kwargs)
         if done == 1:
             signal.raise_signal(signal.SIGINT)
 
