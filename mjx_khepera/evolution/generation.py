@@ -174,8 +174,8 @@ def make_generations(cfg: ExperimentConfig):
         one = make_generation(cfg)
 
         def single(e: Evolution, settings: RunSettings, count: int = 1):
-            e, history = one(e, settings)
-            return e, e.objectives[None], jax.tree.map(lambda x: x[None], history)
+            e, history = one(e, settings)  # the log on the host (fetched anyway), so no more device calls
+            return e, np.asarray(e.objectives)[None], jax.tree.map(lambda x: np.asarray(x)[None], history)
 
         return single
     return _generations(static_part(cfg.env), cfg.optimiser.algorithm, cfg.devices, k)

@@ -55,10 +55,10 @@ def evolve_all(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int |
             tick = time.perf_counter()
             evolution, objectives, history = jax.block_until_ready(generations(evolution, settings, count))
             calls.append((time.perf_counter() - tick, count))
-            before, objectives = done, np.asarray(objectives)
+            before, (objectives, history) = done, jax.tree.map(np.asarray, (objectives, history))  # one fetch
             for i in range(count):
                 done += 1
-                generation = jax.tree.map(lambda x: x[i], history)  # noqa: B023
+                generation = jax.tree.map(lambda x: x[i], history)
                 rows = records.generation_rows(done, objectives[i], generation, cfg.env.controller.num_hidden)
                 log_rows += rows
                 bar.generation(done, rows, last_of_call=i == count - 1)
