@@ -12,47 +12,55 @@ Autonomous Mobile Cognition" (2008). The public API:
 - `EnvConfig`, `ExperimentConfig`: the typed configs (`mjx_khepera.config`).
 
 The layers, bottom up: config -> sim -> tasks -> control -> episode -> evolution -> reporting -> experiment ->
-the commands (run, compare, ablation, sanity, replay, bench). Names are loaded on first use, so importing the
-package (and every command's --help) stays fast.
+the commands (`mjx_khepera.cli`: `mjx-khepera run`, `compare`, `ablation`, `heldout`, `paper`, `sanity`, `replay`,
+`bench`). The configs are imported at once (no JAX); the rest loads on first use, so importing the package (and every
+command's --help) stays fast.
 """
 
 from __future__ import annotations
 
-import importlib
+from typing import TYPE_CHECKING
 
-from mjx_khepera import _quiet
+from mjx_khepera.config import ConfigError, EnvConfig, ExperimentConfig
+from pde.lazy import attach
 
-_quiet.install()
+if TYPE_CHECKING:
+    from mjx_khepera.environment import Environment, make
+    from mjx_khepera.evolution.algorithms import ALGORITHMS, AlgorithmEntry
+    from mjx_khepera.evolution.algorithms import register as register_algorithm
+    from mjx_khepera.experiment.load import load_experiment
+    from mjx_khepera.experiment.pipeline import run_experiment
+    from mjx_khepera.tasks import TASKS, Task
+    from mjx_khepera.tasks import register as register_task
 
-_EXPORTS = {
-    "make": "mjx_khepera.environment",
-    "Environment": "mjx_khepera.environment",
-    "load_experiment": "mjx_khepera.experiment.loading",
-    "run_experiment": "mjx_khepera.experiment.pipeline",
-    "Task": "mjx_khepera.tasks.base",
-    "TASKS": "mjx_khepera.tasks.base",
-    "register_task": ("mjx_khepera.tasks.base", "register"),
-    "ALGORITHMS": "mjx_khepera.evolution.algorithms",
-    "AlgorithmEntry": "mjx_khepera.evolution.algorithms",
-    "register_algorithm": ("mjx_khepera.evolution.algorithms", "register"),
-    "EnvConfig": "mjx_khepera.config",
-    "ExperimentConfig": "mjx_khepera.config",
-    "ConfigError": "mjx_khepera.config",
-}
+__getattr__, __dir__ = attach(
+    __name__,
+    {
+        "make": "mjx_khepera.environment",
+        "Environment": "mjx_khepera.environment",
+        "load_experiment": "mjx_khepera.experiment.load",
+        "run_experiment": "mjx_khepera.experiment.pipeline",
+        "Task": "mjx_khepera.tasks",  # the package: the built-in tasks register themselves
+        "TASKS": "mjx_khepera.tasks",
+        "register_task": "mjx_khepera.tasks:register",
+        "ALGORITHMS": "mjx_khepera.evolution.algorithms",
+        "AlgorithmEntry": "mjx_khepera.evolution.algorithms",
+        "register_algorithm": "mjx_khepera.evolution.algorithms:register",
+    },
+)
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'mjx_khepera' has no attribute {name!r}")
-    module, attribute = _EXPORTS[name] if isinstance(_EXPORTS[name], tuple) else (_EXPORTS[name], name)
-    if module == "mjx_khepera.tasks.base":
-        importlib.import_module("mjx_khepera.tasks")  # the built-in tasks register themselves
-    value = getattr(importlib.import_module(module), attribute)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return __all__
+__all__ = [
+    "ALGORITHMS",
+    "AlgorithmEntry",
+    "ConfigError",
+    "EnvConfig",
+    "Environment",
+    "ExperimentConfig",
+    "TASKS",
+    "Task",
+    "load_experiment",
+    "make",
+    "register_algorithm",
+    "register_task",
+    "run_experiment",
+]

@@ -1,39 +1,8 @@
-"""python -m mjx_khepera.ablation: the model choices side by side, from experiment folders: one row per sweep
-variant or single run, test success with a 95 % interval (mjx_khepera.reporting.ablation). Exit codes: 0 done, 1 a
-file-system fault, 2 a bad input (a missing or corrupt summary.json, an --out another command owns)."""
+"""`python -m mjx_khepera.ablation`: the old form of `mjx-khepera ablation` (mjx_khepera.cli.ablation)."""
 
-from __future__ import annotations
-
-import argparse
 import sys
-from pathlib import Path
 
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m mjx_khepera.ablation", description=__doc__)
-    parser.add_argument("runs", nargs="+", help="experiment folders (sweeps first, each with summary.json)")
-    parser.add_argument("--out", required=True, help="Markdown file to write (JSON beside it)")
-    parser.add_argument("--notes", help="a Markdown file to put before the tables (what was decided, and why)")
-    return parser
-
-
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    from mjx_khepera.reporting.ablation import ablate, rows_of  # after --help: its imports take a moment
-    from mjx_khepera.summaries import guarded
-
-    if args.notes and not Path(args.notes).is_file():
-        print(f"error: --notes {args.notes}: not found", file=sys.stderr)
-        return 2
-
-    return guarded(
-        args.runs,
-        args.out,
-        "python -m mjx_khepera.ablation",
-        lambda: ablate(args.runs, args.out, args.notes),
-        lambda folder, _: rows_of(Path(folder), {}),
-    )
-
+from mjx_khepera.cli.ablation import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -31,7 +31,7 @@ from mjx_khepera.control.network import NUM_OUTPUTS, control
 from mjx_khepera.episode.rollout import EpisodeStats, make_evaluator
 from mjx_khepera.sim import env as sim_env
 from mjx_khepera.sim.arena import World, make_world, mjx_model
-from mjx_khepera.sim.params import ModelParams
+from mjx_khepera.sim.world_params import ModelParams
 from mjx_khepera.tasks import Task, get, model_params
 
 

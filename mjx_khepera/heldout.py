@@ -1,42 +1,8 @@
-"""python -m mjx_khepera.heldout: the paper's tables on held-out seeds, every row with its 95 % interval, under each
-reading of the tested set (mjx_khepera.reporting.heldout). Exit codes: 0 done, 1 a file-system fault, 2 a bad input
-(a folder that is missing, unreadable or not on held-out seeds; an --out another command owns)."""
+"""`python -m mjx_khepera.heldout`: the old form of `mjx-khepera heldout` (mjx_khepera.cli.heldout)."""
 
-from __future__ import annotations
-
-import argparse
 import sys
-from pathlib import Path
 
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m mjx_khepera.heldout", description=__doc__)
-    parser.add_argument("runs", nargs="+", help="experiment folders on held-out seeds (summary.json, controllers.csv)")
-    parser.add_argument("--out", required=True, help="Markdown file to write (JSON beside it)")
-    parser.add_argument("--notes", help="a Markdown file to put before the tables")
-    return parser
-
-
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    from mjx_khepera.reporting.heldout import (
-        held_out_protocol,
-        heldout,
-        shortfalls,
-    )  # after --help: imports take a moment
-    from mjx_khepera.summaries import guarded
-
-    if args.notes and not Path(args.notes).is_file():
-        print(f"error: --notes {args.notes}: not found", file=sys.stderr)
-        return 2
-
-    def body() -> int:
-        short = shortfalls(heldout(args.runs, args.out, args.notes))
-        print(f"wrote {args.out}; rows short of the paper: {', '.join(short) if short else 'none'}")
-        return 0
-
-    return guarded(args.runs, args.out, "python -m mjx_khepera.heldout", body, held_out_protocol)
-
+from mjx_khepera.cli.heldout import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -9,6 +9,7 @@ import tempfile
 import jax
 import pytest
 
+from mjx_khepera.cli import hooks
 from mjx_khepera.config import ArenaConfig, EnvConfig, ObstacleConfig, RobotConfig, SimConfig, TaskConfig
 
 # The robustness arena's two obstacles (configs/rf_localization.yaml uses the same).
@@ -17,10 +18,11 @@ TWO_OBSTACLES = (
     ObstacleConfig(center=(0.2, -0.3), half_size=(0.025, 0.1)),
 )
 
-# The commands' compilation cache (mjx_khepera.run.enable_compilation_cache) goes to a folder of this test session,
+# The commands' compilation cache (mjx_khepera.cli.run.enable_compilation_cache) goes to a folder of this test session,
 # shared by its workers (they inherit the environment) and removed at the end: tests leave ~/.cache alone. A folder
 # the user names in MJX_KHEPERA_CACHE is used as given.
 _OWN_CACHE = "MJX_KHEPERA_CACHE" not in os.environ
+hooks.install()  # as the commands do: MuJoCo's warnings to stderr, MJX's Warp notice off stdout
 if _OWN_CACHE:
     os.environ["MJX_KHEPERA_CACHE"] = tempfile.mkdtemp(prefix="mjx_khepera_test_cache_")
 

@@ -16,7 +16,7 @@ import numpy as np
 from mujoco import mjx
 
 from mjx_khepera import cpu
-from mjx_khepera.bench.report import probe_line, row_line
+from mjx_khepera.bench.outputs import probe_line, row_line
 from mjx_khepera.bench.setup import _log, capped_episode, genomes, robot_steps, throughput_worlds, timed, with_sim
 from mjx_khepera.config import EnvConfig, apply_overrides, from_dict, to_dict
 from mjx_khepera.episode import rollout

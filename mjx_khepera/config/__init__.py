@@ -6,7 +6,7 @@
 """
 
 from mjx_khepera.config.checks import ConfigError
-from mjx_khepera.config.experiment import (
+from mjx_khepera.config.experiment_config import (
     DEFAULT,
     HELD_OUT_FROM,
     PAPER_OBSTACLES,
@@ -24,7 +24,6 @@ from mjx_khepera.config.experiment import (
     variants,
     with_defaults,
 )
-from mjx_khepera.config.loading import apply_overrides, from_dict, read_yaml, to_dict
 from mjx_khepera.config.schema import (
     ALL_SENSORS,
     DEFAULT_SOURCE_SPOTS,
@@ -41,6 +40,7 @@ from mjx_khepera.config.schema import (
     SimConfig,
     TaskConfig,
 )
+from mjx_khepera.config.serialise import apply_overrides, from_dict, read_yaml, to_dict
 from mjx_khepera.config.traced import Traced, is_static_part, is_traced, static_part, traced
 
 __all__ = [

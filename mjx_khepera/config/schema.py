@@ -61,7 +61,7 @@ class RobotConfig:
     # The paper-era Khepera world (khepera.wbt, "Author: Simon Blanchoud", "Date: 01 SEP 2006"): its
     # DifferentialWheels sets `wheelRadius 0.008` and `axleLength 0.053`, the fields Webots' kinematic drive moves
     # the robot by (WbDifferentialWheels.cpp). The modern Khepera1.proto's visual wheels (radius 0.0075 m, 0.052 m
-    # apart) were used before; the ablation declared in results/ablation_notes.md compares the two.
+    # apart) are the alternative; the ablation declared in results/ablation_notes.md compares the two.
     wheel_radius: float = 0.008  # m (khepera.wbt, 2006: wheelRadius)
     axle_length: float = 0.053  # m, wheel to wheel (khepera.wbt, 2006: axleLength)
     # rad/s. khepera.wbt sets `maxSpeed 100` in `speedUnit`s; DifferentialWheels worlds older than Webots 6 default
@@ -122,7 +122,7 @@ class SensorConfig:
     light_ambient: float = traced(0.0)  # Webots PointLight default
     light_attenuation: tuple[float, float, float] = traced((0.0, 0.0, 1.0))  # 1 / (a1 + a2 d + a3 d^2)
     rf_range: float = traced(0.3)  # m: emitter range (paper, Section IV.B)
-    # choice: the paper bounds S to [1, 50]; S = 1 with no packet, clip(1/r^2, 1, 50) with one (facts file).
+    # choice: the paper bounds S to [1, 50]; S = 1 with no packet, clip(1/r^2, 1, 50) with one.
     signal_min: float = traced(1.0)  # paper, formula (2): S in [1, 50]
     signal_max: float = traced(50.0)  # paper, formula (2)
 
@@ -256,13 +256,14 @@ class ArenaConfig:
 
 @dataclasses.dataclass(frozen=True)
 class SimConfig:
-    """Time stepping and solver. See mjx-measurements.md: the GPU is latency bound, so the step is kept lean."""
+    """Time stepping and solver. A batch of small robots leaves the GPU latency bound (benchmarks/NOTES.md), so the
+    step is kept lean."""
 
     timestep: float = 0.032  # s, physics step: Webots WorldInfo.basicTimeStep default (32 ms)
     control_period: float = 0.064  # s: the Khepera sample controllers' TIME_STEP (khepera_bus.c, 64 ms)
     episode_s: float = 60.0  # s, paper Table 1: "Simulation Time Steps 60s"
     noise: bool = True  # paper Table 1: "Random Noise Feature: Activated"
-    solver_iterations: int = 1  # Newton iterations (mjx-measurements.md: 1 is 3x cheaper than 4)
+    solver_iterations: int = 1  # Newton iterations: each one is a solve of every contact row
     solver_ls_iterations: int = 1
     # Control steps per iteration of the episode's `lax.scan` (static: a new compiled program). On a GPU each loop
     # iteration can cost a host round trip for its predicate; unrolling k steps makes 1/k as many, at k times the

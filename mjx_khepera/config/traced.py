@@ -19,8 +19,8 @@ class Traced:
 
 
 def traced(default: Any = dataclasses.MISSING, **kwargs: Any) -> Any:
-    """A config field whose value is a traced input of the compiled programs (`mjx_khepera.params`), not part of
-    their static configuration: changing it never recompiles, and a sweep can batch its values in one program."""
+    """A config field whose value is a traced input of the compiled programs (`ModelParams`), not part
+    of their static configuration: changing it never recompiles, and a sweep can batch its values in one program."""
     return dataclasses.field(default=default, metadata={"traced": True}, **kwargs)
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from mjx_khepera.sim.params import ModelParams
+from mjx_khepera.sim.world_params import ModelParams
 from pde.genome import MaskedNetwork
 
 NUM_OUTPUTS = 2  # the left and right wheel (Section II)

@@ -2,31 +2,41 @@
 in numpy through the functions the JAX path uses, so the two cannot drift.
 
 `make_sim(cfg)` builds the model and the workers; `evaluate(seed, sim, genomes, worlds, cfg)` is
-`rollout.evaluate`'s twin; `parity` compares the two backends' trajectories and episode statistics.
+`rollout.evaluate`'s twin; `agreement` compares the two backends' trajectories and episode statistics.
 """
 
-import importlib
+from typing import TYPE_CHECKING
 
-_EXPORTS = {
-    "evaluate": "mjx_khepera.cpu.rollout",
-    "num_chunks": "mjx_khepera.cpu.rollout",
-    "MIN_C_LS_ITERATIONS": "mjx_khepera.cpu.sim",
-    "CpuSim": "mjx_khepera.cpu.sim",
-    "Stepper": "mjx_khepera.cpu.sim",
-    "c_model": "mjx_khepera.cpu.sim",
-    "close_sim": "mjx_khepera.cpu.sim",
-    "make_sim": "mjx_khepera.cpu.sim",
-    "physics_step": "mjx_khepera.cpu.sim",
-    "MODES": "mjx_khepera.cpu.cores",
-    "available_cores": "mjx_khepera.cpu.cores",
-}
-__all__ = sorted(_EXPORTS)
+from mjx_khepera.cpu.cores import MODES, available_cores
+from pde.lazy import attach
 
+if TYPE_CHECKING:
+    from mjx_khepera.cpu.c_rollout import evaluate, num_chunks
+    from mjx_khepera.cpu.c_sim import MIN_C_LS_ITERATIONS, CpuSim, Stepper, c_model, close_sim, make_sim, physics_step
 
-def __getattr__(name: str):
-    """Names load on first use, so `cpu.cores` (the benchmark's --help) needs no MuJoCo or JAX."""
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'mjx_khepera.cpu' has no attribute {name!r}")
-    value = getattr(importlib.import_module(_EXPORTS[name]), name)
-    globals()[name] = value
-    return value
+# The rest imports MuJoCo and JAX: it loads on first use, so `cpu.cores` (the benchmark's --help) stays fast.
+__getattr__, __dir__ = attach(
+    __name__,
+    {
+        "evaluate": "mjx_khepera.cpu.c_rollout",
+        "num_chunks": "mjx_khepera.cpu.c_rollout",
+        **dict.fromkeys(
+            ("MIN_C_LS_ITERATIONS", "CpuSim", "Stepper", "c_model", "close_sim", "make_sim", "physics_step"),
+            "mjx_khepera.cpu.c_sim",
+        ),
+    },
+)
+
+__all__ = [
+    "MIN_C_LS_ITERATIONS",
+    "MODES",
+    "CpuSim",
+    "Stepper",
+    "available_cores",
+    "c_model",
+    "close_sim",
+    "evaluate",
+    "make_sim",
+    "num_chunks",
+    "physics_step",
+]

@@ -15,7 +15,7 @@ from mjx_khepera.config import START_SAMPLINGS, ConfigError, EnvConfig, Experime
 from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.sim import env
 from mjx_khepera.sim.arena import World, make_world
-from mjx_khepera.sim.params import ModelParams
+from mjx_khepera.sim.world_params import ModelParams
 from mjx_khepera.tasks import model_params
 
 

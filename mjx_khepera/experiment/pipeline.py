@@ -17,7 +17,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_khepera.config import HELD_OUT_FROM, ExperimentConfig, to_dict
-from mjx_khepera.config.experiment import TEST_SEED_OFFSET
+from mjx_khepera.config.experiment_config import TEST_SEED_OFFSET
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.evolution.generation import generation_of, init_evolution, make_generations

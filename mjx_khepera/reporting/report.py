@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 from mjx_khepera.config import ExperimentConfig, moving_source_config, shift_names
 from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.files import write_text
-from mjx_khepera.reporting import paper, plots
+from mjx_khepera.reporting import plots, published
 from mjx_khepera.reporting.comparison import sweep_markdown
 from mjx_khepera.reporting.tables import bootstrap_interval, markdown_table, spread
 from mjx_khepera.sim.arena import make_world
@@ -34,7 +34,7 @@ def _provenance(summary: dict) -> str:
 def front_section(summary: dict) -> str:
     behaviour = summary["behaviour"]
     ours = [[g["hidden"], _num(g["fitness"], 4), g["run"]] for g in summary["evolution"]["global_front"]]
-    theirs = [[h, f] for f, h in paper.GLOBAL_FRONT.get(behaviour, [])]
+    theirs = [[h, f] for f, h in published.GLOBAL_FRONT.get(behaviour, [])]
     per_run = [
         [
             r,
@@ -89,7 +89,7 @@ def tests_section(summary: dict) -> str:
     behaviour, tests = summary["behaviour"], summary["tests"]
     reading = summary["config"]["evaluation"]["test_controllers"]
     rows = []
-    for row, theirs in zip(tests["trials"], paper.TESTS.get(behaviour, []) + [(None, None)] * len(tests["trials"])):
+    for row, theirs in zip(tests["trials"], published.TESTS.get(behaviour, []) + [(None, None)] * len(tests["trials"])):
         rows.append(
             [
                 row["run"],
@@ -102,7 +102,7 @@ def tests_section(summary: dict) -> str:
                 _num(theirs[1]),
             ]
         )
-    avg, paper_avg = tests["average"], paper.TESTS_AVERAGE.get(behaviour, (None, None))
+    avg, paper_avg = tests["average"], published.TESTS_AVERAGE.get(behaviour, (None, None))
     ci = _interval(tests["trials"])
     rows.append(["**average**", "", f"{_num(avg['success_rate'])} {ci}", _num(avg["time_taken_s"]), "", "",
                  *map(_num, paper_avg)])  # fmt: skip
@@ -143,9 +143,9 @@ def readings_section(summary: dict) -> str:
                 " / ".join(_num(v, 1) for v in robust),
             ]
         )
-    theirs = paper.TEST_DENOMINATORS.get(behaviour)
+    theirs = published.TEST_DENOMINATORS.get(behaviour)
     if theirs:
-        rate, time = paper.TESTS_AVERAGE[behaviour]
+        rate, time = published.TESTS_AVERAGE[behaviour]
         rows.append(["the paper", " or ".join(map(str, theirs)), _num(rate), _num(time), "—"])
     header = ["tested set", "episodes per run", "success % [95 % interval]", "time taken s",
               "robustness % (start / obstacles / moving)"]  # fmt: skip
@@ -169,7 +169,7 @@ def plot_tested_sets(out: Path, summary: dict) -> None:
     top = max([s for v in sizes.values() for s in v] + [90])
     bins = np.arange(0, top + 4, 3) - 0.5
     ax.hist(list(sizes.values()), bins=bins, label=[f"{n} reading" for n in sizes], alpha=0.8)
-    for i, d in enumerate(paper.TEST_DENOMINATORS.get(summary["behaviour"], ())):
+    for i, d in enumerate(published.TEST_DENOMINATORS.get(summary["behaviour"], ())):
         ax.axvline(d, color="k", linestyle="--", linewidth=1, label="the paper's (from its rates)" if i == 0 else None)
     ax.set(xlabel="test episodes per run", ylabel="runs", title="How many episodes each run's rate stands on")
     ax.yaxis.get_major_locator().set_params(integer=True)
@@ -183,12 +183,12 @@ def robustness_section(summary: dict) -> str:
         "obstacles": "Two obstacles, moved (paper Table 7; Fig. 15)",
         "moving_source": "Moving source (paper Table 8: 60 s at each spot; Fig. 17)",
     }
-    robust_in_paper = summary["behaviour"] in paper.ROBUSTNESS_BEHAVIOURS
+    robust_in_paper = summary["behaviour"] in published.ROBUSTNESS_BEHAVIOURS
     reading = summary["config"]["evaluation"]["robustness_controllers"]
     by_run = summary.get("readings", {}).get(reading, {}).get("robustness_by_run", [])
     parts = []
     for family, table in summary.get("robustness", {}).items():
-        theirs = paper.ROBUSTNESS[family] if robust_in_paper else {}
+        theirs = published.ROBUSTNESS[family] if robust_in_paper else {}
         rows = [
             [
                 name,

@@ -5,7 +5,7 @@ position and its schedule) is a `World` pytree of arrays: obstacles are mocap bo
 simulation state, sources are points seen only by the analytic sensors, so batching worlds never recompiles.
 
 The robot is planar (slide x, slide y, hinge yaw), driven kinematically (see kinematics.py). Its collision proxy is
-a sphere of the body's radius: MJX has no cylinder-box collision (mjx-measurements.md); the cylinder is kept for
+a sphere of the body's radius: MJX has no cylinder-box collision (MJX's feature list); the cylinder is kept for
 looks only. Walls and obstacles collide with the robot and not with each other (contype 2 / conaffinity 1 against
 the robot's 1 / 2). Choice: frictionless contacts (condim 1): a robot pushing a wall at an angle slides along it,
 as a kinematic Webots robot did, and the solver has one row per contact.
@@ -14,7 +14,6 @@ as a kinematic Webots robot did, and the solver has one row per contact.
 from __future__ import annotations
 
 import functools
-import sys
 from typing import NamedTuple
 
 import mujoco
@@ -24,13 +23,6 @@ from mujoco import mjx
 from mjx_khepera.config import ArenaConfig, EnvConfig, is_static_part, static_part
 
 FAR_AWAY = 10.0  # m: where an absent obstacle is parked, beyond every sensor and contact
-
-
-def _warn(message: str) -> None:
-    print(f"MuJoCo warning: {message}", file=sys.stderr)
-
-
-mujoco.set_mju_user_warning(_warn)  # MuJoCo's warnings to stderr, not a MUJOCO_LOG.TXT in the working directory
 
 
 class World(NamedTuple):

@@ -28,7 +28,7 @@ from mujoco import mjx
 from mjx_khepera.config import EnvConfig
 from mjx_khepera.sim import kinematics, sensors
 from mjx_khepera.sim.arena import World, arena_boxes, box_clearance, source_at
-from mjx_khepera.sim.params import ModelParams
+from mjx_khepera.sim.world_params import ModelParams
 
 
 class EnvState(NamedTuple):
@@ -73,8 +73,8 @@ def start_allowed(xp, xy, source_xy, obstacle_xy, success_radius, cfg: EnvConfig
 def random_pose(key: jax.Array, world: World, params: ModelParams, cfg: EnvConfig) -> jax.Array:
     """A pose uniform over the floor, START_CLEARANCE_M plus a body radius clear of the walls and obstacles, any
     heading (phototaxis, IV.A), outside the success zone of the first source: the first of the candidates drawn
-    that `start_allowed`. (Before 2026-12-16 obstacles were not avoided, and Table 7's worlds with random starts
-    could start a robot inside an obstacle: 28.5 mm deep in the phototaxis study.)"""
+    that `start_allowed`. Obstacles are avoided too: Table 7's worlds with random starts could otherwise start a
+    robot inside one."""
     margin = cfg.arena.half - cfg.robot.body_radius - START_CLEARANCE_M
     k_xy, k_heading = jax.random.split(key)
     xy = jax.random.uniform(k_xy, (RANDOM_START_CANDIDATES, 2), minval=-margin, maxval=margin)
@@ -140,7 +140,7 @@ def resolve(
 
 # Choice: pushes that point against each other (cosine below this) mean a gap narrower than the body. Averaged,
 # they cancel and the robot squeezes through: 3.5 mm into both sides of the 50 mm gap that Table 7's shifted
-# obstacle leaves at the south wall (measured in the RF family study of 2026-12-16, results/README.md; pinned
+# obstacle leaves at the south wall (measured in the RF family study, results/README.md; pinned
 # by tests/sim/test_kinematics.py). Such a step keeps its turn and loses its translation, as "stop" does.
 # Corners (perpendicular pushes) still slide.
 WEDGE_COSINE = -0.1

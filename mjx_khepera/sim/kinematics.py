@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any
 
 from mjx_khepera.config import RobotConfig
-from mjx_khepera.sim.params import ModelParams
+from mjx_khepera.sim.world_params import ModelParams
 
 
 def ramp(xp: Any, actual: Any, command: Any, params: ModelParams, dt: float) -> Any:

@@ -3,7 +3,7 @@
 - IR proximity: one ray per sensor, cast analytically against the arena's boxes (walls and obstacles: the same
   boxes the MuJoCo model collides with), through Khepera1.proto's lookup table [0 m -> 1023, 0.05 m -> 0].
   Choice: analytic rays instead of MuJoCo rangefinders: exact for vertical-walled boxes, far cheaper in MJX
-  (mjx-measurements.md), and identical in numpy, so the CPU and GPU versions cannot drift. Webots' infra-red
+  than ray casting, and identical in numpy, so the CPU and GPU versions cannot drift. Webots' infra-red
   type divides the distance by 0.8 red + 0.2 of the surface hit (WbDistanceSensor.cpp): white walls, factor 1.
 - Light: Webots' irradiance E = (ambient + I max(0, cos phi)) / (a1 + a2 d + a3 d^2) for a white lamp and the
   default white filter (WbLightSensor.cpp: per colour channel, filter-weighted sum of the three, divided by 3),
@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from mjx_khepera.config import RobotConfig
-from mjx_khepera.sim.params import ModelParams
+from mjx_khepera.sim.world_params import ModelParams
 
 
 def sensor_geometry(robot: RobotConfig) -> tuple[np.ndarray, np.ndarray]:

@@ -17,7 +17,7 @@ import numpy as np
 from mjx_khepera.config import EnvConfig, SensorConfig
 from mjx_khepera.registry import Registry
 from mjx_khepera.sim.env import Readings
-from mjx_khepera.sim.params import ModelParams
+from mjx_khepera.sim.world_params import ModelParams
 from mjx_khepera.tasks.terms import StepTerms
 
 

@@ -12,7 +12,7 @@ from typing import Any
 
 from mjx_khepera.config import DEFAULT, EnvConfig, SensorConfig
 from mjx_khepera.sim.env import Readings
-from mjx_khepera.sim.params import ModelParams
+from mjx_khepera.sim.world_params import ModelParams
 from mjx_khepera.tasks.base import Task, register
 from mjx_khepera.tasks.terms import StepTerms
 

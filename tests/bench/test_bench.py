@@ -11,10 +11,10 @@ import json
 
 import pytest
 
-from mjx_khepera.bench.__main__ import build_parser, main
-from mjx_khepera.bench.report import crossover_sentence, markdown
-from mjx_khepera.bench.runner import cpu_only_notice
+from mjx_khepera.bench.measure import cpu_only_notice
+from mjx_khepera.bench.outputs import crossover_sentence, markdown
 from mjx_khepera.bench.throughput import crossover, ratios
+from mjx_khepera.cli.benchmark import build_parser, main
 
 
 @pytest.fixture(scope="module")

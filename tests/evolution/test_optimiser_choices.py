@@ -99,6 +99,6 @@ def test_bad_optimiser_choices_are_named(override: str, words: list[str]) -> Non
 
 
 def test_the_config_lists_nsga2_tournaments_as_the_algorithm_does() -> None:
-    from mjx_khepera.config.experiment import NSGA2_TOURNAMENTS
+    from mjx_khepera.config.experiment_config import NSGA2_TOURNAMENTS
 
     assert NSGA2_TOURNAMENTS == nsga2.TOURNAMENTS

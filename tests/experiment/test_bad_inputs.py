@@ -12,7 +12,7 @@ import jax
 import pytest
 
 from mjx_khepera.bench.__main__ import main as bench_main
-from mjx_khepera.run import main as run_main
+from mjx_khepera.cli.run import main as run_main
 from pde.benchmarks import main as pde_main
 
 COMPILES: list[str] = []
@@ -227,7 +227,7 @@ def test_resume_says_why_it_cannot(files, extra, words, tmp_path, capsys):
 
 
 def test_the_error_messages_example_key_is_valid():
-    from mjx_khepera.config.loading import EXAMPLE
+    from mjx_khepera.config.serialise import EXAMPLE
     from mjx_khepera.experiment import load_experiment
 
     assert load_experiment(SMOKE, [EXAMPLE]).optimiser.generations == 20

@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mjx_khepera.cli.run import main as run_main
 from mjx_khepera.config import ConfigError, to_dict
 from mjx_khepera.experiment import load_experiment, outdir
 from mjx_khepera.files import TEMPORARY, temporary_name, write_npz, write_text
-from mjx_khepera.run import main as run_main
 
 ROOT = Path(__file__).parents[2]
 SMOKE = str(ROOT / "configs" / "smoke.yaml")
@@ -239,8 +239,8 @@ def test_a_full_disk_is_one_line(tmp_path, capsys):
 
 
 def test_replay_replaces_only_its_own_earlier_replay_and_only_when_asked(tmp_path, capsys):
-    from mjx_khepera.replay import REPLAY
-    from mjx_khepera.replay import main as replay_main
+    from mjx_khepera.cli.replay import REPLAY
+    from mjx_khepera.cli.replay import main as replay_main
 
     run = tmp_path / "run"
     old_run(run, ("summary.json", "config.json", "genomes.npz"))

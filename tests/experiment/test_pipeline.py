@@ -105,7 +105,7 @@ def test_every_reading_is_a_subset_of_the_same_tested_episodes(smoke):
 
 
 def test_heldout_table_refuses_selection_seeds(smoke, tmp_path):
-    from mjx_khepera.heldout import main
+    from mjx_khepera.cli.heldout import main
 
     _, out, _ = smoke
     assert main([str(out), "--out", str(tmp_path / "h.md")]) == 2
@@ -131,7 +131,7 @@ def test_the_paper_report_gathers_the_experiments_tables(smoke, tmp_path):
 def test_heldout_tables_pool_the_runs_of_held_out_folders(smoke, tmp_path):
     import shutil
 
-    from mjx_khepera.heldout import main
+    from mjx_khepera.cli.heldout import main
 
     _, out, summary = smoke
     folder = tmp_path / "held_out"
@@ -190,7 +190,7 @@ def test_bad_config_fails_before_compiling(tmp_path):
 
 
 def test_compare_table_reads_the_summary(smoke, tmp_path):
-    from mjx_khepera.compare import main
+    from mjx_khepera.cli.compare import main
 
     _, out, summary = smoke
     assert main([str(out), "--out", str(tmp_path / "cmp.md")]) == 0
@@ -252,8 +252,8 @@ def test_ctrl_c_finishes_the_generation_checkpoints_and_prints_the_command_that_
     import shlex
     import signal
 
+    from mjx_khepera.cli.run import main as run_main
     from mjx_khepera.experiment.progress import Progress
-    from mjx_khepera.run import main as run_main
 
     cfg, _, summary = smoke
     shown = Progress.generation

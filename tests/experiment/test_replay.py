@@ -16,7 +16,7 @@ import pytest
 from PIL import Image
 
 import pde
-from mjx_khepera.experiment import assess, load_experiment, records, replay
+from mjx_khepera.experiment import assess, load_experiment, records, retest
 from mjx_khepera.sim.arena import make_world
 from tests.conftest import small_env
 
@@ -43,14 +43,14 @@ def evolved(key, tmp_path):
 
 def test_load_controllers_gives_the_pipelines_controllers(evolved):
     path, expected = evolved
-    loaded = replay.load_controllers(path)
+    loaded = retest.load_controllers(path)
     for got, want in zip(jax.tree.leaves(loaded), jax.tree.leaves(expected)):
         np.testing.assert_array_equal(np.asarray(got), np.asarray(want))
 
 
 def test_fittest_first_is_a_permutation_sorted_by_fitness_then_fewer_hidden_units(evolved):
     _, controllers = evolved
-    ranked = replay.fittest_first(controllers)
+    ranked = retest.fittest_first(controllers)
     assert sorted(zip(ranked.run, ranked.member)) == sorted(zip(controllers.run, controllers.member))
     keys = list(zip(-ranked.fitness, ranked.hidden))
     assert keys == sorted(keys)
@@ -61,16 +61,16 @@ def test_fittest_first_is_a_permutation_sorted_by_fitness_then_fewer_hidden_unit
 
 def test_replay_runs_assess_over_every_member_keeping_every_path_with_the_pipelines_key(evolved, monkeypatch):
     path, _ = evolved
-    population, objectives = replay.load_final(path)
+    population, objectives = retest.load_final(path)
     cfg = load_experiment(None, ["seed=3", "env.sim.episode_s=3.2"])
     seen = {}
-    monkeypatch.setattr(replay, "mjx_model", lambda env: "model")
+    monkeypatch.setattr(retest, "mjx_model", lambda env: "model")
 
     def assess(k, model, population, objectives, settings, run_cfg):
         return seen.update(k=k, cfg=run_cfg, objectives=objectives) or "done"
 
-    monkeypatch.setattr(replay.assess, "assess", assess)
-    assert replay.replay(cfg, population, objectives) == "done"
+    monkeypatch.setattr(retest.assess, "assess", assess)
+    assert retest.replay(cfg, population, objectives) == "done"
     assert seen["cfg"].evaluation.num_trajectories == RUNS * MEMBERS
     assert seen["cfg"] == dataclasses.replace(cfg, evaluation=seen["cfg"].evaluation)  # nothing else changed
     np.testing.assert_array_equal(seen["objectives"], objectives)
@@ -79,7 +79,7 @@ def test_replay_runs_assess_over_every_member_keeping_every_path_with_the_pipeli
 
 def test_readings_pick_the_front_the_papers_step_3_2_set_and_the_population(evolved):
     path, _ = evolved
-    _, objectives = replay.load_final(path)
+    _, objectives = retest.load_final(path)
     masks = assess.reading_masks(objectives)
     # run 1: fittest -0.9 (member 1); fewest hidden 1 among finite (member 4; member 3 is NaN, never tested)
     # run 2: fittest -0.95 (member 4); fewest hidden 1 (member 5)
@@ -112,9 +112,9 @@ def test_animate_writes_a_gif_of_the_frames_asked_for(tmp_path, moving):
     world = make_world(cfg)
     t = np.linspace(0.0, 1.0, 60)[:, None]
     path = jnp.asarray(np.hstack([0.3 * t - 0.15, 0.2 * t, 2.0 * t]))  # (60, 3) poses
-    gif = replay.animate(cfg, world, path, tmp_path / "a" / "episode.gif", record_period_s=0.064, frames=12)
+    gif = retest.animate(cfg, world, path, tmp_path / "a" / "episode.gif", record_period_s=0.064, frames=12)
     with Image.open(gif) as image:
         assert image.format == "GIF" and image.n_frames == 12
-    short = replay.animate(cfg, world, path[:5], tmp_path / "short.gif", record_period_s=0.064, frames=12)
+    short = retest.animate(cfg, world, path[:5], tmp_path / "short.gif", record_period_s=0.064, frames=12)
     with Image.open(short) as image:
         assert image.n_frames == 5  # never more frames than poses

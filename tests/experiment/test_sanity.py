@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from mjx_khepera.sanity import main
+from mjx_khepera.cli.sanity import main
 
 SMOKE = str(Path(__file__).parents[2] / "configs" / "smoke.yaml")
 

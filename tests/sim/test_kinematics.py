@@ -146,7 +146,7 @@ def test_a_robot_pressing_into_a_corner_stays_within_one_step_of_its_walls(headi
     """Webots averages the two walls' pushes, so a robot driving into a corner settles inside both walls by up
     to one step's advance (slip included), which validity.max_penetration_m allows, and no deeper however long
     it pushes."""
-    from mjx_khepera.config.experiment import ValidityConfig
+    from mjx_khepera.config.experiment_config import ValidityConfig
 
     cfg = small_env(episode_s=0.064, noise=True, wall_contact="slide")
     model, params = mjx.put_model(compile_model(cfg)), model_params(cfg)
@@ -173,8 +173,7 @@ def test_wedged_means_two_pushes_against_each_other():
 
 def test_random_starts_keep_clear_of_obstacles_and_the_success_zone():
     """Phototaxis' random starts in Table 7's worlds (obstacles in place): a body radius plus 2 cm from every
-    box, outside the lamp's success zone. They used to land inside obstacles (28.5 mm deep in the 2026-12-16
-    study)."""
+    box, outside the lamp's success zone (a start drawn without the check can land inside an obstacle)."""
     cfg = dataclasses.replace(small_env(behaviour="phototaxis"), arena=ArenaConfig(obstacles=TWO_OBSTACLES,
                               start="random", source=("TR_CORNER",)))  # fmt: skip
     params = model_params(cfg)

@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike
 
 import pde
 from mjx_khepera.config import EnvConfig, ExperimentConfig
-from mjx_khepera.config.experiment import TEST_SEED_OFFSET
+from mjx_khepera.config.experiment_config import TEST_SEED_OFFSET
 from mjx_khepera.evolution.settings import run_settings
 from mjx_khepera.experiment import assess
 from mjx_khepera.files import atomic

@@ -14,8 +14,8 @@ import re
 import typing
 
 from mjx_khepera.config.checks import ConfigError, in_range, non_negative
-from mjx_khepera.config.loading import apply_overrides, from_dict, to_dict
 from mjx_khepera.config.schema import ArenaConfig, EnvConfig, ObstacleConfig, TaskConfig
+from mjx_khepera.config.serialise import apply_overrides, from_dict, to_dict
 from mjx_khepera.config.traced import is_traced
 from pde.params import PARENT_SELECTIONS  # JAX-free: the config still loads without importing JAX
 
@@ -209,8 +209,8 @@ class ValidityConfig:
     max_diverged_fraction: float = 0.01  # of the evolution's member evaluations, and of the test episodes
     # m: the deepest the body may go into a wall or obstacle in the recorded test paths (python -m
     # mjx_khepera.sanity's bound). Webots' averaged pushes leave a robot driving into a corner up to one step's
-    # advance inside each wall: 10 rad/s x 7.5 mm x 32 ms x 1.1 (slip) = 2.6 mm (2.2-2.6 mm measured in every run
-    # of 2026-12-16, tests/sim/test_kinematics.py); deeper means a robot going through a box. Was 2 mm.
+    # advance inside each wall: 10 rad/s x 7.5 mm x 32 ms x 1.1 (slip) = 2.6 mm (2.2-2.6 mm measured,
+    # tests/sim/test_kinematics.py); deeper means a robot going through a box.
     max_penetration_m: float = 0.003
     min_test_episodes: int = 1  # a rate over no episode means nothing
 

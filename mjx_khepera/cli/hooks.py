@@ -1,7 +1,10 @@
-"""Silence one known notice: MJX prints "Failed to import warp" to stdout whenever its optional Warp backend is not
-installed, which breaks the JSON that commands print. The import of `mujoco.mjx.warp` runs with stdout captured;
-any other line it prints is passed on to stderr, so nothing but that notice is hidden. Installed by the package's
-__init__ before anything imports MJX, at no import cost of its own."""
+"""The process-wide hooks every command installs before it imports MJX (`install`), never done on `import`:
+
+- MJX prints "Failed to import warp" to stdout whenever its optional Warp backend is not installed, which breaks
+  the JSON that commands print. The import of `mujoco.mjx.warp` runs with stdout captured; any other line it prints
+  is passed on to stderr, so nothing but that notice is hidden.
+- MuJoCo's warnings go to stderr, not to a MUJOCO_LOG.TXT in the working directory.
+"""
 
 from __future__ import annotations
 
@@ -39,6 +42,14 @@ class _Quiet(importlib.abc.MetaPathFinder):
         return spec
 
 
+def mujoco_warning(message: str) -> None:
+    print(f"MuJoCo warning: {message}", file=sys.stderr)
+
+
 def install() -> None:
+    """Both hooks, once per process (a second call changes nothing). Importing `mujoco` itself prints nothing."""
     if not any(isinstance(finder, _Quiet) for finder in sys.meta_path):
         sys.meta_path.insert(0, _Quiet())
+    import mujoco  # noqa: PLC0415 (the C library alone: a few milliseconds, no JAX)
+
+    mujoco.set_mju_user_warning(mujoco_warning)

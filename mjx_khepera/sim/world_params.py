@@ -12,8 +12,6 @@ from __future__ import annotations
 
 from typing import Any, NamedTuple
 
-import numpy as np
-
 
 class ModelParams(NamedTuple):
     """One world's traced settings (add leading axes for a batch). Units as in the config."""
@@ -71,8 +69,3 @@ def broadcast_params(xp: Any, params: ModelParams, batch_shape: tuple[int, ...])
         return xp.broadcast_to(x, tuple(batch_shape) + x.shape[len(batch_shape) :])
 
     return ModelParams(*(expand(x, rank) for x, rank in zip(params, PARAM_RANKS)))
-
-
-def stack_params(params: list[ModelParams]) -> ModelParams:
-    """Stack params of equal shapes on a new leading axis."""
-    return ModelParams(*(np.stack(parts) for parts in zip(*params)))

@@ -2,7 +2,7 @@
 
 The same batch of (genome, world) pairs, the same sensor models, noise distributions, controller and fitness sums
 (the very functions the JAX path uses, called with `xp=numpy` on a whole batch at once), in the order of
-`rollout._control_step`, returning the same `EpisodeStats` (numpy arrays inside). Physics: cpu/sim.py.
+`rollout.control_step`, returning the same `EpisodeStats` (numpy arrays inside). Physics: cpu/c_sim.py.
 
 Noise comes from numpy's Generator: other draws than JAX, the same distributions. Float64 throughout (MuJoCo C's
 precision) but for the float32 clock; MJX runs in float32, so paths agree to float32 round-off, not bit for bit.
@@ -18,11 +18,11 @@ import numpy as np
 
 from mjx_khepera.config import EnvConfig
 from mjx_khepera.control.network import control
-from mjx_khepera.cpu.sim import CpuSim, Stepper, physics_step, resolve, worker_resources
+from mjx_khepera.cpu.c_sim import CpuSim, Stepper, physics_step, resolve, worker_resources
 from mjx_khepera.episode.rollout import EpisodeStats
 from mjx_khepera.sim import env, kinematics, sensors
 from mjx_khepera.sim.arena import World, arena_boxes, schedule_index, source_at
-from mjx_khepera.sim.params import ModelParams, broadcast_params
+from mjx_khepera.sim.world_params import ModelParams, broadcast_params
 from mjx_khepera.tasks import StepTerms, step_terms, task_of
 from pde.genome import MaskedNetwork
 
@@ -141,7 +141,7 @@ def _drive(rng: np.random.Generator, stepper: Stepper, batch: _Batch, physics: _
 
 
 def _accumulate(sums: _Sums, score, terms, inside, live, segment: int, time_after: np.float32, cfg: EnvConfig) -> _Sums:
-    """rollout._control_step's bookkeeping: sums over live steps, first reach per schedule segment."""
+    """rollout.control_step's bookkeeping: sums over live steps, first reach per schedule segment."""
     first = sums.first_reach_s.copy()
     first[:, segment] = np.where(inside & np.isnan(first[:, segment]), time_after, first[:, segment])
     return _Sums(
@@ -153,7 +153,7 @@ def _accumulate(sums: _Sums, score, terms, inside, live, segment: int, time_afte
 
 
 def _control_step(rng, stepper: Stepper, batch: _Batch, physics: _Physics, sums: _Sums, step: int, cfg: EnvConfig):
-    """One control period, in rollout._control_step's order: sense at the pre-step state and time, network,
+    """One control period, in rollout.control_step's order: sense at the pre-step state and time, network,
     drive, terms; then the success test with the post-step pose against the pre-step source."""
     period = np.float32(cfg.sim.control_period)  # float32 clock, as env.time_s: the same segment boundaries
     time, time_after = np.float32(step) * period, np.float32(step + 1) * period

@@ -1,4 +1,4 @@
-"""The benchmark's run (python -m mjx_khepera.bench, bench/__main__.py): every program compiled, every row
+"""The benchmark's run (mjx-khepera bench, cli/benchmark.py): every program compiled, every row
 measured, the outputs written."""
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ import jax.numpy as jnp
 from mujoco import mjx
 
 from mjx_khepera import cpu
-from mjx_khepera.bench.generation import bench_generation_cpu, bench_generation_mjx, paper_experiment
-from mjx_khepera.bench.parity import measure_parity, noisy_parity, parity_setup
-from mjx_khepera.bench.report import cpu_name, generation_line, markdown, plot, row_line, settings, versions
+from mjx_khepera.bench.generation_rows import bench_generation_cpu, bench_generation_mjx, paper_experiment
+from mjx_khepera.bench.outputs import cpu_name, generation_line, markdown, plot, row_line, settings, versions
+from mjx_khepera.bench.parity_rows import measure_parity, noisy_parity, parity_setup
 from mjx_khepera.bench.setup import (
     _log,
     capped_episode,

@@ -1,7 +1,7 @@
 """How far the CPU version and the MJX rollout agree: paths on contact-free stretches, and episode statistics.
 
 MJX runs in float32, MuJoCo C in float64, and contacts amplify any difference, so paths are compared tightly only
-before a robot first comes near a wall or obstacle (mjx-measurements.md); whole episodes are compared through
+before a robot first comes near a wall or obstacle (benchmarks/NOTES.md, Parity); whole episodes are compared through
 their fitness and success statistics. With noise off the pairs are the same episode and are compared pair by pair;
 with noise on the draws differ, so only the distributions are comparable (two-sample Kolmogorov-Smirnov on the
 fitness, a two-proportion z-test on the success rate).

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from mjx_khepera.config import ConfigError
 from mjx_khepera.files import write_json, write_text
-from mjx_khepera.reporting import paper
+from mjx_khepera.reporting import published
 from mjx_khepera.reporting.tables import bootstrap_interval, markdown_table, spread
 
 FAMILIES = ("start_positions", "obstacles", "moving_source")
@@ -53,8 +53,8 @@ def reading_rows(runs: list[tuple[dict, list[dict]]], reading: str) -> list[dict
     trials = [t for s, _ in runs for t in s["readings"][reading]["trials"]]
     by_run = [r for s, _ in runs for r in s["readings"][reading]["robustness_by_run"]]
     behaviour = runs[0][0]["behaviour"]
-    rows = [_row("tests", "average", trials, paper.TESTS_AVERAGE.get(behaviour))]
-    theirs = paper.ROBUSTNESS if behaviour in paper.ROBUSTNESS_BEHAVIOURS else {}
+    rows = [_row("tests", "average", trials, published.TESTS_AVERAGE.get(behaviour))]
+    theirs = published.ROBUSTNESS if behaviour in published.ROBUSTNESS_BEHAVIOURS else {}
     for family in FAMILIES:
         names = list(dict.fromkeys(n for r in by_run for n in r.get(family, {})))
         for name in names:

@@ -1,5 +1,5 @@
 """Parity rows: noise off, the same episodes on MJX and the CPU version (paths on contact-free stretches, paired
-statistics); noise on, the distributions of one throughput batch (mjx_khepera.cpu.parity)."""
+statistics); noise on, the distributions of one throughput batch (mjx_khepera.cpu.agreement)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pde
 from mjx_khepera import cpu
 from mjx_khepera.bench.setup import SHIFTS, STARTS, genomes, with_sim
 from mjx_khepera.config import EnvConfig
-from mjx_khepera.cpu import parity
+from mjx_khepera.cpu import agreement
 from mjx_khepera.sim.arena import World, make_world, stack_worlds
 from mjx_khepera.tasks import model_params
 
@@ -45,8 +45,8 @@ def measure_parity(cfg: EnvConfig, sim: cpu.CpuSim, model: mjx.Model, compiled) 
     return {
         "noise": False,
         "episode_s": quiet.sim.episode_s,
-        "trajectory": parity.trajectory_agreement(mjx_path, cpu_path, worlds, quiet),
-        "episodes": parity.paired_agreement(mjx_stats, cpu_stats),
+        "trajectory": agreement.trajectory_agreement(mjx_path, cpu_path, worlds, quiet),
+        "episodes": agreement.paired_agreement(mjx_stats, cpu_stats),
     }
 
 
@@ -57,4 +57,6 @@ def noisy_parity(rows: list[dict], stats: dict) -> dict | None:
     if not common:
         return None
     batch = common[0]
-    return {"noise": True, "batch": batch} | parity.distribution_agreement(stats[("mjx", batch)], stats[("cpu", batch)])
+    return {"noise": True, "batch": batch} | agreement.distribution_agreement(
+        stats[("mjx", batch)], stats[("cpu", batch)]
+    )

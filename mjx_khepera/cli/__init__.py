@@ -1,0 +1,57 @@
+"""The commands, one module each. `mjx-khepera COMMAND ...` (the console script) runs one; so does the old form
+`python -m mjx_khepera.COMMAND ...`, whose module is a thin alias of the one here.
+
+Every command's `main(argv) -> int` installs the process-wide hooks (`hooks.install`) itself, after parsing its
+flags, so `--help` stays fast and importing the library changes nothing in the process.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+COMMANDS = {  # sub-command -> (module, what it does)
+    "run": ("mjx_khepera.cli.run", "evolve, test and report one experiment from a YAML config"),
+    "paper": ("mjx_khepera.cli.paper", "both experiments at the paper's settings and one report beside its tables"),
+    "replay": ("mjx_khepera.cli.replay", "a finished run's controllers tested again, their paths drawn"),
+    "compare": ("mjx_khepera.cli.compare", "PDE-EMO against the baselines, from runs' summary.json"),
+    "ablation": ("mjx_khepera.cli.ablation", "the model choices side by side, from runs' summary.json"),
+    "heldout": ("mjx_khepera.cli.heldout", "the paper's tables on held-out seeds with 95 % intervals"),
+    "sanity": ("mjx_khepera.cli.sanity", "random-genome episodes checked for NaN, divergence and penetration"),
+    "bench": ("mjx_khepera.cli.benchmark", "robot-steps per second on MJX, XLA:CPU and MuJoCo C"),
+    "zdt": ("pde.benchmarks", "PDE, NSGA-II or pymoo's NSGA2 on a ZDT problem (the pde library alone)"),
+}
+
+
+def usage() -> str:
+    width = max(map(len, COMMANDS))
+    lines = [f"  {name:<{width}}  {words}" for name, (_, words) in COMMANDS.items()]
+    return (
+        "usage: mjx-khepera COMMAND [ARGS...]  (mjx-khepera COMMAND --help for its flags)\n\ncommands:\n"
+        + "\n".join(lines)
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`mjx-khepera COMMAND ARGS...`: the command's own exit code; 2 for an unknown command."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        print(usage())
+        return 0 if argv else 2
+    name, rest = argv[0], argv[1:]
+    if name not in COMMANDS:
+        print(f"error: {name!r} is not a command\n{usage()}", file=sys.stderr)
+        return 2
+    code = importlib.import_module(COMMANDS[name][0]).main(rest)
+    return code if isinstance(code, int) else 0  # pde.benchmarks returns what it wrote
+
+
+def console() -> None:
+    """The console script's entry point (pyproject.toml): exits with the command's code as `python -m` does (`run`
+    at once after a fault, `run.exit_now` says why)."""
+    code = main()
+    if sys.argv[1:2] == ["run"]:
+        from mjx_khepera.cli.run import exit_now  # noqa: PLC0415
+
+        exit_now(code)
+    sys.exit(code)

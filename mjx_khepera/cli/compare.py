@@ -1,0 +1,36 @@
+"""python -m mjx_khepera.compare: PDE-EMO against the baselines, from experiments' summary.json files: one row per
+(behaviour, algorithm) with the spread over repeats (mjx_khepera.reporting.comparison). Exit codes: 0 done, 1 a
+file-system fault, 2 a bad input (a missing or corrupt summary.json, an --out another command owns)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from mjx_khepera.cli import hooks
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m mjx_khepera.compare", description=__doc__)
+    parser.add_argument("runs", nargs="+", help="experiment output folders (each with summary.json)")
+    parser.add_argument("--out", required=True, help="Markdown file to write (JSON beside it)")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    hooks.install()
+    from mjx_khepera.reporting.comparison import compare, row  # after --help: its imports take a moment
+    from mjx_khepera.summaries import guarded
+
+    return guarded(
+        args.runs,
+        args.out,
+        "python -m mjx_khepera.compare",
+        lambda: compare(args.runs, args.out),
+        lambda _, summary: row(summary),
+    )
+
+
+if __name__ == "__main__":
+    sys.exit(main())

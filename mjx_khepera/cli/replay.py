@@ -1,0 +1,131 @@
+"""python -m mjx_khepera.replay RUN_DIR: a finished run's controllers reloaded from its genomes.npz and tested
+again as the pipeline tested them (the same key, so the same episodes), their paths drawn, and with --gif the
+fittest controller's first test episode animated. Writes into --out (default RUN_DIR/replay): replay.json (the
+tests' sections), the paths' PNGs, and fittest.gif; --overwrite replaces an earlier replay there (only the files it
+wrote). Exit codes: 0 done, 1 a file-system fault, 2 a bad input, 130 interrupted."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from mjx_khepera.cli import hooks
+
+REPLAY = "python -m mjx_khepera.replay"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m mjx_khepera.replay", description=__doc__, formatter_class=argparse.ArgumentDefaultsHelpFormatter
+    )
+    parser.add_argument("run", type=Path, help="a run's folder (config.json, summary.json, genomes.npz)")
+    parser.add_argument("--out", type=Path, help="where to write (none: RUN_DIR/replay)")
+    parser.add_argument(
+        "--overwrite", action="store_true", help="replace an earlier replay in --out (only the files it wrote)"
+    )
+    parser.add_argument("--gif", action="store_true", help="animate the fittest controller's first test episode")
+    parser.add_argument("--frames", type=int, default=40, help="frames of the GIF")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    hooks.install()
+    if args.frames < 1:
+        print(f"error: --frames: must be >= 1, got {args.frames}", file=sys.stderr)
+        return 2
+    missing = [name for name in ("config.json", "summary.json", "genomes.npz") if not (args.run / name).is_file()]
+    if missing:
+        print(f"error: {args.run} is not a finished run's folder (no {', '.join(missing)})", file=sys.stderr)
+        return 2
+    out = args.out or args.run / "replay"
+    from mjx_khepera.summaries import one_line_faults  # noqa: PLC0415 (after --help: JAX takes a moment)
+
+    def body() -> int:
+        replayed = _guarded(args, out)
+        print(f"replayed into {out}: {', '.join(sorted(p.name for p in replayed))}")
+        return 0
+
+    return one_line_faults(body, f"{out} holds what it held before")
+
+
+def _guarded(args: argparse.Namespace, out: Path) -> list[Path]:
+    """The replay inside its own folder's lock: an earlier replay is replaced only with --overwrite (and only once
+    this one has finished), a folder of anything else never."""
+    from mjx_khepera.config import ConfigError  # noqa: PLC0415
+    from mjx_khepera.experiment import outdir  # noqa: PLC0415
+    from mjx_khepera.experiment.progress import Progress  # noqa: PLC0415
+
+    for note in outdir.settle(args.run):
+        print(f"note: {args.run}: {note}", file=sys.stderr)
+    marker = outdir.check_folder(out, REPLAY)
+    if marker is None and out.is_dir() and any(out.iterdir()):
+        raise ConfigError(f"--out {out}: not empty, and not a replay's folder (no {outdir.MARKER}); choose another")
+    earlier = [f for f in (marker or {}).get("files", []) if (out / f).exists()]
+    if earlier and not args.overwrite:
+        raise ConfigError(f"--out {out}: holds a replay already; pass --overwrite to replace it, or choose another")
+    with outdir.hold(out, REPLAY, marker) as held:
+        if args.overwrite:
+            held.marker = outdir.set_aside(out, held.marker)
+        return _replay(args.run, out, args.gif, args.frames, Progress(0, not args.quiet))
+
+
+def _load(run: Path):
+    """The run's config, summary and controllers, or a ConfigError naming the file that is corrupt."""
+    import zipfile  # noqa: PLC0415
+
+    from mjx_khepera.config import ConfigError, with_defaults  # noqa: PLC0415
+    from mjx_khepera.experiment import check, retest  # noqa: PLC0415
+
+    texts = {}
+    for name in ("config.json", "summary.json"):
+        try:
+            texts[name] = json.loads((run / name).read_text())
+        except (ValueError, UnicodeDecodeError):
+            raise ConfigError(f"{run / name}: not valid JSON (corrupt or cut short)") from None
+        if not isinstance(texts[name], dict):
+            raise ConfigError(f"{run / name}: not a run's {name}")
+    try:
+        cfg = check(with_defaults(texts["config.json"]))
+    except ConfigError as error:
+        raise ConfigError(f"{run / 'config.json'}: {error}") from None
+    try:
+        final = retest.load_final(run / "genomes.npz")
+        tested = retest.fittest_first(retest.load_controllers(run / "genomes.npz", cfg.evaluation.test_controllers))
+    except (zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError) as error:
+        raise ConfigError(f"{run / 'genomes.npz'}: corrupt or incomplete ({type(error).__name__})") from None
+    if not all(key in texts["summary.json"] for key in ("evolution", "tests")):
+        raise ConfigError(f"{run / 'summary.json'}: not a run's summary (no 'evolution'): another command's file?")
+    return cfg, texts["summary.json"], final, tested
+
+
+def _replay(run: Path, out: Path, gif: bool, frames: int, progress) -> list[Path]:
+
+    from mjx_khepera.experiment import retest  # noqa: PLC0415
+    from mjx_khepera.files import write_json  # noqa: PLC0415
+    from mjx_khepera.reporting.report import write_plots  # noqa: PLC0415
+    from mjx_khepera.sim.arena import make_world  # noqa: PLC0415
+
+    progress.phase(f"loading {run}")
+    cfg, summary, final, tested = _load(run)
+    progress.phase(f"testing {final[1].shape[0] * final[1].shape[1]} final members again (compiling the tests first)")
+    again = retest.replay(cfg, *final)
+    progress.phase("drawing the paths")
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / "replay.json", again.sections)
+    write_plots(out, summary, again.trajectories, cfg)
+    if gif:  # the paths come fittest first, as `tested` is sorted
+        progress.phase(f"animating the fittest controller ({frames} frames)")
+        period = cfg.output.record_every * cfg.env.sim.control_period
+        path = again.trajectories["tests"][0]
+        title = f"fittest: run {tested.run[0] + 1}, {tested.hidden[0]} hidden units"
+        world = make_world(cfg.env, obstacles=False)
+        retest.animate(cfg.env, world, path, out / "fittest.gif", period, frames=frames, title=title)
+    return [p for p in out.iterdir() if not p.name.startswith(".")]
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,189 @@
+"""python -m mjx_khepera.run: one experiment of the paper from a YAML config, results in a folder.
+
+With no arguments it runs the embedded default, RF-localization at the paper's settings (Table 1: 10 repeats x 100
+generations x 30 members x 60 s, crossover 0.7, mutation 0.01, 15 hidden units, noise on), then the tests and
+robustness tests of Sections VII-VIII, into a fresh folder runs/NAME-YYYYmmdd-HHMMSS. configs/smoke.yaml is the
+same pipeline, tiny. Exit codes: 0 done, 1 a file-system fault (a full disk, a missing permission: one line naming
+the file), 2 a bad input (one line naming what to fix, and the command that works where a flag would), 3 the run
+finished but is invalid (summary.json's validity says why), 130 interrupted (Ctrl-C finishes the generation in
+hand and writes a checkpoint; the line says the command that continues).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shlex
+import sys
+import time
+
+from mjx_khepera.cli import hooks
+from mjx_khepera.config import ConfigError
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m mjx_khepera.run",
+        description="Evolve Khepera controllers with PDE-EMO (Chin & Teo 2008), test them, and write summary.json, "
+        "generations.csv, genomes.npz, report.md and plots into a folder.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    parser.add_argument(
+        "--config",
+        help="YAML experiment config (configs/*.yaml); none: the embedded RF-localization experiment at the "
+        "paper's settings",
+    )
+    parser.add_argument("--out", help="output folder; none: a fresh runs/NAME-YYYYmmdd-HHMMSS (git-ignored)")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a config value, e.g. --set optimiser.generations=20 (repeatable)",
+    )
+    parser.add_argument("--resume", action="store_true", help="continue the interrupted run in --out")
+    parser.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
+    parser.add_argument(
+        "--devices",
+        type=int,
+        help="local devices to split the batch across (none: the config's 'devices', 0 = all); results do not "
+        "depend on it",
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress line")
+    parser.add_argument(
+        "--no-cache", action="store_true", help="do not keep compiled programs on disk (see MJX_KHEPERA_CACHE)"
+    )
+    parser.add_argument(
+        "--coordinator",
+        metavar="HOST:PORT",
+        help="multi-host: jax.distributed coordinator (run the same command on every host with its own --process-id)",
+    )
+    parser.add_argument("--num-processes", type=int, help="multi-host: number of processes (hosts)")
+    parser.add_argument("--process-id", type=int, help="multi-host: this process's index")
+    return parser
+
+
+def enable_compilation_cache() -> str:
+    """JAX's persistent compilation cache in a user cache folder ($MJX_KHEPERA_CACHE, else
+    ~/.cache/mjx_khepera/jax): a second run of the same shapes loads its programs instead of compiling them."""
+
+    import jax  # noqa: PLC0415
+
+    folder = os.environ.get("MJX_KHEPERA_CACHE") or os.path.join(
+        os.path.expanduser("~"), ".cache", "mjx_khepera", "jax"
+    )
+    jax.config.update("jax_compilation_cache_dir", folder)
+    # Every program, small ones too: a smoke run compiles 320, and at JAX's 1 s floor (or 0.5 s) only the 6 large
+    # ones were kept, the other 314 costing 8 s again on every run (2 CPU cores; 14 s cached instead of 21 s,
+    # benchmarks/NOTES.md). The cache holds 3 MB for the smoke run.
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    return folder
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser().parse_args(argv)
+    hooks.install()
+    try:
+        return _run(args, argv)
+    except ConfigError as error:
+        print(f"error: {error}{_fix(error, args, argv)}", file=sys.stderr)
+        return 2
+    except OSError as error:  # a full disk, a missing permission: one line, the file named
+        from mjx_khepera.files import describe  # noqa: PLC0415
+
+        print(f"error: {describe(error)}; {_resume_hint(args, argv)}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt as stop:
+        print(f"interrupted{'' if args.overwrite else _where(stop)}: {_resume_hint(args, argv)}", file=sys.stderr)
+        return 130
+
+
+def _run(args: argparse.Namespace, argv: list[str]) -> int:
+    if args.coordinator:  # before any JAX computation: every host's devices join one mesh
+        import jax
+
+        jax.distributed.initialize(args.coordinator, args.num_processes, args.process_id)
+    from mjx_khepera.experiment import load_experiment  # after --help: importing JAX takes a moment
+
+    if not args.no_cache:
+        enable_compilation_cache()
+    overrides = args.set + ([f"devices={args.devices}"] if args.devices is not None else [])
+    cfg = load_experiment(args.config, overrides)
+    if args.out is None:
+        if args.resume:
+            raise ConfigError("--resume: name the run's folder with --out")
+        args.out = _default_out(cfg.name)
+    print(f"{cfg.name}: writing to {args.out}", file=sys.stderr)
+    from mjx_khepera.experiment.pipeline import run_experiment
+
+    summary = run_experiment(cfg, args.out, resume=args.resume, progress=not args.quiet, overwrite=args.overwrite)
+    rate = summary["tests"]["average"]["success_rate"]
+    print(
+        f"done: {args.out}/summary.json, report.md; test success "
+        f"{'n/a' if rate is None else f'{rate:.1f}%'}, global front hidden units "
+        f"{[g['hidden'] for g in summary['evolution']['global_front']]}"
+    )
+    if not summary["validity"]["valid"]:
+        print("INVALID RUN: " + "; ".join(summary["validity"]["reasons"]), file=sys.stderr)
+        return 3
+    return 0
+
+
+RUNS = "runs"  # where runs go without --out
+
+
+def _default_out(name: str) -> str:
+    """runs/NAME-YYYYmmdd-HHMMSS, which must stay inside runs/ (config.name is validated as one plain name)."""
+    from pathlib import Path  # noqa: PLC0415
+
+    out = f"{RUNS}/{name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    if Path(out).resolve().parent != Path(RUNS).resolve():
+        raise ConfigError(f"config.name: {name!r} would put the run outside {RUNS}/; use letters, digits, - _ .")
+    return out
+
+
+def command(args: argparse.Namespace, argv: list[str], flag: str) -> str:
+    """This command line again, with --out spelled out and `flag` (--resume, --overwrite or "") in place of
+    either."""
+    kept = [a for a in argv if a not in ("--resume", "--overwrite")]
+    if args.out is not None and "--out" not in kept and not any(a.startswith("--out=") for a in kept):
+        kept += ["--out", str(args.out)]
+    return shlex.join(["python", "-m", "mjx_khepera.run", *kept, *([flag] if flag else [])])
+
+
+def _fix(error: ConfigError, args: argparse.Namespace, argv: list[str]) -> str:
+    fix = getattr(error, "fix", None)
+    if fix is None:
+        return ""
+    return f"; run: {command(args, argv, fix)}"
+
+
+def _resume_hint(args: argparse.Namespace, argv: list[str]) -> str:
+    from pathlib import Path  # noqa: PLC0415
+
+    if args.out is None or not (Path(args.out) / "config.json").is_file():
+        return f"nothing was kept; start again with: {command(args, argv, '')}" if args.out else "nothing was written"
+    if args.overwrite:
+        return f"{args.out} holds what it held before; replace it again with: {command(args, argv, '--overwrite')}"
+    return f"continue with: {command(args, argv, '--resume')}"
+
+
+def _where(stop: KeyboardInterrupt) -> str:
+    generation, total = getattr(stop, "generation", None), getattr(stop, "total", None)
+    return "" if generation is None else f" after generation {generation} of {total} (checkpoint written)"
+
+
+def exit_now(code: int) -> None:
+    """Exit with `code`. After a failure or an interrupt, at once: a test program may still be compiling in its
+    background thread, and tearing the interpreter down under it aborts the process (losing the exit code and
+    the one line printed). Every file is complete by then (atomic writes) and the folder's lock released."""
+    if code in (0, 3):
+        sys.exit(code)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+if __name__ == "__main__":
+    exit_now(main())
