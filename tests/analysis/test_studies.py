@@ -1,0 +1,45 @@
+"""The studies in analysis/ run on a finished run's folder named on their command line and print their tables."""
+
+from __future__ import annotations
+
+import jax
+import numpy as np
+import pytest
+
+import pde
+from analysis import phototaxis_misses, rf_start_poses
+from mjx_khepera.config import to_dict
+from mjx_khepera.experiment import assess, load_experiment, records
+from mjx_khepera.files import write_json
+
+
+def fake_run(folder, behaviour: str, key: jax.Array, runs: int = 2, members: int = 4):
+    """A run's folder as the pipeline leaves it (config.json, genomes.npz), its population random."""
+    cfg = load_experiment(None, [f"env.task.behaviour={behaviour}", f"optimiser.repeats={runs}"])
+    inputs = 8 if behaviour == "phototaxis" else 9
+    population = jax.vmap(lambda k: pde.init_population(k, members, inputs, 15, 2, min_hidden=1))(
+        jax.random.split(key, runs)
+    )
+    objectives = np.stack([-np.linspace(0.1, 0.9, members), np.arange(1, members + 1)], -1)
+    objectives = np.broadcast_to(objectives, (runs, members, 2)).astype(np.float32)
+    folder.mkdir()
+    write_json(folder / "config.json", to_dict(cfg))
+    records.save_genomes(
+        folder / "genomes.npz", population, objectives, assess.pareto_controllers(population, objectives)
+    )
+    return folder
+
+
+@pytest.mark.slow  # two compiles of the evaluator, about 25 s each on 2 CPU cores
+@pytest.mark.parametrize(
+    "study, behaviour, flags",
+    [
+        (rf_start_poses, "rf_localization", ["--trials", "1", "--starts", "TL,CO", "--record-every", "10"]),
+        (phototaxis_misses, "phototaxis", ["--trials", "2", "--runs", "1", "--record-every", "10"]),
+    ],
+)
+def test_a_study_prints_its_table_for_a_run_named_on_the_command_line(study, behaviour, flags, key, tmp_path, capsys):
+    run = fake_run(tmp_path / "run", behaviour, key)
+    assert study.main([str(run), "--episode-s", "1.28", *flags]) == 0
+    out = capsys.readouterr().out
+    assert "controllers" in out and ("CO:" in out if study is rf_start_poses else "| 0.15 |" in out), out
