@@ -25,8 +25,9 @@ optimiser:
   generations: 100
   population: 30
   repeats: 10
-  crossover_rate: 0.7
-  mutation_rate: 0.01
+  params:  # the algorithm's own (pde.PDEParams): Table 1
+    crossover_rate: 0.7
+    mutation_rate: 0.01
   # Choice (results/ablation_earlier.md): each member scored over 5 random starts, fresh every generation. The paper
   # scores one simulation; from a single random start the score is mostly the start's luck.
   episodes_per_evaluation: 5

@@ -23,8 +23,9 @@ optimiser:
   generations: 100
   population: 30
   repeats: 10
-  crossover_rate: 0.7
-  mutation_rate: 0.01
+  params:  # the algorithm's own (pde.PDEParams): Table 1
+    crossover_rate: 0.7
+    mutation_rate: 0.01
   # Choice (results/ablation_earlier.md): each member scored over 3 episodes from its start, averaging the slip and
   # sensor noise (the paper scores one); with it every row of Tables 6-8 was at or above the paper's.
   episodes_per_evaluation: 3

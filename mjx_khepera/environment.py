@@ -106,13 +106,13 @@ class Environment:
 
 
 def make(task: str, **overrides: Any) -> Environment:
-    """The task's world (its `default_env`) with overrides of any EnvConfig key, "__" standing for "."."""
+    """The task's world (its `default_env`, run as this task whatever behaviour that names) with overrides of any
+    EnvConfig key, "__" standing for "."."""
     if not isinstance(task, str):
         raise TypeError(f"make: task must be a registered task's name (a str), got {type(task).__name__} {task!r}")
     spec = get(task, "make: task")
-    data = apply_overrides(
-        to_dict(spec.default_env()), [f"{k.replace('__', '.')}={_text(v)}" for k, v in overrides.items()]
-    )
+    settings = [f"task.behaviour={_text(task)}"] + [f"{k.replace('__', '.')}={_text(v)}" for k, v in overrides.items()]
+    data = apply_overrides(to_dict(spec.default_env()), settings)
     cfg = from_dict(EnvConfig, data, "env").validate()
     get(cfg.task.behaviour)
     evaluator = functools.lru_cache(maxsize=4)(lambda every: make_evaluator(cfg, every))

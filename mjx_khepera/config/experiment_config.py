@@ -17,14 +17,12 @@ from mjx_khepera.config.checks import ConfigError, in_range, non_negative
 from mjx_khepera.config.schema import ArenaConfig, EnvConfig, ObstacleConfig, TaskConfig
 from mjx_khepera.config.serialise import apply_overrides, from_dict, to_dict
 from mjx_khepera.config.traced import is_traced
-from pde.params import PARENT_SELECTIONS  # JAX-free: the config still loads without importing JAX
 
 ROBUSTNESS_TESTS = ("start_positions", "obstacles", "moving_source")
 TEST_SEED_OFFSET = 10_000  # the tests' key is jax.random.key(seed + this), apart from every run's seed
 SEED_LIMIT = 2**31  # seeds are int32 keys: a larger one, or a negative one, would alias another seed's key
 NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9._-]{0,99}")
 START_SAMPLINGS = ("episode", "generation", "run")
-NSGA2_TOURNAMENTS = ("dominance", "rank")  # pde.baselines.nsga2.TOURNAMENTS (which imports JAX)
 TESTED_CONTROLLERS = ("front", "paper", "population")
 HELD_OUT_FROM = 1000  # seeds 0-999 select model choices; 1000 and up are held out (see ExperimentConfig.seed)
 
@@ -39,23 +37,20 @@ PAPER_OBSTACLES = (
 
 @dataclasses.dataclass(frozen=True)
 class OptimiserConfig:
-    """Paper Table 1 and Section III; see `pde.PDEParams` for the optimiser's own choices."""
+    """Paper Table 1 and Section III: the budget, and the algorithm with its own tunables."""
 
     algorithm: str = "pde"  # a registered algorithm (mjx_khepera.evolution.algorithms): pde, nsga2, es,
     # weighted_de, evosax_open_es, evosax_cma_es, evosax_snes (the evosax extra)
     generations: int = 100  # Table 1
     population: int = 30  # Table 1
     repeats: int = 10  # Table 1: "Number of Repeated Simulations", run as one batch
-    crossover_rate: float = 0.7  # Table 1
-    mutation_rate: float = 0.01  # Table 1
-    max_parent_fraction: float = 0.5  # choice (Abbass 2001 caps the non-dominated set): see pde.PDEParams
-    min_hidden: int = 1  # choice: a controller needs a hidden unit (the paper's fronts start at 1): pde.PDEParams
-    # What "non-dominated" means when PDE labels its parents (steps 3.1-3.2): "pareto", Pareto dominance (Abbass
-    # 2001); or "extremes", the paper's step 3.2 in its own words, "a solution is considered as non-dominated if it
-    # is optimal in at least one objective": the fittest member(s) and every member with the fewest hidden units
-    # (ties all count), the next layers by the same rule while fewer than three. Choice: "pareto".
-    # See pde.PDEParams.parent_selection.
-    parent_selection: str = "pareto"
+    # The algorithm's tunables by name: fields of its defaults NamedTuple (pde: `pde.PDEParams`, crossover_rate
+    # 0.7 and mutation_rate 0.01 as Table 1; nsga2: `NSGA2Params`; es: `ESParams`; ...), the rest at their
+    # defaults; a choice among names (parent_selection, tournament) by its name. Checked against the algorithm
+    # when the experiment is loaded, naming the fields it has.
+    params: dict[str, object] = dataclasses.field(default_factory=dict)
+    min_hidden: int = 1  # choice: a controller needs a hidden unit (the paper's fronts start at 1), for the
+    # initial population and every algorithm's children: pde.PDEParams
     # choice: episodes per genome per generation, fitness averaged (paper: one simulation each)
     episodes_per_evaluation: int = 1
     # Where a random start (env.arena.start: random, the phototaxis setup) is drawn: afresh for every "episode";
@@ -63,27 +58,15 @@ class OptimiserConfig:
     # its generations and its tests (the paper's "a Khepera robot is positioned randomly", read literally).
     # Choice: see results/ablation_earlier.md.
     start_sampling: str = "episode"
-    # Baselines (same population and evaluations per generation as PDE): OpenAI-ES on fitness alone with every
-    # hidden unit on (choice: sigma a tenth of the initial weights' scale, Adam at 0.03), and weighted-sum DE on
-    # fitness - hidden_weight * hidden units (choice: 0.01, i.e. all 15 units cost 0.15 of fitness).
-    es_sigma: float = 0.1
-    es_learning_rate: float = 0.03
-    es_weight_decay: float = 0.0
-    hidden_weight: float = 0.01
-    # NSGA-II (optimiser.algorithm nsga2): pymoo 0.6's NSGA2 defaults (SBX prob 0.9 and eta 15, polynomial
-    # mutation eta 20; pde.baselines.nsga2 lists the rest), binary tournaments by Pareto dominance (pymoo) or by
-    # "rank" (Deb 2002), the weights and biases in [-nsga2_weight_bound, nsga2_weight_bound] (choice: 10, where a
-    # logistic unit on inputs of order 1 saturates). min_hidden applies to its children as to PDE's.
-    nsga2_weight_bound: float = 10.0
-    nsga2_crossover_prob: float = 0.9
-    nsga2_crossover_eta: float = 15.0
-    nsga2_mutation_eta: float = 20.0
-    nsga2_tournament: str = "dominance"
     # Generations per device call (evolution.generation.make_generations): one call is a host round trip (launch,
     # loop predicate, the log's fetch), most of a generation's time on a GPU at the paper's batch. Results do not
     # depend on it (tests/experiment/test_generations_per_call.py); checkpoints, the log and Ctrl-C act between calls.
     # It changes the compiled program (one more compile), so it is not sweepable.
     generations_per_call: int = 1
+
+    def __hash__(self) -> int:  # params is a dict: hash its sorted items
+        parts = tuple((f.name, getattr(self, f.name)) for f in dataclasses.fields(self) if f.name != "params")
+        return hash((parts, tuple(sorted(self.params.items()))))
 
     def validate(self, path: str) -> None:
         if isinstance(self.generations_per_call, bool) or self.generations_per_call < 1:
@@ -92,35 +75,85 @@ class OptimiserConfig:
             raise ConfigError(f"{path}.algorithm: name an algorithm, got {self.algorithm!r}")
         if self.start_sampling not in START_SAMPLINGS:
             raise ConfigError(f"{path}.start_sampling: {self.start_sampling!r} is not one of {list(START_SAMPLINGS)}")
-        if self.parent_selection not in PARENT_SELECTIONS:
-            raise ConfigError(
-                f"{path}.parent_selection: {self.parent_selection!r} is not one of {list(PARENT_SELECTIONS)}"
-            )
         for name in ("generations", "population", "repeats", "episodes_per_evaluation"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"{path}.{name}: must be >= 1, got {getattr(self, name)}")
         if self.population < 3:
             raise ConfigError(f"{path}.population: differential evolution needs at least 3 members")
-        for name in ("crossover_rate", "mutation_rate", "max_parent_fraction"):
-            if not 0.0 <= getattr(self, name) <= 1.0:  # False for NaN too
-                raise ConfigError(f"{path}.{name}: must be in [0, 1], got {getattr(self, name)}")
         if self.min_hidden < 0:
             raise ConfigError(f"{path}.min_hidden: must be >= 0")
-        for name in ("es_sigma", "es_learning_rate"):
-            if not getattr(self, name) > 0 or getattr(self, name) == float("inf"):
-                raise ConfigError(f"{path}.{name}: must be a positive number, got {getattr(self, name)}")
-        for name in ("es_weight_decay", "hidden_weight"):
-            if not 0 <= getattr(self, name) < float("inf"):
-                raise ConfigError(f"{path}.{name}: must be a number >= 0, got {getattr(self, name)}")
-        for name in ("nsga2_weight_bound", "nsga2_crossover_eta", "nsga2_mutation_eta"):
-            if not 0 < getattr(self, name) < float("inf"):
-                raise ConfigError(f"{path}.{name}: must be a positive number, got {getattr(self, name)}")
-        if not 0.0 <= self.nsga2_crossover_prob <= 1.0:
-            raise ConfigError(f"{path}.nsga2_crossover_prob: must be in [0, 1], got {self.nsga2_crossover_prob}")
-        if self.nsga2_tournament not in NSGA2_TOURNAMENTS:
+        for name, value in self.params.items():
+            if not isinstance(value, (bool, int, float, str)):
+                raise ConfigError(f"{path}.params.{name}: a number, true/false or a name, got {value!r}")
+
+
+# The flat optimiser keys of earlier configs (every config.json written before `optimiser.params`), as the
+# built-in algorithms' params fields; a flat key the run's algorithm does not use is dropped (it was ignored).
+# nsga2_weight_bound B stands for NSGA2Params low = -B, high = B.
+_ES_FAMILY = ("es", "evosax_open_es", "evosax_cma_es", "evosax_snes")
+LEGACY_PARAMS = {
+    "crossover_rate": {"pde": "crossover_rate", "weighted_de": "crossover_rate"},
+    "mutation_rate": {"pde": "mutation_rate", "weighted_de": "mutation_rate"},
+    "max_parent_fraction": {"pde": "max_parent_fraction", "weighted_de": "elite_fraction"},
+    "parent_selection": {"pde": "parent_selection"},
+    "hidden_weight": {"weighted_de": "weight"},
+    "es_sigma": dict.fromkeys(_ES_FAMILY, "sigma"),
+    "es_learning_rate": dict.fromkeys(_ES_FAMILY, "learning_rate"),
+    "es_weight_decay": {"es": "weight_decay"},
+    "nsga2_weight_bound": {"nsga2": "low, high"},
+    "nsga2_crossover_prob": {"nsga2": "crossover_prob"},
+    "nsga2_crossover_eta": {"nsga2": "crossover_eta"},
+    "nsga2_mutation_eta": {"nsga2": "mutation_eta"},
+    "nsga2_tournament": {"nsga2": "tournament"},
+}
+
+
+def migrate(data: dict) -> dict:
+    """Plain config data with every flat optimiser key of earlier configs (and of sweep entries, as
+    "optimiser.KEY") moved under optimiser.params, as the algorithm's field."""
+    optimiser = data.get("optimiser")
+    if not isinstance(optimiser, dict):
+        return data
+    algorithm = optimiser.get("algorithm", OptimiserConfig.algorithm)
+    params = optimiser.get("params", {})
+    if set(optimiser) & set(LEGACY_PARAMS) and isinstance(params, dict):
+        params = dict(params)
+        for old in [key for key in optimiser if key in LEGACY_PARAMS]:
+            _move(old, optimiser[old], algorithm, params)
+        optimiser = {k: v for k, v in optimiser.items() if k not in LEGACY_PARAMS} | {"params": params}
+    sweep = data.get("sweep")
+    if isinstance(sweep, (list, tuple)):
+        sweep = [_migrate_entry(entry, algorithm) if isinstance(entry, dict) else entry for entry in sweep]
+    return {**data, "optimiser": optimiser} | ({"sweep": sweep} if "sweep" in data else {})
+
+
+def _migrate_entry(entry: dict, algorithm: str) -> dict:
+    out, params = {}, {}
+    for key, value in entry.items():
+        old = key.removeprefix("optimiser.")
+        if old in LEGACY_PARAMS and key != old:
+            _move(old, value, algorithm, params)
+        else:
+            out[key] = value
+    return out | {f"optimiser.params.{name}": value for name, value in params.items()}
+
+
+def _move(old: str, value: object, algorithm: str, params: dict) -> None:
+    new = LEGACY_PARAMS[old].get(algorithm)
+    if new is None:
+        return
+    if new == "low, high":
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"optimiser.{old}: a number (now optimiser.params.low and high), got {value!r}")
+        moved = {"low": -value, "high": value}
+    else:
+        moved = {new: value}
+    for name, v in moved.items():
+        if name in params and params[name] != v:
             raise ConfigError(
-                f"{path}.nsga2_tournament: {self.nsga2_tournament!r} is not one of {list(NSGA2_TOURNAMENTS)}"
+                f"optimiser.{old}: the old name of optimiser.params.{name}, which is set too; keep that one"
             )
+        params[name] = v
 
 
 @dataclasses.dataclass(frozen=True)
@@ -232,7 +265,7 @@ class ExperimentConfig:
     seed: int = 2000
     devices: int = 0  # local devices the batch is split across (0: all of them); results do not depend on it
     # Several experiments in one compiled run: each entry overrides sweepable keys (`sweepable_keys`: the seed,
-    # the optimiser's tunables and every traced env setting), e.g. [{optimiser.crossover_rate: 0.5},
+    # the optimiser's tunables and every traced env setting), e.g. [{optimiser.params.crossover_rate: 0.5},
     # {env.controller.hidden_activation: tanh, env.sensors.light_intensity: 0.1}]; each variant has
     # optimiser.repeats repeats (seeds seed + r, so variants are paired by their initial populations unless a
     # variant sets its own seed), batched along the repeat axis.
@@ -282,7 +315,7 @@ class ExperimentConfig:
         for i, variant in enumerate(self.sweep):
             if not isinstance(variant, dict) or not variant:
                 raise ConfigError(f"config.sweep[{i}]: a mapping of key: value overrides, got {variant!r}")
-            unknown = sorted(set(variant) - set(sweepable))
+            unknown = sorted(k for k in set(variant) - set(sweepable) if not str(k).startswith(SWEEPABLE_PARAMS))
             if unknown:
                 raise ConfigError(
                     f"config.sweep[{i}]: {unknown} cannot be swept (it changes the compiled program); sweepable: "
@@ -347,7 +380,7 @@ def moving_source_config(cfg: ExperimentConfig) -> ExperimentConfig:
 
 def with_defaults(data: dict) -> ExperimentConfig:
     """The experiment from plain data (a YAML file's, overrides applied) over `DEFAULT`, validated."""
-    return from_dict(ExperimentConfig, _merge(to_dict(DEFAULT), data), "config").validate()
+    return from_dict(ExperimentConfig, _merge(to_dict(DEFAULT), migrate(data)), "config").validate()
 
 
 def _merge(base: dict, update: dict) -> dict:
@@ -361,31 +394,16 @@ def _merge(base: dict, update: dict) -> dict:
     return out
 
 
-# The optimiser settings a sweep may vary: traced tunables, and the evaluation's episodes (padded to the largest)
-# and start sampling, which only change the batch's data.
-SWEEPABLE_OPTIMISER = (
-    "crossover_rate",
-    "mutation_rate",
-    "max_parent_fraction",
-    "min_hidden",
-    "parent_selection",
-    "hidden_weight",
-    "es_sigma",
-    "es_learning_rate",
-    "es_weight_decay",
-    "nsga2_weight_bound",
-    "nsga2_crossover_prob",
-    "nsga2_crossover_eta",
-    "nsga2_mutation_eta",
-    "nsga2_tournament",
-    "episodes_per_evaluation",
-    "start_sampling",
-)
+# The optimiser settings a sweep may vary beside the algorithm's params: the evaluation's episodes (padded to the
+# largest) and start sampling, which only change the batch's data, and min_hidden (traced in every params).
+SWEEPABLE_OPTIMISER = ("min_hidden", "episodes_per_evaluation", "start_sampling")
+SWEEPABLE_PARAMS = "optimiser.params."  # any field of the algorithm's params: all traced
 
 
-def sweepable_keys() -> list[str]:
-    """Every key a sweep entry may set: the seed, the optimiser's tunables and every traced env setting."""
-    keys = ["seed"] + [f"optimiser.{name}" for name in SWEEPABLE_OPTIMISER]
+def sweepable_keys(params: tuple[str, ...] = ()) -> list[str]:
+    """Every key a sweep entry may set: the seed, the optimiser's tunables (`params`: the fields of the algorithm's
+    params, `evolution.algorithms.sweepable_keys` names them) and every traced env setting."""
+    keys = ["seed"] + [f"optimiser.{name}" for name in SWEEPABLE_OPTIMISER] + [SWEEPABLE_PARAMS + p for p in params]
     for name, section in typing.get_type_hints(EnvConfig).items():
         keys += [f"env.{name}.{f.name}" for f in dataclasses.fields(section) if is_traced(f)]
     return keys

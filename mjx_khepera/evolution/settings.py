@@ -62,7 +62,7 @@ def run_settings(cfg: ExperimentConfig) -> RunSettings:
     sampling = np.array([START_SAMPLINGS.index(v.optimiser.start_sampling) for v in runs], np.int32)
     starts = _run_starts(jnp.stack([jax.random.key(s) for s in run_seeds(cfg)]), model, cfg, episodes)
     return RunSettings(
-        _stack([algorithm_of(v).params_from(v.optimiser) for v in runs]), model, jnp.asarray(weight), sampling, starts
+        _stack([algorithm_of(v).params(v.optimiser) for v in runs]), model, jnp.asarray(weight), sampling, starts
     )
 
 

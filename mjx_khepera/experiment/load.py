@@ -3,6 +3,7 @@ against what only the registries know (tasks, algorithms), all before anything i
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 from mjx_khepera.config import (
@@ -29,15 +30,18 @@ def load_experiment(path: str | Path | None = None, overrides: list[str] | None 
 def check(cfg: ExperimentConfig) -> ExperimentConfig:
     """The checks a config cannot make alone: its task and algorithm are registered and can run it, and no tested
     start pose lies inside the success zone (it would count as a success before the test). Every sweep variant
-    is checked, naming its entry."""
+    is checked, naming its entry. Returned with every param of its algorithm spelled out in optimiser.params, so
+    config.json says what ran whatever later defaults."""
     for i, variant in enumerate(variants(cfg)):
         try:
             get_task(variant.env.task.behaviour)
-            algorithms.get(variant.optimiser.algorithm).check(variant.optimiser, "optimiser")
+            algorithms.get(variant.optimiser.algorithm).params(variant.optimiser)  # checks its params too
             _check_starts_outside_success_zone(variant)
         except ConfigError as error:
             raise ConfigError(f"config.sweep[{i}]: {error}" if cfg.sweep else str(error)) from None
-    return cfg
+    entry = algorithms.get(cfg.optimiser.algorithm)
+    params = entry.named(entry.params(cfg.optimiser))
+    return dataclasses.replace(cfg, optimiser=dataclasses.replace(cfg.optimiser, params=params))
 
 
 def _check_starts_outside_success_zone(cfg: ExperimentConfig) -> None:

@@ -31,7 +31,7 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
-from mjx_khepera.config import ConfigError, ExperimentConfig, to_dict
+from mjx_khepera.config import ConfigError, ExperimentConfig, to_dict, with_defaults
 from mjx_khepera.files import atomic, clean, process_alive, stale_temporaries, unwritable_ancestor, watching
 
 MARKER = ".mjx_khepera.json"
@@ -407,7 +407,11 @@ def _saved_differences(out: Path, cfg: ExperimentConfig) -> list[str]:
         saved = json.loads((out / "config.json").read_text())
     except (OSError, ValueError):
         return ["config.json unreadable"]
-    return differences(saved, clean(to_dict(cfg))) if isinstance(saved, dict) else ["config.json not a mapping"]
+    return (
+        differences(_current(saved), _current(clean(to_dict(cfg))))
+        if isinstance(saved, dict)
+        else ["config.json not a mapping"]
+    )
 
 
 def _check_resume(out: Path, cfg: ExperimentConfig) -> None:
@@ -420,12 +424,22 @@ def _check_resume(out: Path, cfg: ExperimentConfig) -> None:
         raise FolderError(f"--resume: {saved_path} is not valid JSON", "--overwrite") from None
     if not isinstance(saved, dict):
         raise FolderError(f"--resume: {saved_path} is not a run's config", "--overwrite")
-    differing = differences(saved, clean(to_dict(cfg)))
+    differing = differences(_current(saved), _current(clean(to_dict(cfg))))
     if differing:
         raise FolderError(
             f"--resume: the config differs from the one that started {out} in {differing}; resume with the same "
             "--config and --set"
         )
+
+
+def _current(saved: dict) -> dict:
+    """A saved config.json in today's form (earlier flat optimiser keys moved under optimiser.params)."""
+    try:
+        from mjx_khepera.experiment.load import check  # noqa: PLC0415 (load imports the registries, JAX)
+
+        return clean(to_dict(check(with_defaults(saved))))
+    except ConfigError:
+        return saved  # compared as it is: its differences are named
 
 
 def differences(saved: dict, current: dict, prefix: str = "") -> list[str]:

@@ -28,6 +28,9 @@ def repeat_statistics(tests: list[dict], fronts: list[list[dict]]) -> dict:
     }
 
 
+LEGACY_SETTINGS = ("es_sigma", "es_learning_rate", "hidden_weight")  # summaries written before optimiser.params
+
+
 def row(summary: dict) -> dict:
     cfg, o = summary["config"], summary["config"]["optimiser"]
     fronts = [r["front"] for r in summary["evolution"]["runs"]]
@@ -49,7 +52,7 @@ def row(summary: dict) -> dict:
         "wall_s": summary["timing"]["total_s"],
         "evolution_s": summary["timing"]["evolution_s"],
         "device": summary["timing"]["device"],
-        "settings": {k: o[k] for k in ("es_sigma", "es_learning_rate", "hidden_weight") if k in o},
+        "settings": {k: o[k] for k in LEGACY_SETTINGS if k in o} | o.get("params", {}),
         "episode_s": cfg["env"]["sim"]["episode_s"],
     }
 

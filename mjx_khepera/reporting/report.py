@@ -211,16 +211,23 @@ def robustness_section(summary: dict) -> str:
     return "\n\n".join(parts)
 
 
+def _settings(algorithm, params) -> str:
+    """The algorithm's params in words: Table 1's "crossover 0.7, mutation 0.01" where it has those rates."""
+    if {"crossover_rate", "mutation_rate"} <= set(params._fields):
+        return f"crossover {params.crossover_rate}, mutation {params.mutation_rate}"
+    return algorithm.describe(params)
+
+
 def header_section(summary: dict, cfg: ExperimentConfig) -> str:
-    o, t = cfg.optimiser, summary["timing"]
+    o, t, algorithm = cfg.optimiser, summary["timing"], algorithm_of(cfg)
     validity = summary.get("validity", {"valid": True})
     warning = "" if validity["valid"] else "**THIS RUN IS INVALID**: " + "; ".join(validity["reasons"]) + ".\n\n"
     radius = success_radius(cfg.env)
     return "\n\n".join(
         [
-            f"# {cfg.name}: {summary['behaviour']} with {algorithm_of(cfg).label}\n\n{warning}".rstrip(),
+            f"# {cfg.name}: {summary['behaviour']} with {algorithm.label}\n\n{warning}".rstrip(),
             f"{o.repeats} repeats x {o.generations} generations x population {o.population}, "
-            f"{cfg.env.sim.episode_s:g} s episodes, crossover {o.crossover_rate}, mutation {o.mutation_rate}, "
+            f"{cfg.env.sim.episode_s:g} s episodes, {_settings(algorithm, algorithm.params(o))}, "
             f"{cfg.env.controller.num_hidden} hidden units at most, noise {'on' if cfg.env.sim.noise else 'off'}. "
             f"Device: {t['device']}; compile {t['compile_s']:.1f} s, evolution {t['evolution_s']:.1f} s, "
             f"tests {t['tests_s']:.1f} s, total {t['total_s']:.1f} s. {_provenance(summary)}",

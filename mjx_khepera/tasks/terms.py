@@ -16,7 +16,7 @@ times can). Readings of the terms (choices, the paper gives only their ranges):
 - i in [0, 1]: the highest IR reading / the table's maximum (the sensors the robot sees, noise included);
 - L in [0, 1]: the light sensor with the highest activity, i.e. the lowest reading, over `task.light_sensors`,
   / the table's dark value (brighter -> smaller);
-- S in [1, 50]: 1 with no packet, clip(1/r^2, 1, 50) with one (khepera-webots-facts.md).
+- S in [1, 50]: 1 with no packet, clip(1/r^2, 1, 50) with one (formula (2); 1/r^2 as WbReceiver.cpp).
 """
 
 from __future__ import annotations

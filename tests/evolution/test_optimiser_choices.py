@@ -1,6 +1,6 @@
 """The optimiser's choices as the experiment reads them: NSGA-II through the registry for a generation of the robot
-experiment (smoke-sized) with its checkpoint round trip, and the settings parent_selection and nsga2_* (traced,
-sweepable, validated with a message naming the key)."""
+experiment (smoke-sized) with its checkpoint round trip, and `optimiser.params` (each algorithm's defaults by
+keyword: traced, sweepable, validated with a message naming the key; the flat keys of earlier configs still work)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 from mjx_khepera.config import ConfigError
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.evolution import generation as evolve
-from mjx_khepera.evolution.algorithms import get
+from mjx_khepera.evolution.algorithms import get, sweepable_keys
 from mjx_khepera.evolution.settings import run_settings
 from mjx_khepera.experiment import load_experiment
 from pde.baselines import nsga2
@@ -43,7 +43,7 @@ def test_nsga2_runs_generations_of_the_robot_experiment_through_the_registry(tmp
     survivors, objectives = entry.population_of(first.state, first.evaluated, first.objectives)
     assert all(members(survivors, r) == members(first.evaluated, r) for r in range(2))  # the same members
     assert np.asarray(objectives).shape == (2, 8, 2)
-    bound = cfg.optimiser.nsga2_weight_bound
+    bound = entry.params(cfg.optimiser).high
     children = first.population
     assert np.all(np.abs(np.asarray(children.w_in)) <= bound)
     assert np.all(np.asarray(children.hidden_mask).sum(-1) >= cfg.optimiser.min_hidden)
@@ -70,6 +70,19 @@ def test_parent_selection_is_traced_and_sweepable() -> None:
     assert codes.dtype == np.int32  # a traced array, not a static choice: the variants share one program
 
 
+NSGA2 = ["optimiser.algorithm=nsga2"]
+
+
+def test_params_are_the_defaults_with_the_configs_fields_by_keyword() -> None:
+    cfg = load_experiment("configs/smoke.yaml", NSGA2 + ["optimiser.params={crossover_eta: 30, tournament: rank}"])
+    params = get("nsga2").params(cfg.optimiser)
+    assert params == nsga2.NSGA2Params()._replace(crossover_eta=30.0, tournament=1, min_hidden=1)
+    assert isinstance(params.crossover_eta, float)  # an integer in YAML: the default's type
+    assert "optimiser.params.crossover_eta" in sweepable_keys(
+        cfg
+    ) and "optimiser.params.min_hidden" not in sweepable_keys(cfg)
+
+
 def test_nsga2_settings_reach_its_params_and_sweep() -> None:
     second = "{optimiser.nsga2_tournament: rank, optimiser.nsga2_weight_bound: 4}"
     sweep = f"sweep=[{{optimiser.nsga2_tournament: dominance}}, {second}]"
@@ -83,22 +96,19 @@ def test_nsga2_settings_reach_its_params_and_sweep() -> None:
 
 
 @pytest.mark.parametrize(
-    "override, words",
+    "overrides, words",
     [
-        ("optimiser.parent_selection=optimal", ["optimiser.parent_selection", "'optimal'", "pareto", "extremes"]),
-        ("optimiser.nsga2_tournament=crowding", ["optimiser.nsga2_tournament", "dominance", "rank"]),
-        ("optimiser.nsga2_weight_bound=0", ["optimiser.nsga2_weight_bound", "positive"]),
-        ("optimiser.nsga2_crossover_prob=1.5", ["optimiser.nsga2_crossover_prob", "[0, 1]"]),
-        ("optimiser.nsga2_mutation_eta=-1", ["optimiser.nsga2_mutation_eta", "positive"]),
+        (["optimiser.params.parent_selection=optimal"], ["optimiser.params.parent_selection", "'optimal'", "pareto"]),
+        (["optimiser.parent_selection=optimal"], ["optimiser.params.parent_selection", "extremes"]),  # the old key
+        (["optimiser.params.tournament=crowding"], ["optimiser.params", "'tournament'", "not a param of pde"]),
+        (NSGA2 + ["optimiser.params.tournament=crowding"], ["optimiser.params.tournament", "dominance", "rank"]),
+        (NSGA2 + ["optimiser.nsga2_weight_bound=0"], ["optimiser.params.low, high", "low < high"]),
+        (NSGA2 + ["optimiser.params.crossover_prob=1.5"], ["optimiser.params.crossover_prob", "[0, 1]"]),
+        (NSGA2 + ["optimiser.nsga2_mutation_eta=-1"], ["optimiser.params.mutation_eta", "positive"]),
+        (NSGA2 + ["optimiser.params.eliminate_duplicates=1"], ["eliminate_duplicates", "expected bool"]),
     ],
 )
-def test_bad_optimiser_choices_are_named(override: str, words: list[str]) -> None:
+def test_bad_optimiser_choices_are_named(overrides: list[str], words: list[str]) -> None:
     with pytest.raises(ConfigError) as error:
-        load_experiment("configs/smoke.yaml", [override])
+        load_experiment("configs/smoke.yaml", overrides)
     assert all(word in str(error.value) for word in words), str(error.value)
-
-
-def test_the_config_lists_nsga2_tournaments_as_the_algorithm_does() -> None:
-    from mjx_khepera.config.experiment_config import NSGA2_TOURNAMENTS
-
-    assert NSGA2_TOURNAMENTS == nsga2.TOURNAMENTS

@@ -37,9 +37,10 @@ BAD_SETTINGS = [
     (["env.arena.obstacles=[{center: [.nan, 0.3], half_size: [0.02, 0.02]}]"], ["obstacles[0].center[0]", "finite"]),
     (["env.arena.start_poses.CO=[0.0, 0.0, .nan]"], ["start_poses.CO[2]", "finite"]),
     (["env.arena.start=MIDDLE"], ["env.arena.start", "MIDDLE"]),
-    (["optimiser.es_sigma=.nan"], ["optimiser.es_sigma", "positive"]),
-    (["optimiser.crossover_rate=1.5"], ["optimiser.crossover_rate", "[0, 1]"]),
-    (["optimiser.mutation_rate=.nan"], ["optimiser.mutation_rate", "[0, 1]"]),
+    (["optimiser.algorithm=es", "optimiser.params.sigma=.nan"], ["optimiser.params.sigma", "positive"]),
+    (["optimiser.params.crossover_rate=1.5"], ["optimiser.params.crossover_rate", "[0, 1]"]),
+    (["optimiser.mutation_rate=.nan"], ["optimiser.params.mutation_rate", "[0, 1]"]),  # the old key: the new named
+    (["optimiser.params.sigma=0.1"], ["optimiser.params", "'sigma'", "not a param of pde", "crossover_rate"]),
     (["optimiser.population=2"], ["optimiser.population", "3 members"]),
     (["optimiser.generations=0"], ["optimiser.generations", ">= 1"]),
     (["optimiser.repeats=0"], ["optimiser.repeats", ">= 1"]),
@@ -245,7 +246,7 @@ def test_resume_names_the_differing_keys_and_ignores_the_device_count(tmp_path, 
     (out / "checkpoint.npz").write_bytes(b"not a zip")
     code, err = run(["--config", SMOKE, "--out", str(out), "--resume", "--set", "optimiser.mutation_rate=0.2"], capsys)
     line = error_line(err)
-    assert code == 2 and "optimiser.mutation_rate" in line and "devices" not in line
+    assert code == 2 and "optimiser.params.mutation_rate" in line and "devices" not in line
     code, err = run(["--config", SMOKE, "--out", str(out), "--resume", "--devices", "0"], capsys)  # only devices
     line = error_line(err)
     assert code == 2 and "corrupt" in line and "--overwrite" in line  # past the config check: the checkpoint
