@@ -28,11 +28,11 @@ from mujoco import mjx
 import pde
 from mjx_khepera.config import EnvConfig, apply_overrides, from_dict, static_part, to_dict
 from mjx_khepera.control.network import NUM_OUTPUTS, control
+from mjx_khepera.episode.params import ModelParams, model_params
 from mjx_khepera.episode.rollout import EpisodeStats, make_evaluator
 from mjx_khepera.sim import env as sim_env
 from mjx_khepera.sim.arena import World, make_world, mjx_model
-from mjx_khepera.sim.world_params import ModelParams
-from mjx_khepera.tasks import Task, get, model_params
+from mjx_khepera.tasks import Task, get
 
 
 @dataclasses.dataclass(frozen=True)
@@ -61,15 +61,15 @@ class Environment:
         """The robot at rest at the world's start (default: the task's evolution world)."""
         check_key(key, "reset")
         world = jax.tree.map(jnp.asarray, self.world() if world is None else world)
-        return sim_env.reset(key, self.model, world, jax.tree.map(jnp.asarray, self.params), self.cfg)
+        return sim_env.reset(key, self.model, world, jnp.asarray(self.params.task.success_radius), self.cfg)
 
     def observe(self, key: jax.Array, state: sim_env.EnvState, world: World | None = None) -> jax.Array:
         """The network's inputs now (sensor noise drawn from key)."""
         check_key(key, "observe")
         _check_state(state, "observe")
         world = jax.tree.map(jnp.asarray, self.world() if world is None else world)
-        readings = sim_env.sense(key, state, world, self.params, self.cfg)
-        return self.task.observe(jnp, readings, self.params)
+        readings = sim_env.sense(key, state, world, self.params.world, self.cfg)
+        return self.task.observe(jnp, readings, self.params.world)
 
     def step(self, key: jax.Array, state: sim_env.EnvState, command: jax.Array) -> sim_env.EnvState:
         """One control period with wheel commands (2,) in [-1, 1] (jitted)."""
@@ -77,11 +77,11 @@ class Environment:
         _check_state(state, "step")
         if not _is_array(command) or jnp.shape(command) != (NUM_OUTPUTS,):
             raise ValueError(f"step: command must be the wheel commands, shape ({NUM_OUTPUTS},), got {_shape(command)}")
-        return self._step(key, self.model, state, command, self.params)[0]
+        return self._step(key, self.model, state, command, self.params.world)[0]
 
     def act(self, genome: pde.MaskedNetwork, inputs: jax.Array) -> jax.Array:
         """A network's wheel commands for inputs (the config's network family)."""
-        return control(jnp, genome, inputs, self.params)
+        return control(jnp, genome, inputs, self.params.controller)
 
     def init_population(self, key: jax.Array, size: int, min_hidden: int = 1) -> pde.MaskedNetwork:
         """`size` random networks for this task (the paper's step 2.0)."""

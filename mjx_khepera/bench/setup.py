@@ -28,8 +28,9 @@ from mjx_khepera.config import (
 )
 from mjx_khepera.control.network import NUM_OUTPUTS
 from mjx_khepera.episode import rollout
+from mjx_khepera.episode.params import model_params
 from mjx_khepera.sim.arena import World, make_world, stack_worlds
-from mjx_khepera.tasks import model_params, task_of
+from mjx_khepera.tasks import task_of
 
 STARTS = ("TL", "TR", "BL", "BR", "CO")  # paper IV.D
 SHIFTS = tuple(shift_names(0.05).values())  # paper IV.D: the obstacles in place and X+-0.05, Z+-0.05

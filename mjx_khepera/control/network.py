@@ -2,7 +2,7 @@
 
 Inputs are the normalised sensor values, up to 15 hidden units each gated by a bit, two outputs that set the left
 and right wheel speeds. A switched-off hidden unit is multiplied by zero, so it contributes exactly nothing.
-The family is traced (`ModelParams`): hidden and output activations, logistic or tanh, and biases on or off
+The family is traced (`ControllerParams`): hidden and output activations, logistic or tanh, and biases on or off
 (the paper names no activation, and Fig. 1's chromosome holds only the two weight matrices and the bits; see
 `config.ControllerConfig`). A logistic output o drives its wheel at (2 o - 1) x the maximum speed, so 0.5 stands
 still; a tanh output at o x the maximum.
@@ -10,12 +10,29 @@ still; a tanh output at o x the maximum.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
-from mjx_khepera.sim.world_params import ModelParams
+import numpy as np
+
+from mjx_khepera.config import ControllerConfig
 from pde.genome import MaskedNetwork
 
 NUM_OUTPUTS = 2  # the left and right wheel (Section II)
+
+
+class ControllerParams(NamedTuple):
+    """The network family, traced (`ControllerConfig`'s traced fields as numbers; add leading axes for a batch)."""
+
+    hidden_tanh: Any  # () bool: tanh hidden units, else logistic
+    output_tanh: Any  # () bool: tanh outputs, else logistic
+    biases: Any  # () bool: biases on
+
+    @classmethod
+    def from_config(cls, controller: ControllerConfig) -> ControllerParams:
+        tanh = lambda activation: np.asarray(activation == "tanh")  # noqa: E731
+        return cls(
+            tanh(controller.hidden_activation), tanh(controller.output_activation), np.asarray(controller.biases)
+        )
 
 
 def sigmoid(xp: Any, x: Any) -> Any:
@@ -27,30 +44,30 @@ def _activation(xp: Any, x: Any, use_tanh: Any) -> Any:
     return xp.where(xp.asarray(use_tanh)[..., None], xp.tanh(x), sigmoid(xp, x))
 
 
-def _layer(xp: Any, x: Any, weights: Any, bias: Any, params: ModelParams) -> Any:
+def _layer(xp: Any, x: Any, weights: Any, bias: Any, params: ControllerParams) -> Any:
     """x (..., n) @ weights (..., n, m), plus the bias (..., m) where biases are on."""
     on = xp.asarray(params.biases, x.dtype)[..., None]
     return xp.matmul(x[..., None, :], weights)[..., 0, :] + on * bias
 
 
-def hidden_layer(xp: Any, genome: MaskedNetwork, inputs: Any, params: ModelParams) -> Any:
+def hidden_layer(xp: Any, genome: MaskedNetwork, inputs: Any, params: ControllerParams) -> Any:
     """Masked hidden activations (..., num_hidden) for inputs (..., num_inputs); switched-off units are exactly 0.
     Leading axes of inputs, genome and params broadcast (numpy batches worlds; JAX vmaps one network)."""
     pre = _layer(xp, inputs, genome.w_in, genome.b_hidden, params)
     return _activation(xp, pre, params.hidden_tanh) * genome.hidden_mask.astype(pre.dtype)
 
 
-def network_outputs(xp: Any, genome: MaskedNetwork, inputs: Any, params: ModelParams) -> Any:
+def network_outputs(xp: Any, genome: MaskedNetwork, inputs: Any, params: ControllerParams) -> Any:
     """The two outputs (left, right wheel): in (0, 1) for logistic outputs, (-1, 1) for tanh."""
     hidden = hidden_layer(xp, genome, inputs, params)
     return _activation(xp, _layer(xp, hidden, genome.w_out, genome.b_out, params), params.output_tanh)
 
 
-def wheel_command(xp: Any, outputs: Any, params: ModelParams) -> Any:
+def wheel_command(xp: Any, outputs: Any, params: ControllerParams) -> Any:
     """Normalised wheel speeds in [-1, 1] from the outputs."""
     return xp.where(xp.asarray(params.output_tanh)[..., None], outputs, 2.0 * outputs - 1.0)
 
 
-def control(xp: Any, genome: MaskedNetwork, inputs: Any, params: ModelParams) -> Any:
+def control(xp: Any, genome: MaskedNetwork, inputs: Any, params: ControllerParams) -> Any:
     """One control decision: the inputs (..., num_inputs) to wheel commands (..., 2) in [-1, 1]."""
     return wheel_command(xp, network_outputs(xp, genome, inputs, params), params)

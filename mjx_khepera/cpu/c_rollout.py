@@ -13,16 +13,17 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import jax
 import mujoco
 import numpy as np
 
 from mjx_khepera.config import EnvConfig
 from mjx_khepera.control.network import control
 from mjx_khepera.cpu.c_sim import CpuSim, Stepper, physics_step, resolve, worker_resources
+from mjx_khepera.episode.params import ModelParams, broadcast_params
 from mjx_khepera.episode.rollout import EpisodeStats
 from mjx_khepera.sim import env, kinematics, sensors
 from mjx_khepera.sim.arena import World, arena_boxes, schedule_index, source_at
-from mjx_khepera.sim.world_params import ModelParams, broadcast_params
 from mjx_khepera.tasks import StepTerms, step_terms, task_of
 from pde.genome import MaskedNetwork
 
@@ -63,7 +64,7 @@ def _flatten(
     genome = MaskedNetwork(*(flat(x, t) for x, t in zip(genomes, types)))
     world = World(*(flat(x, t) for x, t in zip(worlds, (np.float64, bool, np.float64, np.float32))))
     params = broadcast_params(np, params, batch_shape)
-    params = ModelParams(*(flat(x, bool if np.asarray(x).dtype == bool else np.float64) for x in params))
+    params = jax.tree.map(lambda x: flat(x, bool if np.asarray(x).dtype == bool else np.float64), params)
     heights = np.array([o.height / 2 for o in cfg.arena.obstacles]).reshape(-1, 1)
     mocap = np.concatenate([world.obstacle_xy, np.broadcast_to(heights, world.obstacle_xy.shape[:-1] + (1,))], -1)
     boxes = arena_boxes(np, cfg.arena, world.obstacle_xy).astype(np.float64)
@@ -74,7 +75,7 @@ def _flatten(
 def _chunk(batch: _Batch, start: int, stop: int) -> _Batch:
     cut = lambda x: x[start:stop]
     return _Batch(
-        MaskedNetwork(*map(cut, batch.genome)), World(*map(cut, batch.world)), ModelParams(*map(cut, batch.params)),
+        MaskedNetwork(*map(cut, batch.genome)), World(*map(cut, batch.world)), jax.tree.map(cut, batch.params),
         cut(batch.boxes), cut(batch.mocap), cut(batch.models),
     )  # fmt: skip
 
@@ -87,7 +88,9 @@ def _reset(rng: np.random.Generator, batch: _Batch, cfg: EnvConfig) -> _Physics:
     xy = rng.uniform(-margin, margin, (size, count, 2))
     heading = rng.uniform(-np.pi, np.pi, (size, count, 1))
     w = batch.world
-    allowed = env.start_allowed(np, xy, w.source_xy[:, :1], w.obstacle_xy, batch.params.success_radius[:, None], cfg)
+    allowed = env.start_allowed(
+        np, xy, w.source_xy[:, :1], w.obstacle_xy, batch.params.task.success_radius[:, None], cfg
+    )
     first = np.argmax(allowed, -1)
     random = np.concatenate([xy, heading], -1)[np.arange(size), first]
     qpos = np.where(batch.world.random_start[:, None], random, batch.world.start_pose)
@@ -99,10 +102,10 @@ def _sense(rng: np.random.Generator, qpos: np.ndarray, time: np.float32, batch: 
     size = qpos.shape[0]
     noise = (lambda: rng.standard_normal((size, 8))) if cfg.sim.noise else (lambda: np.zeros((size, 8)))
     source = source_at(batch.world.source_xy, time, cfg.arena.source_period_s, np).astype(np.float64)
-    received, strength = sensors.rf_signal(np, qpos, source, batch.params)
+    received, strength = sensors.rf_signal(np, qpos, source, batch.params.world)
     return env.Readings(
-        ir=sensors.ir_readings(np, qpos, batch.boxes, noise(), cfg.robot, batch.params),
-        light=sensors.light_readings(np, qpos, source, noise(), cfg.robot, batch.params),
+        ir=sensors.ir_readings(np, qpos, batch.boxes, noise(), cfg.robot, batch.params.world),
+        light=sensors.light_readings(np, qpos, source, noise(), cfg.robot, batch.params.world),
         rf_received=received,
         rf_strength=strength,
         source=source,
@@ -118,9 +121,9 @@ def _drive(rng: np.random.Generator, stepper: Stepper, batch: _Batch, physics: _
     qpos, actual, warmstart, diverged = physics
     qvel, dt, encoders = np.zeros_like(qpos), cfg.sim.timestep, []
     for _ in range(cfg.sim.substeps):
-        actual = kinematics.ramp(np, actual, command, batch.params, dt)
+        actual = kinematics.ramp(np, actual, command, batch.params.world, dt)
         slip = rng.uniform(-1.0, 1.0, command.shape) if cfg.sim.noise else np.zeros(command.shape)
-        wheels = kinematics.slipping(actual, slip, batch.params)
+        wheels = kinematics.slipping(actual, slip, batch.params.world)
         move = kinematics.displacement(np, qpos[:, 2], wheels, cfg.robot, dt)
         finite = np.all(np.isfinite(move), -1)
         diverged = diverged | ~finite
@@ -131,12 +134,20 @@ def _drive(rng: np.random.Generator, stepper: Stepper, batch: _Batch, physics: _
         else:
             moved, (mode, radius) = qpos + move, (cfg.robot.wall_contact, cfg.robot.body_radius)
             qpos, blocked = resolve(
-                stepper, batch.models, batch.mocap, batch.boxes, qpos, moved, mode, radius, batch.params.wedge_rule
+                stepper,
+                batch.models,
+                batch.mocap,
+                batch.boxes,
+                qpos,
+                moved,
+                mode,
+                radius,
+                batch.params.world.wedge_rule,
             )
             encoders.append(np.where(blocked[:, None], 0.0, wheels))
     finite = np.all(np.isfinite(qpos), -1) & np.all(np.isfinite(qvel), -1)
     outside = np.any(np.abs(qpos[:, :2]) > cfg.arena.half, -1)
-    measured = np.mean(encoders, axis=0) / batch.params.max_wheel_speed[:, None]
+    measured = np.mean(encoders, axis=0) / batch.params.world.max_wheel_speed[:, None]
     return _Physics(qpos, actual, warmstart, diverged | ~finite | outside), measured
 
 
@@ -159,12 +170,12 @@ def _control_step(rng, stepper: Stepper, batch: _Batch, physics: _Physics, sums:
     time, time_after = np.float32(step) * period, np.float32(step + 1) * period
     readings = _sense(rng, physics.qpos, time, batch, cfg)
     task = task_of(cfg)
-    command = control(np, batch.genome, task.observe(np, readings, batch.params), batch.params)
+    command = control(np, batch.genome, task.observe(np, readings, batch.params.world), batch.params.controller)
     physics, encoders = _drive(rng, stepper, batch, physics, command, cfg)
-    terms = step_terms(np, command, encoders, readings.ir, readings.light, readings.rf_strength, batch.params)
+    terms = step_terms(np, command, encoders, readings.ir, readings.light, readings.rf_strength, *batch.params[:2])
     score = task.score(np, terms)
     live = ~physics.diverged
-    inside = (np.sum((physics.qpos[:, :2] - readings.source) ** 2, -1) <= batch.params.success_radius**2) & live
+    inside = (np.sum((physics.qpos[:, :2] - readings.source) ** 2, -1) <= batch.params.task.success_radius**2) & live
     segment = int(schedule_index(time, np.float32(cfg.arena.source_period_s), batch.world.source_xy.shape[1], np))
     return physics, _accumulate(sums, score, terms, inside, live, segment, time_after, cfg)
 

@@ -22,10 +22,10 @@ from mujoco import mjx
 
 from mjx_khepera.config import EnvConfig, is_static_part, static_part
 from mjx_khepera.control.network import control
+from mjx_khepera.episode.params import ModelParams, broadcast_params, model_params
 from mjx_khepera.sim import env
 from mjx_khepera.sim.arena import World, schedule_index
-from mjx_khepera.sim.world_params import ModelParams, broadcast_params
-from mjx_khepera.tasks import StepTerms, model_params, step_terms, task_of
+from mjx_khepera.tasks import StepTerms, step_terms, task_of
 from pde.genome import MaskedNetwork, hidden_units_used
 
 
@@ -68,14 +68,14 @@ def control_step(
     summand) from the readings taken before the move and the wheel speeds during it (commanded or measured)."""
     task = task_of(cfg)
     key, k_sense, k_step = jax.random.split(carry.key, 3)
-    readings = env.sense(k_sense, carry.state, world, params, cfg)
-    observation = task.observe(jnp, readings, params)
-    command = control(jnp, genome, observation, params)
-    state, encoders = env.step(k_step, model, carry.state, command, params, cfg)
-    terms = step_terms(jnp, command, encoders, readings.ir, readings.light, readings.rf_strength, params)
+    readings = env.sense(k_sense, carry.state, world, params.world, cfg)
+    observation = task.observe(jnp, readings, params.world)
+    command = control(jnp, genome, observation, params.controller)
+    state, encoders = env.step(k_step, model, carry.state, command, params.world, cfg)
+    terms = step_terms(jnp, command, encoders, readings.ir, readings.light, readings.rf_strength, *params[:2])
     score = task.score(jnp, terms)
     live = ~state.diverged
-    inside = (jnp.sum((env.pose(state)[:2] - readings.source) ** 2) <= params.success_radius**2) & live
+    inside = (jnp.sum((env.pose(state)[:2] - readings.source) ** 2) <= params.task.success_radius**2) & live
     segment = schedule_index(env.time_s(carry.state, cfg), cfg.arena.source_period_s, world.source_xy.shape[0], jnp)
     first = carry.first_reach_s[segment]
     first = jnp.where(inside & jnp.isnan(first), env.time_s(state, cfg), first)
@@ -93,7 +93,7 @@ def control_step(
 def start(key: jax.Array, model: mjx.Model, world: World, params: ModelParams, cfg: EnvConfig) -> _Carry:
     """An episode's first carry: the reset state and empty sums."""
     k_reset, k_run = jax.random.split(key)
-    state = env.reset(k_reset, model, world, params, cfg)
+    state = env.reset(k_reset, model, world, params.task.success_radius, cfg)
     zeros = StepTerms(*([jnp.float32(0.0)] * len(StepTerms._fields)))
     nan = jnp.full(world.source_xy.shape[0], jnp.nan, jnp.float32)
     return _Carry(state, k_run, jnp.float32(0.0), zeros, nan, jnp.float32(0.0))
@@ -202,7 +202,7 @@ def device_mesh(num_devices: int = 0) -> Mesh | None:
 
 def make_evaluator(cfg: EnvConfig, record_every: int = 0, mesh: Mesh | None = None):
     """`evaluate` jitted for this config's static part: f(key, model, genomes, worlds, params=None) -> (stats,
-    trajectory), params defaulting to the config's own (`tasks.model_params`). Every caller whose config has
+    trajectory), params defaulting to the config's own (`episode.params.model_params`). Every caller whose config has
     the same static part shares one compiled function: the traced settings are the `params` argument, so other
     values never recompile. With a mesh, the inputs are first replicated on its devices (wherever they were),
     and the batch is split across them inside."""

@@ -13,10 +13,9 @@ import jax.numpy as jnp
 from mujoco import mjx
 
 from mjx_khepera.config import EnvConfig, is_static_part, static_part
+from mjx_khepera.episode.params import ModelParams, model_params
 from mjx_khepera.episode.rollout import StepRecord, control_step, start
 from mjx_khepera.sim.arena import World
-from mjx_khepera.sim.world_params import ModelParams
-from mjx_khepera.tasks import model_params
 from pde.genome import MaskedNetwork
 
 

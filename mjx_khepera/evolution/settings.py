@@ -12,11 +12,10 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_khepera.config import START_SAMPLINGS, ConfigError, EnvConfig, ExperimentConfig, variants
+from mjx_khepera.episode.params import ModelParams, model_params
 from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.sim import env
 from mjx_khepera.sim.arena import World, make_world
-from mjx_khepera.sim.world_params import ModelParams
-from mjx_khepera.tasks import model_params
 
 
 class RunSettings(NamedTuple):
@@ -77,7 +76,7 @@ def _run_starts(keys: jax.Array, model: ModelParams, cfg: ExperimentConfig, epis
 
     def one(key: jax.Array, params: ModelParams) -> jax.Array:
         keys = jax.random.split(jax.random.fold_in(key, 3), episodes)
-        return jax.vmap(lambda k: env.random_pose(k, world, params, cfg.env))(keys)
+        return jax.vmap(lambda k: env.random_pose(k, world, params.task.success_radius, cfg.env))(keys)
 
     return jax.vmap(one)(keys, model)
 
@@ -90,7 +89,7 @@ def evolution_worlds(key: jax.Array, settings: RunSettings, env_cfg: EnvConfig) 
 
     def one(key: jax.Array, model: ModelParams, sampling: jax.Array, run_starts: jax.Array) -> World:
         keys = jax.random.split(jax.random.fold_in(key, 7), episodes)
-        shared = jax.vmap(lambda k: env.random_pose(k, base, model, env_cfg))(keys)  # one per generation
+        shared = jax.vmap(lambda k: env.random_pose(k, base, model.task.success_radius, env_cfg))(keys)
         fixed = jnp.where(sampling == START_SAMPLINGS.index("run"), run_starts, shared)
         drawn = base.random_start & (sampling != START_SAMPLINGS.index("episode"))
         start = jnp.where(drawn, fixed, base.start_pose)

@@ -28,7 +28,7 @@ from mujoco import mjx
 from mjx_khepera.config import EnvConfig
 from mjx_khepera.sim import kinematics, sensors
 from mjx_khepera.sim.arena import World, arena_boxes, box_clearance, source_at
-from mjx_khepera.sim.world_params import ModelParams
+from mjx_khepera.sim.world_params import WorldParams
 
 
 class EnvState(NamedTuple):
@@ -70,7 +70,7 @@ def start_allowed(xp, xy, source_xy, obstacle_xy, success_radius, cfg: EnvConfig
     return outside & (box_clearance(xy, boxes, xp) > cfg.robot.body_radius + START_CLEARANCE_M)
 
 
-def random_pose(key: jax.Array, world: World, params: ModelParams, cfg: EnvConfig) -> jax.Array:
+def random_pose(key: jax.Array, world: World, success_radius: jax.Array, cfg: EnvConfig) -> jax.Array:
     """A pose uniform over the floor, START_CLEARANCE_M plus a body radius clear of the walls and obstacles, any
     heading (phototaxis, IV.A), outside the success zone of the first source: the first of the candidates drawn
     that `start_allowed`. Obstacles are avoided too: Table 7's worlds with random starts could otherwise start a
@@ -79,21 +79,22 @@ def random_pose(key: jax.Array, world: World, params: ModelParams, cfg: EnvConfi
     k_xy, k_heading = jax.random.split(key)
     xy = jax.random.uniform(k_xy, (RANDOM_START_CANDIDATES, 2), minval=-margin, maxval=margin)
     heading = jax.random.uniform(k_heading, (RANDOM_START_CANDIDATES, 1), minval=-jnp.pi, maxval=jnp.pi)
-    allowed = start_allowed(jnp, xy, world.source_xy[0], world.obstacle_xy, params.success_radius, cfg)
+    allowed = start_allowed(jnp, xy, world.source_xy[0], world.obstacle_xy, success_radius, cfg)
     first = jnp.argmax(allowed)  # the first allowed (or the first candidate, should none be)
     return jnp.concatenate([xy[first], heading[first]])
 
 
-def reset(key: jax.Array, model: mjx.Model, world: World, params: ModelParams, cfg: EnvConfig) -> EnvState:
-    """The robot at rest at the world's start pose, or at a random one where `world.random_start`."""
-    start = jnp.where(world.random_start, random_pose(key, world, params, cfg), world.start_pose)
+def reset(key: jax.Array, model: mjx.Model, world: World, success_radius: jax.Array, cfg: EnvConfig) -> EnvState:
+    """The robot at rest at the world's start pose, or at a random one where `world.random_start` (outside the
+    task's success radius, m, of the first source)."""
+    start = jnp.where(world.random_start, random_pose(key, world, success_radius, cfg), world.start_pose)
     heights = jnp.array([o.height / 2 for o in cfg.arena.obstacles]).reshape(-1, 1)
     mocap = jnp.concatenate([world.obstacle_xy, heights], axis=-1)
     data = mjx.make_data(model).replace(qpos=start, mocap_pos=mocap)
     return EnvState(data=data, wheel_speed=jnp.zeros(2), step=jnp.int32(0), diverged=jnp.array(False))
 
 
-def sense(key: jax.Array, state: EnvState, world: World, params: ModelParams, cfg: EnvConfig) -> Readings:
+def sense(key: jax.Array, state: EnvState, world: World, params: WorldParams, cfg: EnvConfig) -> Readings:
     """All sensor readings now, with Webots' lookup-table noise when cfg.sim.noise."""
     k_ir, k_light = jax.random.split(key)
     noise = (lambda k: jax.random.normal(k, (8,))) if cfg.sim.noise else (lambda k: jnp.zeros(8))
@@ -154,7 +155,7 @@ def wedged(xp, touching, push):
 
 
 def step(
-    key: jax.Array, model: mjx.Model, state: EnvState, command: jax.Array, params: ModelParams, cfg: EnvConfig
+    key: jax.Array, model: mjx.Model, state: EnvState, command: jax.Array, params: WorldParams, cfg: EnvConfig
 ) -> tuple[EnvState, jax.Array]:
     """Hold the wheel command (2,) in [-1, 1] for one control period of cfg.sim.substeps physics steps, each with
     its own ramp step and slip noise. Returns the new state and the encoders' mean wheel speeds (2,) over the

@@ -14,17 +14,17 @@ from __future__ import annotations
 from typing import Any
 
 from mjx_khepera.config import RobotConfig
-from mjx_khepera.sim.world_params import ModelParams
+from mjx_khepera.sim.world_params import WorldParams
 
 
-def ramp(xp: Any, actual: Any, command: Any, params: ModelParams, dt: float) -> Any:
+def ramp(xp: Any, actual: Any, command: Any, params: WorldParams, dt: float) -> Any:
     """Wheel speeds (..., 2) in rad/s after one step towards command (..., 2) in [-1, 1] x max speed."""
     target = command * params.max_wheel_speed[..., None]
     limit = params.max_acceleration[..., None] * dt
     return actual + xp.clip(target - actual, -limit, limit)
 
 
-def slipping(actual: Any, slip: Any, params: ModelParams) -> Any:
+def slipping(actual: Any, slip: Any, params: WorldParams) -> Any:
     """The speeds a step moves by: actual x (1 + slip_noise x slip), slip (..., 2) U(-1, 1) draws (zeros: none)."""
     return actual * (1.0 + params.slip_noise[..., None] * slip)
 

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from mjx_khepera.config import RobotConfig
-from mjx_khepera.sim.world_params import ModelParams
+from mjx_khepera.sim.world_params import WorldParams
 
 
 def sensor_geometry(robot: RobotConfig) -> tuple[np.ndarray, np.ndarray]:
@@ -85,7 +85,7 @@ def _interp(xp: Any, x: Any, inputs: Any, outputs: Any) -> Any:
     return outputs[..., None, 0] + xp.sum(t * (hi_out - lo_out), axis=-1)
 
 
-def ir_readings(xp: Any, pose: Any, boxes: Any, normal: Any, robot: RobotConfig, params: ModelParams) -> Any:
+def ir_readings(xp: Any, pose: Any, boxes: Any, normal: Any, robot: RobotConfig, params: WorldParams) -> Any:
     """The eight IR readings (0 far .. 1023 touching), shape (..., 8)."""
     origins, directions = sensor_rays(xp, pose, robot)
     max_range = params.ir_table[..., -1, 0][..., None]
@@ -93,7 +93,7 @@ def ir_readings(xp: Any, pose: Any, boxes: Any, normal: Any, robot: RobotConfig,
     return noisy_lookup(xp, distance, params.ir_table, normal)
 
 
-def irradiance(xp: Any, pose: Any, source: Any, robot: RobotConfig, params: ModelParams) -> Any:
+def irradiance(xp: Any, pose: Any, source: Any, robot: RobotConfig, params: WorldParams) -> Any:
     """Webots light-sensor irradiance at each of the eight sensors, shape (..., 8)."""
     origins, directions = sensor_rays(xp, pose, robot)
     to_light = source[..., None, :] - origins
@@ -105,12 +105,12 @@ def irradiance(xp: Any, pose: Any, source: Any, robot: RobotConfig, params: Mode
     return (params.light_ambient[..., None] + direct) * attenuation
 
 
-def light_readings(xp: Any, pose: Any, source: Any, normal: Any, robot: RobotConfig, params: ModelParams) -> Any:
+def light_readings(xp: Any, pose: Any, source: Any, normal: Any, robot: RobotConfig, params: WorldParams) -> Any:
     """The eight light readings (500 dark .. 10 bright), shape (..., 8)."""
     return noisy_lookup(xp, irradiance(xp, pose, source, robot, params), params.light_table, normal)
 
 
-def rf_signal(xp: Any, pose: Any, source: Any, params: ModelParams) -> tuple[Any, Any]:
+def rf_signal(xp: Any, pose: Any, source: Any, params: WorldParams) -> tuple[Any, Any]:
     """(received, strength): a packet only within rf_range; strength 1/r^2 (r = receiver-emitter distance)."""
     r_squared = xp.sum((pose[..., :2] - source) ** 2, axis=-1)
     received = r_squared <= params.rf_range**2

@@ -1,71 +1,43 @@
-"""The traced settings of a world: the numbers of an `EnvConfig` that a study varies, as a pytree of arrays
-(`tasks.model_params(cfg)` builds one from a config).
+"""The world's traced settings: every `traced` field of the robot's and the sensors' configs (`RobotConfig`,
+`SensorConfig`), as arrays, one `WorldParams` field each, in the configs' order.
 
 The compiled rollout depends on a config's static part only (`config.static_part`: shapes, the arena's geometry,
-episode length); everything marked `traced` in the config reaches it as a `ModelParams` argument. So changing a
-lamp's intensity, a noise level, the network family or the success radius never recompiles, and a sweep batches
-variants that differ in them along the repeat axis of one program (each episode carries its own params).
-Categorical settings become numbers here: booleans, or masks.
+episode length); the traced settings reach it as arguments. So changing a lamp's intensity or a noise level never
+recompiles, and a sweep batches variants that differ in them along the repeat axis of one program. A new traced
+robot or sensor setting is its config field (`traced(default)`) and its use: this module derives the rest.
+The controller's and the task's traced settings sit beside their users (`control.network.ControllerParams`,
+`tasks.base.TaskParams`); `episode.params.ModelParams` holds all three.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, NamedTuple
 
+import numpy as np
 
-class ModelParams(NamedTuple):
-    """One world's traced settings (add leading axes for a batch). Units as in the config."""
+from mjx_khepera.config import EnvConfig, RobotConfig, SensorConfig, is_traced
 
-    max_wheel_speed: Any  # () rad/s
-    max_acceleration: Any  # () rad/s^2
-    slip_noise: Any  # () fraction
-    wedge_rule: Any  # () bool
-    ir_table: Any  # (rows, 3) distance (m), reading, noise fraction
-    light_table: Any  # (rows, 3) irradiance, reading, noise fraction
-    light_intensity: Any  # ()
-    light_ambient: Any  # ()
-    light_attenuation: Any  # (3,)
-    rf_range: Any  # () m
-    signal_min: Any  # ()
-    signal_max: Any  # ()
-    success_radius: Any  # () m
-    light_sensor_mask: Any  # (8,) bool, the sensors formula (1)'s L reads
-    speed_from_encoders: Any  # () bool
-    hidden_tanh: Any  # () bool
-    output_tanh: Any  # () bool
-    biases: Any  # () bool
+SECTIONS = {"robot": RobotConfig, "sensors": SensorConfig}  # EnvConfig's sections whose traced fields these are
 
 
-# Each field's rank for one world: the axes it keeps beyond a batch's leading ones.
-PARAM_RANKS = ModelParams(
-    max_wheel_speed=0,
-    max_acceleration=0,
-    slip_noise=0,
-    wedge_rule=0,
-    ir_table=2,
-    light_table=2,
-    light_intensity=0,
-    light_ambient=0,
-    light_attenuation=1,
-    rf_range=0,
-    signal_min=0,
-    signal_max=0,
-    success_radius=0,
-    light_sensor_mask=1,
-    speed_from_encoders=0,
-    hidden_tanh=0,
-    output_tanh=0,
-    biases=0,
-)
+def traced_names(section: type) -> list[str]:
+    return [f.name for f in dataclasses.fields(section) if is_traced(f)]
 
 
-def broadcast_params(xp: Any, params: ModelParams, batch_shape: tuple[int, ...]) -> ModelParams:
-    """params whose leading shape is a prefix of batch_shape (e.g. () or per repeat), broadcast to it."""
+class WorldParams(NamedTuple("WorldParams", [(n, Any) for s in SECTIONS.values() for n in traced_names(s)])):
+    """One world's traced robot and sensor settings (add leading axes for a batch), units as in the config:
+    max_wheel_speed rad/s, slip_noise fraction, max_acceleration rad/s^2, wedge_rule bool, ir_table and
+    light_table (rows, 3), light_intensity, light_ambient, light_attenuation (3,), rf_range m, signal_min/max."""
 
-    def expand(x: Any, rank: int) -> Any:
-        x = xp.asarray(x)
-        lead = x.ndim - rank
-        x = x.reshape(x.shape[:lead] + (1,) * (len(batch_shape) - lead) + x.shape[lead:])
-        return xp.broadcast_to(x, tuple(batch_shape) + x.shape[len(batch_shape) :])
+    __slots__ = ()
 
-    return ModelParams(*(expand(x, rank) for x, rank in zip(params, PARAM_RANKS)))
+    @classmethod
+    def from_config(cls, cfg: EnvConfig) -> WorldParams:
+        """float32 numpy arrays (bool for a bool setting) of the config's values."""
+        values = {}
+        for attribute, section in SECTIONS.items():
+            for name in traced_names(section):
+                value = getattr(getattr(cfg, attribute), name)
+                values[name] = np.asarray(value) if isinstance(value, bool) else np.asarray(value, np.float32)
+        return cls(**values)

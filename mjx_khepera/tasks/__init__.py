@@ -4,15 +4,15 @@ Add one: write a file with `observe` and `score` and call `register(Task(...))` 
 """
 
 from mjx_khepera.tasks import phototaxis, rf_localization
-from mjx_khepera.tasks.base import TASKS, Task, get, model_params, register, source_area, success_radius, task_of
+from mjx_khepera.tasks.base import TASKS, Task, TaskParams, get, register, source_area, success_radius, task_of
 from mjx_khepera.tasks.terms import StepTerms, step_terms
 
 __all__ = [
     "TASKS",
     "StepTerms",
     "Task",
+    "TaskParams",
     "get",
-    "model_params",
     "phototaxis",
     "register",
     "rf_localization",

@@ -1,4 +1,4 @@
-"""What a behaviour is (`Task`), the registry of them, and the traced settings of a world under its task.
+"""What a behaviour is (`Task`), the registry of them, and the task's traced settings (`TaskParams`).
 
 A task says what the network sees (`observe`), what a control step scores (`score`, formula (1) or (2) for the
 paper's two), what counts as reaching the source (`default_success_radius`), its world (`default_env`) and how to
@@ -10,14 +10,14 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from mjx_khepera.config import EnvConfig, SensorConfig
 from mjx_khepera.registry import Registry
 from mjx_khepera.sim.env import Readings
-from mjx_khepera.sim.world_params import ModelParams
+from mjx_khepera.sim.world_params import WorldParams
 from mjx_khepera.tasks.terms import StepTerms
 
 
@@ -25,7 +25,7 @@ from mjx_khepera.tasks.terms import StepTerms
 class Task:
     """A behaviour. Functions take an array namespace `xp` (numpy or jax.numpy) and any leading batch axes.
 
-    observe(xp, readings, params) -> (..., num_inputs) the network's inputs;
+    observe(xp, readings, params) -> (..., num_inputs) the network's inputs (params: the `WorldParams`);
     score(xp, terms) -> (...) a control step's score (to maximise; an episode's fitness is its mean);
     default_success_radius(sensors) -> m, where env.task.success_radius is None;
     default_env() -> the task's world (EnvConfig) for `mjx_khepera.make`;
@@ -34,7 +34,7 @@ class Task:
 
     name: str
     num_inputs: int
-    observe: Callable[[Any, Readings, ModelParams], Any]
+    observe: Callable[[Any, Readings, WorldParams], Any]
     score: Callable[[Any, StepTerms], Any]
     default_success_radius: Callable[[SensorConfig], float]
     default_env: Callable[[], EnvConfig]
@@ -64,27 +64,19 @@ def source_area(cfg: EnvConfig) -> float:
     return success_radius(cfg) if area is None else area(cfg)
 
 
-def model_params(cfg: EnvConfig) -> ModelParams:
-    """The traced settings of a (full, validated) config, as float32 / bool numpy arrays."""
-    robot, sensors, task, controller = cfg.robot, cfg.sensors, cfg.task, cfg.controller
-    f32 = lambda v: np.asarray(v, np.float32)  # noqa: E731
-    return ModelParams(
-        max_wheel_speed=f32(robot.max_wheel_speed),
-        max_acceleration=f32(robot.max_acceleration),
-        slip_noise=f32(robot.slip_noise),
-        wedge_rule=np.asarray(robot.wedge_rule),
-        ir_table=f32(sensors.ir_table),
-        light_table=f32(sensors.light_table),
-        light_intensity=f32(sensors.light_intensity),
-        light_ambient=f32(sensors.light_ambient),
-        light_attenuation=f32(sensors.light_attenuation),
-        rf_range=f32(sensors.rf_range),
-        signal_min=f32(sensors.signal_min),
-        signal_max=f32(sensors.signal_max),
-        success_radius=f32(success_radius(cfg)),
-        light_sensor_mask=np.isin(np.arange(8), task.light_sensors),
-        speed_from_encoders=np.asarray(task.speed_reading == "encoders"),
-        hidden_tanh=np.asarray(controller.hidden_activation == "tanh"),
-        output_tanh=np.asarray(controller.output_activation == "tanh"),
-        biases=np.asarray(controller.biases),
-    )
+class TaskParams(NamedTuple):
+    """The task's traced settings (`TaskConfig`'s, as numbers; add leading axes for a batch)."""
+
+    success_radius: Any  # () m: the config's, else the task's default
+    light_sensor_mask: Any  # (8,) bool, the sensors formula (1)'s L reads
+    speed_from_encoders: Any  # () bool: V, DV, W_L, W_R from the encoders, else from the command
+
+    @classmethod
+    def from_config(cls, cfg: EnvConfig) -> TaskParams:
+        """float32 / bool numpy arrays; the success radius needs the registry (the task's default)."""
+        task = cfg.task
+        return cls(
+            success_radius=np.asarray(success_radius(cfg), np.float32),
+            light_sensor_mask=np.isin(np.arange(8), task.light_sensors),
+            speed_from_encoders=np.asarray(task.speed_reading == "encoders"),
+        )

@@ -12,14 +12,14 @@ from typing import Any
 
 from mjx_khepera.config import DEFAULT, EnvConfig, SensorConfig
 from mjx_khepera.sim.env import Readings
-from mjx_khepera.sim.world_params import ModelParams
+from mjx_khepera.sim.world_params import WorldParams
 from mjx_khepera.tasks.base import Task, register
 from mjx_khepera.tasks.terms import StepTerms
 
 SUCCESS_RADIUS = 0.15  # m (choice)
 
 
-def observe(xp: Any, readings: Readings, params: ModelParams) -> Any:
+def observe(xp: Any, readings: Readings, params: WorldParams) -> Any:
     """The 8 light readings over the table's dark value."""
     return readings.light / xp.max(params.light_table[..., 1], axis=-1)[..., None]
 

@@ -12,12 +12,12 @@ from typing import Any
 
 from mjx_khepera.config import DEFAULT, EnvConfig, SensorConfig
 from mjx_khepera.sim.env import Readings
-from mjx_khepera.sim.world_params import ModelParams
+from mjx_khepera.sim.world_params import WorldParams
 from mjx_khepera.tasks.base import Task, register
 from mjx_khepera.tasks.terms import StepTerms
 
 
-def observe(xp: Any, readings: Readings, params: ModelParams) -> Any:
+def observe(xp: Any, readings: Readings, params: WorldParams) -> Any:
     """The 8 IR readings over the table's maximum, then the clipped RF signal over its bound."""
     rf = xp.where(readings.rf_received, xp.clip(readings.rf_strength, params.signal_min, params.signal_max), 0.0)
     ir = readings.ir / xp.max(params.ir_table[..., 1], axis=-1)[..., None]

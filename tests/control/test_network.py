@@ -7,17 +7,16 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from mjx_khepera.config import ControllerConfig, EnvConfig
-from mjx_khepera.control.network import control, hidden_layer, network_outputs
-from mjx_khepera.tasks import model_params
+from mjx_khepera.config import ControllerConfig
+from mjx_khepera.control.network import ControllerParams, control, hidden_layer, network_outputs
 from pde.genome import MaskedNetwork, init_masked_network
 
 FAMILIES = [(h, o, b) for h in ("sigmoid", "tanh") for o in ("sigmoid", "tanh") for b in (False, True)]
 
 
 def params_for(hidden: str = "sigmoid", output: str = "sigmoid", biases: bool = False):
-    return model_params(EnvConfig(controller=ControllerConfig(hidden_activation=hidden, output_activation=output,
-                                                             biases=biases)))  # fmt: skip
+    return ControllerParams.from_config(ControllerConfig(hidden_activation=hidden, output_activation=output,
+                                                         biases=biases))  # fmt: skip
 
 
 @pytest.mark.parametrize("family", FAMILIES)

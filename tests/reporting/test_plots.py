@@ -18,13 +18,13 @@ from mjx_khepera import tasks
 from mjx_khepera.config import EnvConfig, TaskConfig
 from mjx_khepera.control import braitenberg
 from mjx_khepera.control.network import control
+from mjx_khepera.episode.params import model_params
 from mjx_khepera.episode.rollout import make_evaluator
 from mjx_khepera.episode.trace import make_tracer
 from mjx_khepera.reporting import plots
 from mjx_khepera.sim.arena import compile_model, make_world, stack_worlds
 from mjx_khepera.sim.env import Readings
 from mjx_khepera.sim.sensors import sensor_rays
-from mjx_khepera.tasks import model_params
 from pde.genome import hidden_units_used
 from tests.conftest import small_env
 
@@ -122,7 +122,7 @@ def test_trace_is_the_episode_the_rollout_runs(episode):
     np.testing.assert_allclose(poses, paths[:, : poses.shape[1]], atol=1e-4)
     r = traces.readings
     command, encoders = np.asarray(traces.command), np.asarray(traces.encoders)
-    terms = tasks.step_terms(np, command, encoders, r.ir, r.light, r.rf_strength, model_params(CFG))
+    terms = tasks.step_terms(np, command, encoders, r.ir, r.light, r.rf_strength, *model_params(CFG)[:2])
     mean = tasks.task_of(CFG).score(np, terms).mean(axis=-1)
     np.testing.assert_allclose(mean, stats.fitness, rtol=1e-4, atol=1e-6)
 
@@ -179,14 +179,14 @@ def test_vehicles_cruise_at_rest_and_use_only_their_units(behaviour):
     genome = jax.tree.map(np.asarray, build(cfg))
     dark = Readings(np.zeros(8), np.full(8, cfg.sensors.light_dark_value), np.array(False), np.array(0.0), None)
     params = model_params(cfg)
-    command = control(np, genome, tasks.task_of(cfg).observe(np, dark, params), params)
+    command = control(np, genome, tasks.task_of(cfg).observe(np, dark, params.world), params.controller)
     np.testing.assert_allclose(command, cruise, atol=1e-5)
     assert int(hidden_units_used(genome)) == (5 if behaviour != "phototaxis" else 3)
 
 
 def test_wall_follower_turns_away_from_walls_and_stops_at_the_emitter():
     genome, params = jax.tree.map(np.asarray, braitenberg.wall_follower(CFG)), model_params(CFG)
-    drive = lambda ir, rf: control(np, genome, np.append(np.asarray(ir) / 1023.0, rf), params)
+    drive = lambda ir, rf: control(np, genome, np.append(np.asarray(ir) / 1023.0, rf), params.controller)
     left_wall, right_wall = drive([800, 800, 0, 0, 0, 0, 0, 0], 0.0), drive([0, 0, 0, 0, 800, 800, 0, 0], 0.0)
     assert left_wall[0] > left_wall[1] and right_wall[0] < right_wall[1]
     np.testing.assert_allclose(drive(np.zeros(8), 1.0), [0.0, 0.0], atol=1e-5)

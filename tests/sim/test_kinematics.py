@@ -12,9 +12,9 @@ import pytest
 from mujoco import mjx
 
 from mjx_khepera.config import ArenaConfig, EnvConfig, RobotConfig, static_part
+from mjx_khepera.episode.params import model_params
 from mjx_khepera.sim import env, kinematics
 from mjx_khepera.sim.arena import arena_boxes, box_clearance, compile_model, make_world
-from mjx_khepera.tasks import model_params
 from tests.conftest import TWO_OBSTACLES, small_env
 
 ROBOT = RobotConfig()
@@ -27,7 +27,7 @@ def test_ramp_moves_each_wheel_by_max_acceleration_times_dt():
     params = model_params(EnvConfig(robot=RobotConfig(max_acceleration=10.0)))
     speed, history = np.zeros(2), []
     for _ in range(40):
-        speed = kinematics.ramp(np, speed, np.array([1.0, -0.5]), params, DT)
+        speed = kinematics.ramp(np, speed, np.array([1.0, -0.5]), params.world, DT)
         history.append(speed.copy())
     history = np.array(history)
     np.testing.assert_allclose(history[:10, 0], 0.32 * np.arange(1, 11), rtol=1e-6)
@@ -50,14 +50,14 @@ def test_khepera_world_accelerates_at_once():
     """khepera.wbt sets maxAcceleration 1e+06: one 32 ms step reaches any commanded speed."""
     params = model_params(EnvConfig())
     assert ROBOT.max_acceleration == 1e6
-    np.testing.assert_allclose(kinematics.ramp(np, np.zeros(2), np.array([1.0, -1.0]), params, DT), [10.0, -10.0])
+    np.testing.assert_allclose(kinematics.ramp(np, np.zeros(2), np.array([1.0, -1.0]), params.world, DT), [10.0, -10.0])
 
 
 def test_slip_noise_is_uniform_ten_percent_per_wheel():
     """noisy *= 1 - noise + U(0, 1) x noise x 2, DifferentialWheels slipNoise 0.1."""
     params = model_params(EnvConfig())
     slip = np.random.default_rng(0).uniform(-1, 1, (20000, 2))
-    wheels = kinematics.slipping(np.full((20000, 2), 10.0), slip, params)
+    wheels = kinematics.slipping(np.full((20000, 2), 10.0), slip, params.world)
     assert 9.0 <= wheels.min() and wheels.max() <= 11.0
     np.testing.assert_allclose(wheels.std(0), 10.0 * 0.1 / np.sqrt(3), rtol=0.02)
 
@@ -83,10 +83,10 @@ def _pressed(wall_contact: str):
     step = jax.jit(functools.partial(env.step, cfg=static_part(cfg)))
 
     def run(command, heading=np.pi / 4, steps=10):
-        state = env.reset(jax.random.key(0), model, world, params, cfg)
+        state = env.reset(jax.random.key(0), model, world, params.task.success_radius, cfg)
         state = state._replace(data=state.data.replace(qpos=jnp.array([0.0, y, heading])))
         for _ in range(steps):
-            state, encoders = step(jax.random.key(1), model, state, jnp.asarray(command), params)
+            state, encoders = step(jax.random.key(1), model, state, jnp.asarray(command), params.world)
         return np.asarray(env.pose(state)), np.asarray(encoders)
 
     return run, y
@@ -126,11 +126,11 @@ def test_slide_walls_do_not_let_the_robot_squeeze_through_a_gap_narrower_than_it
     world = jax.tree.map(jnp.asarray, make_world(cfg, start="CO", obstacle_shift=(0.0, -0.05)))
     boxes = arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
     step = jax.jit(functools.partial(env.step, cfg=static_part(cfg)))
-    state = env.reset(jax.random.key(0), model, world, params, cfg)
+    state = env.reset(jax.random.key(0), model, world, params.task.success_radius, cfg)
     start = jnp.array([0.1, -0.5 + cfg.robot.body_radius, 0.0])  # on the south wall, heading east into the gap
     state, path = state._replace(data=state.data.replace(qpos=start)), []
     for _ in range(60):  # 3.8 s at full speed: 0.29 m, far enough to have passed the 0.2 m long obstacle
-        state, _ = step(jax.random.key(1), model, state, jnp.ones(2), params)
+        state, _ = step(jax.random.key(1), model, state, jnp.ones(2), params.world)
         path.append(np.asarray(env.pose(state))[:2])
     path = np.array(path)
     if not wedge_rule:
@@ -153,10 +153,10 @@ def test_a_robot_pressing_into_a_corner_stays_within_one_step_of_its_walls(headi
     world = jax.tree.map(jnp.asarray, make_world(cfg, start="CO", obstacles=False))
     boxes = arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
     step = jax.jit(functools.partial(env.step, cfg=static_part(cfg)))
-    state = env.reset(jax.random.key(0), model, world, params, cfg)
+    state = env.reset(jax.random.key(0), model, world, params.task.success_radius, cfg)
     state, path = state._replace(data=state.data.replace(qpos=jnp.array([0.46, 0.46, np.radians(heading_deg)]))), []
     for k in jax.random.split(jax.random.key(2), 60):
-        state, _ = step(k, model, state, jnp.ones(2), params)
+        state, _ = step(k, model, state, jnp.ones(2), params.world)
         path.append(np.asarray(env.pose(state))[:2])
     depth = cfg.robot.body_radius - box_clearance(np.array(path), boxes).min()
     one_step = 10.0 * cfg.robot.wheel_radius * 0.032 * 1.1  # max wheel speed x radius x dt x (1 + slip)
@@ -179,11 +179,13 @@ def test_random_starts_keep_clear_of_obstacles_and_the_success_zone():
     params = model_params(cfg)
     for shift in [(0.0, 0.0), (0.05, 0.0), (0.0, -0.05)]:
         world = jax.tree.map(jnp.asarray, make_world(cfg, obstacle_shift=shift))
-        poses = jax.vmap(lambda k: env.random_pose(k, world, params, cfg))(jax.random.split(jax.random.key(5), 4000))
+        poses = jax.vmap(lambda k: env.random_pose(k, world, params.task.success_radius, cfg))(
+            jax.random.split(jax.random.key(5), 4000)
+        )
         xy = np.asarray(poses)[:, :2]
         boxes = arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
         assert box_clearance(xy, boxes).min() > cfg.robot.body_radius + 0.02 - 1e-6
-        assert np.linalg.norm(xy - np.asarray(world.source_xy[0]), axis=-1).min() > float(params.success_radius)
+        assert np.linalg.norm(xy - np.asarray(world.source_xy[0]), axis=-1).min() > float(params.task.success_radius)
 
 
 @pytest.mark.parametrize("name", ["max_acceleration", "max_wheel_speed"])

@@ -12,11 +12,11 @@ import pytest
 from mjx_khepera.config import EnvConfig, RobotConfig, SensorConfig
 from mjx_khepera.sim import sensors
 from mjx_khepera.sim.arena import FAR_AWAY, arena_boxes, compile_model
-from mjx_khepera.tasks import model_params
+from mjx_khepera.sim.world_params import WorldParams
 from tests.conftest import small_env
 
 ROBOT, SENSORS = RobotConfig(), SensorConfig()
-PARAMS = model_params(EnvConfig())
+PARAMS = WorldParams.from_config(EnvConfig())
 NO_NOISE = np.zeros(8, np.float32)
 FRONT = (2, 3)  # the two sensors facing straight ahead (Khepera1.proto)
 
