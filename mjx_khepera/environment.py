@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import json
 from collections.abc import Callable
 from typing import Any
 
@@ -27,8 +26,9 @@ from mujoco import mjx
 
 import pde
 from mjx_khepera.config import EnvConfig, apply_overrides, from_dict, static_part, to_dict
+from mjx_khepera.config.serialise import yaml_text
 from mjx_khepera.control.network import NUM_OUTPUTS, control
-from mjx_khepera.episode.params import ModelParams, model_params
+from mjx_khepera.episode.model_params import ModelParams, model_params
 from mjx_khepera.episode.rollout import EpisodeStats, make_evaluator
 from mjx_khepera.sim import env as sim_env
 from mjx_khepera.sim.arena import World, make_world, mjx_model
@@ -121,9 +121,8 @@ def make(task: str, **overrides: Any) -> Environment:
 
 
 def _text(value: Any) -> str:
-    """A value as the YAML text `apply_overrides` parses back to it (JSON is YAML)."""
     try:
-        return json.dumps(value)
+        return yaml_text(value)
     except (TypeError, ValueError):
         raise TypeError(f"make: an override must be plain data (number, string, list), got {value!r}") from None
 

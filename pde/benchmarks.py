@@ -62,7 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def check(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+def check_flags(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
     """Every bad input a one-line error (exit code 2) before anything is compiled."""
     for name, low in (("population", 3), ("generations", 1), ("runs", 1), ("progress_every", 1)):
         if getattr(args, name) < low:
@@ -83,7 +83,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
     written. The work's imports (JAX) wait until the flags are checked, so --help is instant."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    check(parser, args)
+    check_flags(parser, args)
     from pde.benchmark_run import run  # noqa: PLC0415 (after the flags: importing JAX takes a moment)
 
     return run(parser, args)

@@ -136,6 +136,24 @@ def sample_parents(key: jax.Array, parent_mask: jax.Array, num_children: int) ->
     return jax.lax.top_k(jnp.where(parent_mask, scores, -1.0), MIN_PARENTS)[1].astype(jnp.int32)
 
 
+def breed(
+    key: jax.Array, population: object, parent_mask: jax.Array, params: PDEParams, variation_fn: VariationFn
+) -> tuple[object, jax.Array]:
+    """Steps 4.1-4.2: the parents stay in their slots, every other slot takes a child of three distinct random
+    parents (`sample_parents`). Returns the new population and the (pop, 3) parents drawn for each slot."""
+    num_members = parent_mask.shape[0]
+    k_parents, k_children = jax.random.split(key)
+    indices = sample_parents(k_parents, parent_mask, num_members)
+    members = [jax.tree.map(lambda leaf, i=i: leaf[indices[:, i]], population) for i in range(MIN_PARENTS)]
+    children = jax.vmap(variation_fn, (0, None, 0, 0, 0))(jax.random.split(k_children, num_members), params, *members)
+
+    def keep_parents(old: jax.Array, new: jax.Array) -> jax.Array:
+        keep = parent_mask.reshape((num_members,) + (1,) * (old.ndim - 1))
+        return jnp.where(keep, old, new.astype(old.dtype))
+
+    return jax.tree.map(keep_parents, population, children), indices
+
+
 def default_variation(population: object, bounds: tuple[float, float] | None = None) -> VariationFn:
     """The paper's operator for a `MaskedNetwork` population; for real vectors the DE operator clipped to `bounds`
     (low, high), which they need: DE's difference steps, unbounded, run a box-bounded problem off to +-inf."""
@@ -173,22 +191,12 @@ def step(
     makes one child (default: `default_variation(population, bounds)`). Returns the new population (same shapes)
     and `StepInfo`.
     """
-    num_members = objectives.shape[0]
     _check_shapes(population, objectives)
     params = PDEParams() if params is None else params
     variation_fn = default_variation(population, bounds) if variation_fn is None else variation_fn
     parent_mask, ranks, num_pruned = select_parents(objectives, params)
 
-    k_parents, k_children = jax.random.split(key)
-    indices = sample_parents(k_parents, parent_mask, num_members)
-    members = [jax.tree.map(lambda leaf, i=i: leaf[indices[:, i]], population) for i in range(3)]
-    children = jax.vmap(variation_fn, (0, None, 0, 0, 0))(jax.random.split(k_children, num_members), params, *members)
-
-    def keep_elites(old: jax.Array, new: jax.Array) -> jax.Array:
-        keep = parent_mask.reshape((num_members,) + (1,) * (old.ndim - 1))
-        return jnp.where(keep, old, new.astype(old.dtype))
-
-    new_population = jax.tree.map(keep_elites, population, children)
+    new_population, indices = breed(key, population, parent_mask, params, variation_fn)
     info = StepInfo(
         parent_mask=parent_mask,
         ranks=ranks,

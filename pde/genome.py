@@ -34,6 +34,14 @@ class MaskedNetwork(NamedTuple):
     b_out: jax.Array
 
 
+WEIGHTS = ("w_in", "w_out", "b_hidden", "b_out")  # the real-valued genes (the weight searches' baselines move)
+
+
+def weights(network: MaskedNetwork) -> tuple[jax.Array, ...]:
+    """The network's real-valued genes, in `WEIGHTS` order."""
+    return tuple(getattr(network, name) for name in WEIGHTS)
+
+
 def init_masked_network(
     key: jax.Array,
     num_inputs: int,

@@ -13,7 +13,7 @@ from mjx_khepera import cpu
 from mjx_khepera.bench.setup import SHIFTS, STARTS, genomes, with_sim
 from mjx_khepera.config import EnvConfig
 from mjx_khepera.cpu import agreement
-from mjx_khepera.episode.params import model_params
+from mjx_khepera.episode.model_params import model_params
 from mjx_khepera.sim.arena import World, make_world, stack_worlds
 
 

@@ -28,7 +28,7 @@ from mjx_khepera.config import (
 )
 from mjx_khepera.control.network import NUM_OUTPUTS
 from mjx_khepera.episode import rollout
-from mjx_khepera.episode.params import model_params
+from mjx_khepera.episode.model_params import model_params
 from mjx_khepera.sim.arena import World, make_world, stack_worlds
 from mjx_khepera.tasks import task_of
 

@@ -20,7 +20,7 @@ from mjx_khepera.bench.outputs import probe_line, row_line
 from mjx_khepera.bench.setup import _log, capped_episode, genomes, robot_steps, throughput_worlds, timed, with_sim
 from mjx_khepera.config import EnvConfig, apply_overrides, from_dict, to_dict
 from mjx_khepera.episode import rollout
-from mjx_khepera.episode.params import model_params
+from mjx_khepera.episode.model_params import model_params
 from mjx_khepera.sim.arena import compile_model
 
 

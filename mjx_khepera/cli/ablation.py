@@ -9,14 +9,13 @@ import sys
 from pathlib import Path
 
 from mjx_khepera.cli import hooks
+from mjx_khepera.cli.common import notes_missing, table_parser
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m mjx_khepera.ablation", description=__doc__)
-    parser.add_argument("runs", nargs="+", help="experiment folders (sweeps first, each with summary.json)")
-    parser.add_argument("--out", required=True, help="Markdown file to write (JSON beside it)")
-    parser.add_argument("--notes", help="a Markdown file to put before the tables (what was decided, and why)")
-    return parser
+    runs = "experiment folders (sweeps first, each with summary.json)"
+    notes = "a Markdown file to put before the tables (what was decided, and why)"
+    return table_parser("python -m mjx_khepera.ablation", __doc__, runs, notes)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -25,10 +24,8 @@ def main(argv: list[str] | None = None) -> int:
     from mjx_khepera.reporting.ablation_table import ablate, rows_of  # after --help: its imports take a moment
     from mjx_khepera.summaries import guarded
 
-    if args.notes and not Path(args.notes).is_file():
-        print(f"error: --notes {args.notes}: not found", file=sys.stderr)
+    if notes_missing(args):
         return 2
-
     return guarded(
         args.runs,
         args.out,

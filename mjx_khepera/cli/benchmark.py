@@ -104,7 +104,7 @@ def quick_args(args: argparse.Namespace) -> argparse.Namespace:
     return argparse.Namespace(**(vars(args) | quick | {"cpu_mode": "threads"}))
 
 
-def check(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+def check_flags(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
     """Every bad flag a one-line error (exit code 2) before anything is compiled or measured."""
     for flag in ("batches", "cpu_batches", "variant_batches"):
         text = getattr(args, flag)
@@ -160,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     hooks.install()
     args.xla_cpu_batches = None if args.skip_xla_cpu else args.cpu_batches
-    check(parser, args)  # the flags as given: --quick replaces some, but a bad one is still an error
+    check_flags(parser, args)  # the flags as given: --quick replaces some, but a bad one is still an error
     if args.quick:
         args = quick_args(args)
         args.xla_cpu_batches = None if args.skip_xla_cpu else args.xla_cpu_batches

@@ -8,13 +8,11 @@ import argparse
 import sys
 
 from mjx_khepera.cli import hooks
+from mjx_khepera.cli.common import table_parser
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m mjx_khepera.compare", description=__doc__)
-    parser.add_argument("runs", nargs="+", help="experiment output folders (each with summary.json)")
-    parser.add_argument("--out", required=True, help="Markdown file to write (JSON beside it)")
-    return parser
+    return table_parser("python -m mjx_khepera.compare", __doc__, "experiment output folders (each with summary.json)")
 
 
 def main(argv: list[str] | None = None) -> int:

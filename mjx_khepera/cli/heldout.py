@@ -7,17 +7,14 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from mjx_khepera.cli import hooks
+from mjx_khepera.cli.common import notes_missing, table_parser
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m mjx_khepera.heldout", description=__doc__)
-    parser.add_argument("runs", nargs="+", help="experiment folders on held-out seeds (summary.json, controllers.csv)")
-    parser.add_argument("--out", required=True, help="Markdown file to write (JSON beside it)")
-    parser.add_argument("--notes", help="a Markdown file to put before the tables")
-    return parser
+    runs = "experiment folders on held-out seeds (summary.json, controllers.csv)"
+    return table_parser("python -m mjx_khepera.heldout", __doc__, runs, "a Markdown file to put before the tables")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -30,8 +27,7 @@ def main(argv: list[str] | None = None) -> int:
     )  # after --help: imports take a moment
     from mjx_khepera.summaries import guarded
 
-    if args.notes and not Path(args.notes).is_file():
-        print(f"error: --notes {args.notes}: not found", file=sys.stderr)
+    if notes_missing(args):
         return 2
 
     def body() -> int:

@@ -40,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     from mjx_khepera.config import ConfigError  # noqa: PLC0415 (after --help: JAX takes a moment)
     from mjx_khepera.experiment.outdir import check_not_owned  # noqa: PLC0415
     from mjx_khepera.experiment.progress import Progress  # noqa: PLC0415
-    from mjx_khepera.experiment.random_episodes import check  # noqa: PLC0415
+    from mjx_khepera.experiment.random_episodes import sanity_check  # noqa: PLC0415
     from mjx_khepera.files import unwritable_ancestor, write_json  # noqa: PLC0415
     from mjx_khepera.summaries import one_line_faults  # noqa: PLC0415
 
@@ -50,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
             blocked = unwritable_ancestor(Path(args.out).absolute().parent)
             if blocked is not None:
                 raise ConfigError(f"--out {args.out}: nothing can be written in {blocked}")
-        result = check(args.config, args.episodes, args.episode_s, args.seed, Progress(0, not args.quiet))
+        result = sanity_check(args.config, args.episodes, args.episode_s, args.seed, Progress(0, not args.quiet))
         print(json.dumps(result, indent=1))
         if args.out:
             write_json(args.out, result)

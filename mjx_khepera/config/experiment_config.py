@@ -9,13 +9,12 @@ algorithm registries.
 from __future__ import annotations
 
 import dataclasses
-import json
 import re
 import typing
 
 from mjx_khepera.config.checks import ConfigError, in_range, non_negative
 from mjx_khepera.config.schema import ArenaConfig, EnvConfig, ObstacleConfig, TaskConfig
-from mjx_khepera.config.serialise import apply_overrides, from_dict, to_dict
+from mjx_khepera.config.serialise import apply_overrides, from_dict, to_dict, yaml_text
 from mjx_khepera.config.traced import is_traced
 
 ROBUSTNESS_TESTS = ("start_positions", "obstacles", "moving_source")
@@ -416,14 +415,9 @@ def variants(cfg: ExperimentConfig) -> list[ExperimentConfig]:
     base = {k: v for k, v in to_dict(cfg).items() if k != "sweep"}
     out = []
     for i, overrides in enumerate(cfg.sweep):
-        data = apply_overrides(base, [f"{key}={_yaml(value)}" for key, value in overrides.items()])
+        data = apply_overrides(base, [f"{key}={yaml_text(value)}" for key, value in overrides.items()])
         try:
             out.append(from_dict(ExperimentConfig, data, "config").validate())
         except ConfigError as error:
             raise ConfigError(f"config.sweep[{i}]: {error}") from None
     return out
-
-
-def _yaml(value: object) -> str:
-    """A value as the YAML text `apply_overrides` parses back to it (JSON is YAML)."""
-    return json.dumps(value)

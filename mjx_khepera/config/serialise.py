@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import types
 import typing
 from pathlib import Path
@@ -66,6 +67,12 @@ def _coerce(hint: Any, value: Any, path: str) -> Any:
             raise ConfigError(f"{path}: expected a string, got {type(value).__name__} {value!r}")
         return value
     return value
+
+
+def yaml_text(value: Any) -> str:
+    """A value as the YAML text `apply_overrides` parses back to it (JSON is YAML); TypeError for anything but
+    plain data."""
+    return json.dumps(value)
 
 
 def to_dict(config: Any) -> Any:

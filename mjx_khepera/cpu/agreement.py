@@ -15,24 +15,18 @@ import numpy as np
 
 from mjx_khepera.config import EnvConfig
 from mjx_khepera.episode.rollout import EpisodeStats
-from mjx_khepera.sim.arena import World, arena_boxes
+from mjx_khepera.sim.arena import World, path_clearance
 
 # m: a pose within body radius + this of a box counts as (about to be) in contact; more than one physics step at
 # full speed (2.6 mm), since walls that stop the robot leave it up to a step short of touching.
 CONTACT_MARGIN = 3e-3
 
 
-def clearance(points: np.ndarray, obstacle_xy: np.ndarray, cfg: EnvConfig) -> np.ndarray:
-    """Distance (m) from robot centres (B, T, 2) to the nearest wall or obstacle surface of each world (B, n, 2)."""
-    boxes = arena_boxes(np, cfg.arena, np.asarray(obstacle_xy, np.float64))[:, None]  # (B, 1, nb, 4)
-    gap = np.maximum(np.abs(points[..., None, :] - boxes[..., :2]) - boxes[..., 2:], 0.0)
-    return np.sqrt(np.sum(gap**2, -1)).min(-1)
-
-
 def contact_free_length(trajectory: np.ndarray, worlds: World, cfg: EnvConfig) -> np.ndarray:
     """(B,) how many leading poses of each trajectory (B, T, 3) come before its first near-contact."""
     obstacle_xy = np.asarray(worlds.obstacle_xy).reshape((trajectory.shape[0],) + np.shape(worlds.obstacle_xy)[-2:])
-    near = clearance(trajectory[..., :2], obstacle_xy, cfg) < cfg.robot.body_radius + CONTACT_MARGIN
+    gaps = path_clearance(trajectory[..., :2], np.asarray(obstacle_xy, np.float64), cfg.arena)
+    near = gaps < cfg.robot.body_radius + CONTACT_MARGIN
     return np.where(near.any(-1), near.argmax(-1), near.shape[-1])
 
 

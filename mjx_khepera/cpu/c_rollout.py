@@ -20,7 +20,7 @@ import numpy as np
 from mjx_khepera.config import EnvConfig
 from mjx_khepera.control.network import control
 from mjx_khepera.cpu.c_sim import CpuSim, Stepper, physics_step, resolve, worker_resources
-from mjx_khepera.episode.params import ModelParams, broadcast_params
+from mjx_khepera.episode.model_params import ModelParams, broadcast_params
 from mjx_khepera.episode.rollout import EpisodeStats
 from mjx_khepera.sim import env, kinematics, sensors
 from mjx_khepera.sim.arena import World, arena_boxes, schedule_index, source_at

@@ -22,7 +22,7 @@ from mujoco import mjx
 
 from mjx_khepera.config import EnvConfig, is_static_part, static_part
 from mjx_khepera.control.network import control
-from mjx_khepera.episode.params import ModelParams, broadcast_params, model_params
+from mjx_khepera.episode.model_params import ModelParams, broadcast_params, model_params
 from mjx_khepera.sim import env
 from mjx_khepera.sim.arena import World, schedule_index
 from mjx_khepera.tasks import StepTerms, step_terms, task_of
@@ -202,7 +202,7 @@ def device_mesh(num_devices: int = 0) -> Mesh | None:
 
 def make_evaluator(cfg: EnvConfig, record_every: int = 0, mesh: Mesh | None = None):
     """`evaluate` jitted for this config's static part: f(key, model, genomes, worlds, params=None) -> (stats,
-    trajectory), params defaulting to the config's own (`episode.params.model_params`). Every caller whose config has
+    trajectory), params defaulting to the config's own (`model_params.model_params`). Every caller whose config has
     the same static part shares one compiled function: the traced settings are the `params` argument, so other
     values never recompile. With a mesh, the inputs are first replicated on its devices (wherever they were),
     and the batch is split across them inside."""

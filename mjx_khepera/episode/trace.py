@@ -13,7 +13,7 @@ import jax.numpy as jnp
 from mujoco import mjx
 
 from mjx_khepera.config import EnvConfig, is_static_part, static_part
-from mjx_khepera.episode.params import ModelParams, model_params
+from mjx_khepera.episode.model_params import ModelParams, model_params
 from mjx_khepera.episode.rollout import StepRecord, control_step, start
 from mjx_khepera.sim.arena import World
 from pde.genome import MaskedNetwork

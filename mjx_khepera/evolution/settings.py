@@ -12,7 +12,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_khepera.config import START_SAMPLINGS, ConfigError, EnvConfig, ExperimentConfig, variants
-from mjx_khepera.episode.params import ModelParams, model_params
+from mjx_khepera.episode.model_params import ModelParams, model_params
 from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.sim import env
 from mjx_khepera.sim.arena import World, make_world

@@ -25,7 +25,7 @@ import pde
 from mjx_khepera.config import START_SAMPLINGS, ExperimentConfig, moving_source_config, shift_names
 from mjx_khepera.episode.rollout import broadcast_batch, device_mesh, make_evaluator, precompile_evaluator
 from mjx_khepera.evolution.settings import RunSettings, run_seeds
-from mjx_khepera.sim.arena import World, arena_boxes, box_clearance, make_world, stack_worlds
+from mjx_khepera.sim.arena import World, deepest_penetration, make_world, path_clearance, stack_worlds
 
 PAD_TO = 8  # controllers are padded to a multiple of this, so few distinct shapes are ever compiled
 FAMILIES = ("start_positions", "obstacles", "moving_source")
@@ -41,7 +41,9 @@ class Controllers(NamedTuple):
     hidden: np.ndarray  # (K,) hidden units used
 
 
-class Environment(NamedTuple):
+class TrialWorld(NamedTuple):
+    """One world the final controllers are tested in (Sections VII-VIII), a table row."""
+
     family: str  # "tests" | "start_positions" | "obstacles" | "moving_source"
     name: str  # e.g. "TL", "X+0.05"
     world: World
@@ -79,25 +81,25 @@ def select_controllers(which: str, population: pde.MaskedNetwork, objectives: np
     return pick(population, objectives, reading_masks(objectives)[which])
 
 
-def static_environments(cfg: ExperimentConfig) -> list[Environment]:
+def static_environments(cfg: ExperimentConfig) -> list[TrialWorld]:
     """The evolution environment (Tables 4, 5: "the same environmental setting as that used during evolution"),
     then the robustness variants that share the evolution's episode length (Tables 6, 7)."""
     ev, env = cfg.evaluation, cfg.env
-    envs = [Environment("tests", "evolution", make_world(env, obstacles=False), ev.test_trials)]
+    envs = [TrialWorld("tests", "evolution", make_world(env, obstacles=False), ev.test_trials)]
     if "start_positions" in ev.robustness:
         envs += [
-            Environment("start_positions", s, make_world(env, start=s, obstacles=False), ev.robustness_trials)
+            TrialWorld("start_positions", s, make_world(env, start=s, obstacles=False), ev.robustness_trials)
             for s in ev.start_positions
         ]
     if "obstacles" in ev.robustness and env.arena.obstacles:
         envs += [
-            Environment("obstacles", name, make_world(env, obstacle_shift=shift), ev.robustness_trials)
+            TrialWorld("obstacles", name, make_world(env, obstacle_shift=shift), ev.robustness_trials)
             for name, shift in shift_names(ev.obstacle_shift_m).items()
         ]
     return envs
 
 
-def run_trials(key, model, controllers: Controllers, envs: list[Environment], settings: RunSettings, cfg):
+def run_trials(key, model, controllers: Controllers, envs: list[TrialWorld], settings: RunSettings, cfg):
     """Every controller in every environment, `env.trials` episodes each, under its own run's settings: one
     jitted call. Where a run draws its random starts once ("run" start sampling), a controller's "tests" episodes
     start from that run's starts in turn. Returns the stats and paths, (K, N, ...), and each of the N episode
@@ -109,7 +111,7 @@ def run_trials(key, model, controllers: Controllers, envs: list[Environment], se
     return cut(stats), cut(paths), world_index
 
 
-def trial_batch(controllers: Controllers, envs: list[Environment], settings: RunSettings):
+def trial_batch(controllers: Controllers, envs: list[TrialWorld], settings: RunSettings):
     """run_trials' batch: genomes and worlds (K', N) with K padded to a multiple of PAD_TO, each row's params,
     and each episode column's environment index."""
     world_index = np.repeat(np.arange(len(envs)), [e.trials for e in envs])
@@ -149,13 +151,12 @@ def _own_starts(worlds: World, run, tests: np.ndarray, trial: np.ndarray, settin
     )
 
 
-def max_penetration(paths: np.ndarray, envs: list[Environment], world_index: np.ndarray, cfg) -> float:
+def max_penetration(paths: np.ndarray, envs: list[TrialWorld], world_index: np.ndarray, cfg) -> float:
     """m: the deepest the robot's body went into a wall or obstacle in recorded paths (K, N, T, 3) whose columns
     ran in envs[world_index] (0 where it never touched). Sampled every output.record_every control steps."""
     obstacles = np.asarray(stack_worlds([e.world for e in envs]).obstacle_xy)[world_index]  # (N, n, 2)
-    boxes = arena_boxes(np, cfg.env.arena, obstacles)[None, :, None]  # (1, N, 1, B, 4)
-    gaps = box_clearance(np.asarray(paths)[..., :2], boxes)
-    return float(max(0.0, cfg.env.robot.body_radius - gaps.min())) if gaps.size else 0.0
+    gaps = path_clearance(np.asarray(paths)[..., :2], obstacles, cfg.env.arena)
+    return deepest_penetration(gaps, cfg.env.robot.body_radius)
 
 
 def summarise(stats, mask: np.ndarray, stay_s: float, segment: int = 0) -> dict:
@@ -271,10 +272,10 @@ def _variant_masks(controllers: Controllers, cfg: ExperimentConfig) -> list[np.n
     return [variant == v for v in range(len(cfg.sweep))]
 
 
-def _moving_environments(cfg: ExperimentConfig) -> list[Environment]:
+def _moving_environments(cfg: ExperimentConfig) -> list[TrialWorld]:
     """Table 8's one world: the source on its schedule, robustness_trials episodes each."""
     world = make_world(moving_source_config(cfg).env, obstacles=False)
-    return [Environment("moving_source", "moving", world, cfg.evaluation.robustness_trials)]
+    return [TrialWorld("moving_source", "moving", world, cfg.evaluation.robustness_trials)]
 
 
 def _moving_source(key, model, controllers: Controllers, settings, cfg: ExperimentConfig):

@@ -16,7 +16,7 @@ BYTES_PER_EPISODE = 16_000
 MEMORY_SHARE = 0.8  # of the device's memory a run may plan to use
 
 
-def check(cfg: ExperimentConfig) -> None:
+def check_budget(cfg: ExperimentConfig) -> None:
     """ConfigError if the devices asked for are not there, or a generation would not fit their memory."""
     available = jax.device_count()
     if cfg.devices > available:

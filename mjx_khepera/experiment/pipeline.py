@@ -94,7 +94,7 @@ def run_experiment(
     deleted once this run has finished, put back if it fails): outdir.claim. Ctrl-C (or `stop_after`
     generations) stops after a checkpoint with `interrupt.Interrupted`."""
     out = Path(out)
-    budget.check(cfg)
+    budget.check_budget(cfg)
     with outdir.claim(out, cfg, resume, overwrite) as held:
         return _experiment(cfg, out, held.resume, stop_after, Progress(cfg.optimiser.generations, progress))
 

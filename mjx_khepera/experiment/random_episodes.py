@@ -15,7 +15,7 @@ from mjx_khepera.control.network import NUM_OUTPUTS
 from mjx_khepera.episode.rollout import make_evaluator
 from mjx_khepera.experiment import load_experiment
 from mjx_khepera.experiment.progress import Progress
-from mjx_khepera.sim.arena import arena_boxes, box_clearance, make_world, mjx_model, stack_worlds
+from mjx_khepera.sim.arena import deepest_penetration, make_world, mjx_model, path_clearance, stack_worlds
 from mjx_khepera.tasks import task_of
 from pde.genome import init_population
 
@@ -29,13 +29,9 @@ def variant_worlds(env, shift: float):
     return stack_worlds(worlds)
 
 
-def clearance(paths: np.ndarray, obstacle_xy: np.ndarray, env) -> np.ndarray:
-    """Per episode, the least distance from the robot's centre to any wall or obstacle surface (m)."""
-    boxes = np.asarray(arena_boxes(np, env.arena, obstacle_xy))[:, None]  # (episodes, 1, boxes, 4)
-    return box_clearance(paths[..., :2], boxes).min(-1)
-
-
-def check(config: str | None, episodes: int, episode_s: float, seed: int, progress: Progress | None = None) -> dict:
+def sanity_check(
+    config: str | None, episodes: int, episode_s: float, seed: int, progress: Progress | None = None
+) -> dict:
     """The check's result; `passed`: no non-finite fitness, no diverged world, and the deepest penetration below
     the config's validity.max_penetration_m (`penetration_bound_m`)."""
     progress = progress or Progress(0, enabled=False)
@@ -55,10 +51,10 @@ def check(config: str | None, episodes: int, episode_s: float, seed: int, progre
     stats, paths = jax.block_until_ready(evaluate(jax.random.key(seed + 1), mjx_model(env), genomes, batch))
     seconds = time.perf_counter() - start
     paths = np.asarray(paths)
-    gaps = clearance(paths, np.asarray(batch.obstacle_xy), env)
-    radius = env.robot.body_radius
+    gaps = path_clearance(paths[..., :2], np.asarray(batch.obstacle_xy), env.arena).min(-1)  # per episode
     progress.phase(f"checked in {seconds:.1f} s")
-    penetration, bound = float(max(0.0, radius - gaps.min())), cfg.validity.max_penetration_m
+    radius = env.robot.body_radius
+    penetration, bound = deepest_penetration(gaps, radius), cfg.validity.max_penetration_m
     non_finite, diverged = int((~np.isfinite(np.asarray(stats.fitness))).sum()), int(np.asarray(stats.diverged).sum())
     return {
         "passed": non_finite == 0 and diverged == 0 and penetration < bound,

@@ -173,6 +173,18 @@ def box_clearance(points, boxes, xp=np):
     return xp.sqrt((gap**2).sum(-1)).min(-1)
 
 
+def path_clearance(points, obstacle_xy, arena: ArenaConfig):
+    """Distance (m) from robot centres (..., T, 2) to the nearest wall or obstacle surface of their world; the
+    obstacles (..., n, 2) of each world, their leading axes broadcast against the points' but T."""
+    return box_clearance(points, arena_boxes(np, arena, obstacle_xy)[..., None, :, :])
+
+
+def deepest_penetration(clearance, body_radius: float) -> float:
+    """m: the deepest the body (a disc of body_radius) went into a wall or obstacle, from its centre's clearances;
+    0 where it never touched one (or there is no clearance)."""
+    return float(max(0.0, body_radius - clearance.min())) if clearance.size else 0.0
+
+
 def mjx_model(cfg: EnvConfig) -> mjx.Model:
     """The MJX model of an arena config, built once per static part in a process."""
     return _mjx_model(static_part(cfg))

@@ -6,7 +6,7 @@ episode length); the traced settings reach it as arguments. So changing a lamp's
 recompiles, and a sweep batches variants that differ in them along the repeat axis of one program. A new traced
 robot or sensor setting is its config field (`traced(default)`) and its use: this module derives the rest.
 The controller's and the task's traced settings sit beside their users (`control.network.ControllerParams`,
-`tasks.base.TaskParams`); `episode.params.ModelParams` holds all three.
+`tasks.base.TaskParams`); `episode.model_params.ModelParams` holds all three.
 """
 
 from __future__ import annotations

@@ -35,7 +35,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from pde.genome import MaskedNetwork
+from pde.genome import WEIGHTS, MaskedNetwork, weights
 
 OptimiserFn = Callable[[jax.Array], optax.GradientTransformation]  # learning rate -> optimiser (static)
 
@@ -70,13 +70,6 @@ class ESState(NamedTuple):
     generation: jax.Array
 
 
-WEIGHTS = ("w_in", "w_out", "b_hidden", "b_out")  # the searched genes; the bits stay all on
-
-
-def _weights(network: MaskedNetwork) -> tuple[jax.Array, ...]:
-    return tuple(getattr(network, name) for name in WEIGHTS)
-
-
 def centred_ranks(fitness: jax.Array) -> jax.Array:
     """(P,) fitness to maximise -> (P,) ranks scaled to [-0.5, 0.5]; NaN lowest, ties share their mean rank
     (so an all-equal or all-NaN population gives all zeros)."""
@@ -94,7 +87,7 @@ def ask(key: jax.Array, state: ESState, num_members: int, params: ESParams) -> M
         raise ValueError(f"antithetic sampling needs an even population >= 2, got {num_members}")
     half, centre = num_members // 2, state.centre
     # One PRNG call for every weight (each call inlines its own threefry hash, which costs compile time).
-    means = _weights(centre)
+    means = weights(centre)
     bounds = np.cumsum([0, *(mean.size for mean in means)])
     noise = jax.random.normal(key, (half, int(bounds[-1])), centre.w_in.dtype)
 
@@ -114,7 +107,7 @@ def init(
     returns the state and the first P members to evaluate."""
     first = jax.tree.map(lambda leaf: leaf[0], population)
     centre = first._replace(hidden_mask=jnp.ones_like(first.hidden_mask, dtype=bool))
-    opt_state = optimiser_fn(params.learning_rate).init(_weights(centre))
+    opt_state = optimiser_fn(params.learning_rate).init(weights(centre))
     state = ESState(centre, opt_state, jnp.int32(0))
     return state, ask(key, state, population.hidden_mask.shape[0], params)
 
@@ -128,7 +121,7 @@ def fitness_gradient(centre: MaskedNetwork, population: MaskedNetwork, fitness: 
     def one(mean: jax.Array, members: jax.Array) -> jax.Array:
         return jnp.tensordot(ranks.astype(mean.dtype), members - mean, axes=1) / (num_members * sigma**2)
 
-    return jax.tree.map(one, _weights(centre), _weights(population))
+    return jax.tree.map(one, weights(centre), weights(population))
 
 
 def step(
@@ -143,11 +136,11 @@ def step(
     MINIMISE (-fitness, hidden units). Steps the centre up the fitness and samples the next P members."""
     fitness = -objectives[:, 0]
     g = fitness_gradient(state.centre, population, fitness, params.sigma)
-    weights = _weights(state.centre)
+    current = weights(state.centre)
     loss_grad = jax.tree.map(jnp.negative, g)  # optax minimises
-    updates, opt_state = optimiser_fn(params.learning_rate).update(loss_grad, state.opt_state, weights)
-    decay = jax.tree.map(lambda w: -params.learning_rate * params.weight_decay * w, weights)
-    genes = optax.apply_updates(optax.apply_updates(weights, updates), decay)
+    updates, opt_state = optimiser_fn(params.learning_rate).update(loss_grad, state.opt_state, current)
+    decay = jax.tree.map(lambda w: -params.learning_rate * params.weight_decay * w, current)
+    genes = optax.apply_updates(optax.apply_updates(current, updates), decay)
     new_state = ESState(state.centre._replace(**dict(zip(WEIGHTS, genes))), opt_state, state.generation + 1)
     info = ESInfo(
         num_parents=jnp.int32(0),

@@ -25,9 +25,8 @@ import jax.numpy as jnp
 import optax
 from jax.flatten_util import ravel_pytree
 
-from pde.genome import MaskedNetwork
+from pde.genome import WEIGHTS, MaskedNetwork, weights
 
-WEIGHTS = ("w_in", "w_out", "b_hidden", "b_out")
 STRATEGIES = {"open_es": "Open_ES", "cma_es": "CMA_ES", "snes": "SNES"}  # our name -> evosax's class
 
 
@@ -62,14 +61,10 @@ def evosax_module():
         raise ImportError("the evosax baselines need evosax: pip install -e '.[evosax]' (it brings flax)") from error
 
 
-def _weights(network: MaskedNetwork) -> tuple[jax.Array, ...]:
-    return tuple(getattr(network, name) for name in WEIGHTS)
-
-
 def _strategy(name: str, num_members: int, template: MaskedNetwork, params: LibraryESParams):
     """evosax's strategy object and its params for one run; `template` is one network (its shapes)."""
     cls = getattr(evosax_module(), STRATEGIES[name])
-    solution = ravel_pytree(_weights(template))[0]
+    solution = ravel_pytree(weights(template))[0]
     if name == "open_es":
         strategy = cls(
             num_members,
@@ -84,7 +79,7 @@ def _strategy(name: str, num_members: int, template: MaskedNetwork, params: Libr
 
 def _members(flat: jax.Array, template: MaskedNetwork) -> MaskedNetwork:
     """(P, D) evosax vectors -> P networks with every hidden unit on."""
-    unravel = ravel_pytree(_weights(template))[1]
+    unravel = ravel_pytree(weights(template))[1]
     genes = jax.vmap(unravel)(flat)
     mask = jnp.ones((flat.shape[0], *template.hidden_mask.shape), bool)
     return MaskedNetwork(hidden_mask=mask, **dict(zip(WEIGHTS, genes)))
@@ -99,7 +94,7 @@ def make(name: str):
         num_members = population.hidden_mask.shape[0]
         strategy, es_params = _strategy(name, num_members, template, params)
         k_init, k_ask = jax.random.split(key)
-        state = strategy.init(k_init, ravel_pytree(_weights(template))[0], es_params)
+        state = strategy.init(k_init, ravel_pytree(weights(template))[0], es_params)
         flat, state = strategy.ask(k_ask, state, es_params)
         return LibraryESState(state, jnp.int32(0)), _members(flat, template)
 
@@ -107,7 +102,7 @@ def make(name: str):
         """Tell evosax the evaluated members' objectives[:, 0] (to minimise), ask the next P."""
         template = jax.tree.map(lambda leaf: leaf[0], population)
         strategy, es_params = _strategy(name, population.hidden_mask.shape[0], template, params)
-        flat = jax.vmap(lambda *w: ravel_pytree(w)[0])(*_weights(population))
+        flat = jax.vmap(lambda *w: ravel_pytree(w)[0])(*weights(population))
         loss = jnp.where(jnp.isnan(objectives[:, 0]), jnp.inf, objectives[:, 0])
         k_tell, k_ask = jax.random.split(key)
         inner, _ = strategy.tell(k_tell, flat, loss, state.strategy, es_params)

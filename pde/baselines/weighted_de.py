@@ -27,11 +27,10 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
+from pde.emo import MIN_PARENTS, breed
 from pde.genome import MaskedNetwork
 from pde.params import PDEParams
 from pde.variation import VariationFn, masked_network_variation
-
-MIN_PARENTS = 3  # a main parent and two supporting ones
 
 
 class WeightedDEParams(NamedTuple):
@@ -84,13 +83,6 @@ def elite_mask(scores: jax.Array, elite_fraction) -> jax.Array:
     return position < num_kept
 
 
-def sample_parents(key: jax.Array, parent_mask: jax.Array) -> jax.Array:
-    """(P, 3) slots of (alpha1, alpha2, alpha3) per child: three distinct parents, uniformly at random."""
-    num_members = parent_mask.shape[0]
-    scores = jax.random.uniform(key, (num_members, num_members))
-    return jax.lax.top_k(jnp.where(parent_mask, scores, -1.0), MIN_PARENTS)[1]
-
-
 def init(key: jax.Array, population: MaskedNetwork, params: WeightedDEParams) -> tuple[WeightedDEState, MaskedNetwork]:
     """The initial population is evaluated as given (as PDE's); the state starts with no best."""
     del key, params
@@ -115,16 +107,7 @@ def step(
     scores = weighted_scores(objectives, params.weight)
     parent_mask = elite_mask(scores, params.elite_fraction)
 
-    k_parents, k_children = jax.random.split(key)
-    indices = sample_parents(k_parents, parent_mask)
-    members = [jax.tree.map(lambda leaf, i=i: leaf[indices[:, i]], population) for i in range(MIN_PARENTS)]
-    keys = jax.random.split(k_children, num_members)
-    children = jax.vmap(variation_fn, (0, None, 0, 0, 0))(keys, params.variation_params(), *members)
-
-    def keep_elites(old: jax.Array, new: jax.Array) -> jax.Array:
-        keep = parent_mask.reshape((num_members,) + (1,) * (old.ndim - 1))
-        return jnp.where(keep, old, new.astype(old.dtype))
-
+    children, _ = breed(key, population, parent_mask, params.variation_params(), variation_fn)
     top = jnp.argmax(scores)
     new_state = WeightedDEState(
         best=jax.tree.map(lambda leaf: leaf[top], population),
@@ -132,7 +115,7 @@ def step(
         generation=state.generation + 1,
     )
     info = WeightedDEInfo(parent_mask, jnp.sum(parent_mask).astype(jnp.int32), scores)
-    return new_state, jax.tree.map(keep_elites, population, children), info
+    return new_state, children, info
 
 
 def best(state: WeightedDEState) -> MaskedNetwork:

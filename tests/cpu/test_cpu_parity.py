@@ -24,7 +24,7 @@ from mjx_khepera import cpu
 from mjx_khepera.config import ArenaConfig, EnvConfig, ObstacleConfig, RobotConfig, SimConfig, TaskConfig, static_part
 from mjx_khepera.cpu import agreement as parity
 from mjx_khepera.episode import rollout
-from mjx_khepera.episode.params import model_params
+from mjx_khepera.episode.model_params import model_params
 from mjx_khepera.sim.arena import compile_model, make_world, stack_worlds
 from mjx_khepera.tasks import task_of
 from pde.genome import init_population

@@ -14,7 +14,7 @@ import pytest
 from mujoco import mjx
 
 from mjx_khepera.config import static_part
-from mjx_khepera.episode.params import model_params
+from mjx_khepera.episode.model_params import model_params
 from mjx_khepera.episode.rollout import evaluate, rollout
 from mjx_khepera.sim.arena import World, arena_boxes, box_clearance, compile_model, make_world, stack_worlds
 from mjx_khepera.tasks import task_of
@@ -119,8 +119,12 @@ def test_variants_and_traced_settings_never_recompile(model, episodes):
     moving = all_variants(source=("TL",))
     for variant in (shifted, moving):
         jax.block_until_ready(EVALUATE(jax.random.key(3), model, genomes, variant))
-    other = PARAMS._replace(light_intensity=PARAMS.light_intensity * 3, slip_noise=PARAMS.slip_noise * 0,
-                            hidden_tanh=~PARAMS.hidden_tanh)  # fmt: skip
+    world = PARAMS.world._replace(
+        light_intensity=PARAMS.world.light_intensity * 3, slip_noise=PARAMS.world.slip_noise * 0
+    )
+    other = PARAMS._replace(
+        world=world, controller=PARAMS.controller._replace(hidden_tanh=~PARAMS.controller.hidden_tanh)
+    )
     changed, _ = EVALUATE(jax.random.key(1), model, genomes, worlds, other)
     assert TRACES["count"] == before == 1
     assert not np.allclose(changed.fitness, stats.fitness)  # the settings did reach the rollout

@@ -22,7 +22,7 @@ SCRIPT = textwrap.dedent(
     from mjx_khepera.sim.arena import make_world
     from mjx_khepera.config import static_part
     from mjx_khepera.sim.arena import mjx_model as make_model
-    from mjx_khepera.episode.params import model_params
+    from mjx_khepera.episode.model_params import model_params
     from pde.genome import init_population
 
     out = sys.argv[1]

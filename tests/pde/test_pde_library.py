@@ -11,7 +11,7 @@ import pytest
 pytest.importorskip("evosax", reason="the evosax extra is not installed")
 
 from pde.baselines import ES, ESParams, library  # noqa: E402
-from pde.genome import init_population  # noqa: E402
+from pde.genome import init_population, weights  # noqa: E402
 from tests.pde.test_pde_baselines import NUM_HIDDEN, NUM_INPUTS, NUM_OUTPUTS, POP, quadratic_objectives  # noqa: E402
 
 PARAMS = library.LibraryESParams(jnp.float32(0.1), jnp.float32(0.03))
@@ -31,9 +31,9 @@ def test_one_open_es_step_is_our_es_step():
     objectives = quadratic_objectives(members)
     ours, _, _ = ES.step(k_step, ours, members, objectives, ESParams())
     strategy, es_params = library._strategy("open_es", POP, ours.centre, PARAMS)
-    flat = jax.vmap(lambda *w: jax.flatten_util.ravel_pytree(w)[0])(*library._weights(members))
+    flat = jax.vmap(lambda *w: jax.flatten_util.ravel_pytree(w)[0])(*weights(members))
     theirs, _ = strategy.tell(k_step, flat, objectives[:, 0], theirs.strategy, es_params)
-    centre = jax.flatten_util.ravel_pytree(library._weights(ours.centre))[0]
+    centre = jax.flatten_util.ravel_pytree(weights(ours.centre))[0]
     np.testing.assert_allclose(np.asarray(theirs.mean), np.asarray(centre), rtol=0, atol=1e-6)
     assert float(jnp.max(jnp.abs(centre - flat[0]))) > 1e-3  # the step moved the centre
 

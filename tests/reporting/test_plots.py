@@ -18,7 +18,7 @@ from mjx_khepera import tasks
 from mjx_khepera.config import EnvConfig, TaskConfig
 from mjx_khepera.control import braitenberg
 from mjx_khepera.control.network import control
-from mjx_khepera.episode.params import model_params
+from mjx_khepera.episode.model_params import model_params
 from mjx_khepera.episode.rollout import make_evaluator
 from mjx_khepera.episode.trace import make_tracer
 from mjx_khepera.reporting import plots

@@ -12,7 +12,7 @@ import pytest
 from mujoco import mjx
 
 from mjx_khepera.config import ArenaConfig, EnvConfig, RobotConfig, static_part
-from mjx_khepera.episode.params import model_params
+from mjx_khepera.episode.model_params import model_params
 from mjx_khepera.sim import env, kinematics
 from mjx_khepera.sim.arena import arena_boxes, box_clearance, compile_model, make_world
 from tests.conftest import TWO_OBSTACLES, small_env
