@@ -107,7 +107,6 @@ def _replay(run: Path, out: Path, gif: bool, frames: int, progress) -> list[Path
     from mjx_khepera.experiment import retest  # noqa: PLC0415
     from mjx_khepera.files import write_json  # noqa: PLC0415
     from mjx_khepera.reporting.report import write_plots  # noqa: PLC0415
-    from mjx_khepera.sim.arena import make_world  # noqa: PLC0415
 
     progress.phase(f"loading {run}")
     cfg, summary, final, tested = _load(run)
@@ -115,15 +114,14 @@ def _replay(run: Path, out: Path, gif: bool, frames: int, progress) -> list[Path
     again = retest.replay(cfg, *final)
     progress.phase("drawing the paths")
     out.mkdir(parents=True, exist_ok=True)
-    write_json(out / "replay.json", again.sections)
-    write_plots(out, summary, again.trajectories, cfg)
+    write_json(out / "replay.json", again.sections.to_json())
+    write_plots(out, summary, again.paths, cfg)
     if gif:  # the paths come fittest first, as `tested` is sorted
         progress.phase(f"animating the fittest controller ({frames} frames)")
         period = cfg.output.record_every * cfg.env.sim.control_period
-        path = again.trajectories["tests"][0]
+        path = again.paths.tests.paths[0]
         title = f"fittest: run {tested.run[0] + 1}, {tested.hidden[0]} hidden units"
-        world = make_world(cfg.env, obstacles=False)
-        retest.animate(cfg.env, world, path, out / "fittest.gif", period, frames=frames, title=title)
+        retest.animate(cfg.env, again.paths.tests.world, path, out / "fittest.gif", period, frames=frames, title=title)
     return [p for p in out.iterdir() if not p.name.startswith(".")]
 
 

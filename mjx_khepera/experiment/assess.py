@@ -25,6 +25,7 @@ import pde
 from mjx_khepera.config import START_SAMPLINGS, ExperimentConfig, moving_source_config, shift_names
 from mjx_khepera.episode.rollout import broadcast_batch, device_mesh, make_evaluator, precompile_evaluator
 from mjx_khepera.evolution.settings import RunSettings, run_seeds
+from mjx_khepera.reporting.results import PathPanel, PlottedPaths, Sections
 from mjx_khepera.sim.arena import World, deepest_penetration, make_world, path_clearance, stack_worlds
 
 PAD_TO = 8  # controllers are padded to a multiple of this, so few distinct shapes are ever compiled
@@ -178,12 +179,17 @@ def summarise(stats, mask: np.ndarray, stay_s: float, segment: int = 0) -> dict:
 
 
 class Assessment(NamedTuple):
-    """The tests' results: summary.json's sections (`readings`, `tests`, `robustness`, `checks`), the paths of
-    the plotted controllers, and each tested controller's row (controllers.csv)."""
+    """The tests' results: summary.json's tables (`Sections`), the plotted paths with their worlds
+    (`PlottedPaths`), and each tested controller's row (controllers.csv)."""
 
-    sections: dict
-    trajectories: dict
+    sections: Sections
+    paths: PlottedPaths
     controllers: list[dict]
+
+    @property
+    def trajectories(self) -> dict:
+        """The plotted paths as plain data (`PlottedPaths.as_dict`)."""
+        return self.paths.as_dict()
 
 
 def assess(
@@ -213,23 +219,22 @@ def assess(
     ev = cfg.evaluation
     default, robust = readings[ev.test_controllers], readings[ev.robustness_controllers]
     tests = {k: default[k] for k in ("trials", "average", "episodes", "diverged")}
-    sections = {"readings": readings, "tests": tests, "robustness": robust["robustness"]}
-    sections["checks"] = {
+    checks = {
         "test_episodes": default["episodes"],
         "diverged_test_episodes": default["diverged"],
         "max_penetration_m": max(depths),
         "penetration_sampled_every_steps": cfg.output.record_every,
     }
-    if cfg.sweep:
-        sections["robustness_by_variant"] = [
-            _robustness(stats, world_index, envs, moving, member_of[ev.robustness_controllers] & group, cfg)
-            for group in _variant_masks(everyone, cfg)
-        ]
+    by_variant = [
+        _robustness(stats, world_index, envs, moving, member_of[ev.robustness_controllers] & group, cfg)
+        for group in _variant_masks(everyone, cfg)
+    ]
+    sections = Sections(readings, tests, robust["robustness"], checks, by_variant if cfg.sweep else None)
     shown = fittest_first(everyone, np.flatnonzero(member_of[ev.test_controllers]))
     robust_shown = fittest_first(everyone, np.flatnonzero(member_of[ev.robustness_controllers]))
-    trajectories = _trajectories(paths, world_index, envs, families, moving, everyone, shown, robust_shown, cfg)
+    plotted = _plotted(paths, world_index, envs, families, moving, everyone, shown, robust_shown, cfg)
     rows = _controller_rows(stats, world_index, envs, everyone, member_of, cfg)
-    return Assessment(sections, trajectories, rows)
+    return Assessment(sections, plotted, rows)
 
 
 def _reading(stats, world_index, envs, moving, run, mine: np.ndarray, runs: int, cfg) -> dict:
@@ -302,24 +307,26 @@ def fittest_first(controllers: Controllers, which: np.ndarray) -> np.ndarray:
     return which[np.lexsort((controllers.hidden[which], -fitness))]
 
 
-def _trajectories(paths, world_index, envs, families, moving, everyone, shown, robust_shown, cfg) -> dict:
+def _plotted(paths, world_index, envs, families, moving, everyone, shown, robust_shown, cfg) -> PlottedPaths:
     """The plotted paths: the `num_trajectories` fittest controllers of the headline reading in the evolution
     environment and the moving source; its fittest in each other robustness environment."""
     count = cfg.evaluation.num_trajectories
     first = lambda i: int(np.argmax(world_index == i))  # noqa: E731  (an environment's first episode column)
-    out = {"tests": paths[shown[:count], first(families["tests"][0])]}
-    out["labels"] = {
+    panel = lambda i, which: PathPanel(envs[i].name, envs[i].world, paths[which, first(i)])  # noqa: E731
+    labels = {
         "tests": _labels(everyone, shown[:count]),
         "robustness": _labels(everyone, robust_shown[:1]),
         "moving_source": _labels(everyone, robust_shown[:count]),
     }
+    robust = {family: () for family in ("start_positions", "obstacles")}
+    moving_panel = None
     if robust_shown.size:
-        for family in ("start_positions", "obstacles"):
-            if families[family]:
-                out[family] = [(envs[i].name, paths[robust_shown[:1], first(i)]) for i in families[family]]
+        robust = {family: tuple(panel(i, robust_shown[:1]) for i in families[family]) for family in robust}
         if moving is not None:
-            out["moving_source"] = moving[1][robust_shown[:count], 0]
-    return out
+            world = moving[2][0]
+            moving_panel = PathPanel(world.name, world.world, moving[1][robust_shown[:count], 0])
+    tests = panel(families["tests"][0], shown[:count])
+    return PlottedPaths(tests, robust["start_positions"], robust["obstacles"], moving_panel, labels)
 
 
 def _labels(controllers: Controllers, which: np.ndarray) -> list[str]:

@@ -122,7 +122,7 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
         "config": to_dict(cfg),
         "protocol": protocol(run_seeds(cfg)),
         "evolution": records.evolution_section(run_seeds(cfg), controllers, log_rows),
-        **tested.sections,
+        **tested.sections.to_json(),
         "diverged": {"evolution_member_evaluations": sum(r["diverged"] for r in log_rows)},
         "timing": {
             **timing,
@@ -137,7 +137,7 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
     if cfg.sweep:
         summary["sweep"] = sweep_section(clean(summary), cfg)
     write_json(out / "summary.json", summary)
-    report.write_report(out, summary, tested.trajectories, cfg)
+    report.write_report(out, summary, tested.paths, cfg)
     return clean(summary)
 
 

@@ -7,13 +7,13 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from mjx_khepera.config import ExperimentConfig, moving_source_config, shift_names
+from mjx_khepera.config import ExperimentConfig, moving_source_config
 from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.files import write_text
 from mjx_khepera.reporting import plots, published
 from mjx_khepera.reporting.comparison import sweep_markdown
+from mjx_khepera.reporting.results import PlottedPaths
 from mjx_khepera.reporting.tables import bootstrap_interval, markdown_table, spread
-from mjx_khepera.sim.arena import make_world
 from mjx_khepera.tasks import success_radius
 
 FAMILIES = ("start_positions", "obstacles", "moving_source")
@@ -248,7 +248,8 @@ def _short_run_note(generations: int) -> list[str]:
             "near 0 % are expected here; this run checks the pipeline, not the science.*"]  # fmt: skip
 
 
-def write_plots(out: Path, summary: dict, trajectories: dict, cfg: ExperimentConfig) -> None:
+def write_plots(out: Path, summary: dict, plotted: PlottedPaths, cfg: ExperimentConfig) -> None:
+    """fronts.png, hypervolume.png and the paths' figures, each panel in the world its paths ran in."""
     runs = summary["evolution"]["runs"]
     fronts = [[(p["hidden"], p["fitness"]) for p in run["front"]] for run in runs]
     global_front = [(g["hidden"], g["fitness"]) for g in summary["evolution"]["global_front"]]
@@ -256,29 +257,26 @@ def write_plots(out: Path, summary: dict, trajectories: dict, cfg: ExperimentCon
     hypervolume = np.array([run["hypervolume"] for run in runs], dtype=float)
     reference = (0.0, cfg.env.controller.num_hidden + 1.0)  # evolution.generation.hypervolume_reference
     plots.save(plots.plot_hypervolume(hypervolume, reference=reference).figure, out / "hypervolume.png")
-    labels = trajectories.get("labels", {})
-    shown, tested = len(trajectories["tests"]), sum(row["controllers"] for row in summary["tests"]["trials"])
+    labels = plotted.labels
+    shown, tested = len(plotted.tests.paths), sum(row["controllers"] for row in summary["tests"]["trials"])
     some = f"the {shown} fittest of {tested}" if shown < tested else f"all {tested}"
     title = f"Tests in the evolution environment:\n{some} tested controllers"
     title += "\n(as many as evaluation.num_trajectories)" if shown < tested else ""
-    tests = [("", make_world(cfg.env, obstacles=False), trajectories["tests"])]
+    tests = [("", plotted.tests.world, plotted.tests.paths)]
     _paths_figure(out / "paths_tests.png", cfg, tests, labels.get("tests"), title)
-    if "start_positions" in trajectories:
-        panels = [(f"start {name}", make_world(cfg.env, start=name, obstacles=False), paths)
-                  for name, paths in trajectories["start_positions"]]  # fmt: skip
+    if plotted.start_positions:
+        panels = [(f"start {p.name}", p.world, p.paths) for p in plotted.start_positions]
         title = "Robustness: other start positions (the fittest tested controller)"
         _paths_figure(out / "paths_start_positions.png", cfg, panels, labels.get("robustness"), title)
-    if "obstacles" in trajectories:
-        shifts = shift_names(cfg.evaluation.obstacle_shift_m)
-        panels = [(f"{name}: {SHIFT_WORDS[name[:2]] if name != 'original' else 'in place'}",
-                   make_world(cfg.env, obstacle_shift=shifts[name]), paths)
-                  for name, paths in trajectories["obstacles"]]  # fmt: skip
+    if plotted.obstacles:
+        words = lambda name: SHIFT_WORDS[name[:2]] if name != "original" else "in place"  # noqa: E731
+        panels = [(f"{p.name}: {words(p.name)}", p.world, p.paths) for p in plotted.obstacles]
         title = "Robustness: obstacles moved (the fittest tested controller)\n"
         title += "in the paper's Webots axes, X is our y (up) and Z our -x (left)"
         _paths_figure(out / "paths_obstacles.png", cfg, panels, labels.get("robustness"), title)
-    if "moving_source" in trajectories:
+    if plotted.moving_source is not None:
         moving = moving_source_config(cfg)
-        panels = [("", make_world(moving.env, obstacles=False), trajectories["moving_source"])]
+        panels = [("", plotted.moving_source.world, plotted.moving_source.paths)]
         title = f"Robustness: a source that moves every {moving.env.arena.source_period_s:g} s"
         _paths_figure(out / "paths_moving_source.png", moving, panels, labels.get("moving_source"), title)
 
@@ -292,8 +290,8 @@ def _paths_figure(path: Path, cfg: ExperimentConfig, panels: list, labels=None, 
     plots.save(plots.paths_figure(panels, cfg.env, labels, title), path)
 
 
-def write_report(out: Path, summary: dict, trajectories: dict, cfg: ExperimentConfig) -> None:
-    write_plots(out, summary, trajectories, cfg)
+def write_report(out: Path, summary: dict, plotted: PlottedPaths, cfg: ExperimentConfig) -> None:
+    write_plots(out, summary, plotted, cfg)
     plot_tested_sets(out, summary)
     sections = [header_section(summary, cfg), front_section(summary), tests_section(summary)]
     if summary.get("readings"):
