@@ -19,6 +19,10 @@ COMMANDS = {  # sub-command -> (module, what it does)
     "heldout": ("mjx_khepera.cli.heldout", "the paper's tables on held-out seeds with 95 % intervals"),
     "sanity": ("mjx_khepera.cli.sanity", "random-genome episodes checked for NaN, divergence and penetration"),
     "bench": ("mjx_khepera.cli.benchmark", "robot-steps per second on MJX, XLA:CPU and MuJoCo C"),
+    "levers": (
+        "mjx_khepera.cli.levers",
+        "a generation's time by scan_unroll, generations_per_call, command buffers",
+    ),
     "zdt": ("pde.benchmarks", "PDE, NSGA-II or pymoo's NSGA2 on a ZDT problem (the pde library alone)"),
 }
 
