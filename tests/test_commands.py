@@ -13,7 +13,10 @@ import pytest
 from mjx_khepera.cli import COMMANDS, main
 
 ROOT = Path(__file__).parents[1]
-OLD_FORMS = {name: f"mjx_khepera.{name}" for name in COMMANDS if name not in ("zdt",)} | {"zdt": "pde.benchmarks"}
+OLD_FORMS = {name: f"mjx_khepera.{name}" for name in COMMANDS} | {
+    "levers": "mjx_khepera.bench.levers",
+    "zdt": "pde.benchmarks",
+}
 
 
 @pytest.mark.parametrize("name", sorted(COMMANDS))
