@@ -241,8 +241,8 @@ class ValidityConfig:
     max_diverged_fraction: float = 0.01  # of the evolution's member evaluations, and of the test episodes
     # m: the deepest the body may go into a wall or obstacle in the recorded test paths (python -m
     # mjx_khepera.sanity's bound). Webots' averaged pushes leave a robot driving into a corner up to one step's
-    # advance inside each wall: 10 rad/s x 7.5 mm x 32 ms x 1.1 (slip) = 2.6 mm (2.2-2.6 mm measured,
-    # tests/sim/test_kinematics.py); deeper means a robot going through a box.
+    # advance inside each wall: 10 rad/s x 8 mm (the 2006 world's wheel) x 32 ms x 1.1 (slip) = 2.8 mm (2.7-2.8 mm
+    # the deepest in the committed paper runs); deeper means a robot going through a box.
     max_penetration_m: float = 0.003
     min_test_episodes: int = 1  # a rate over no episode means nothing
 

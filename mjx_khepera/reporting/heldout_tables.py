@@ -29,12 +29,17 @@ TITLES = {
 
 
 def held_out_protocol(folder: str, summary: dict) -> None:
-    """A folder may stand in a held-out table: its seeds held out, its readings and controllers.csv there."""
+    """A folder may stand in a held-out table: its seeds held out, its readings and controllers.csv there, and its
+    run valid (`summary.json`'s `validity`: no diverged share or penetration beyond the config's bounds)."""
     seeds = summary.get("protocol", {}).get("seeds")
     if seeds != "held-out":
         raise ConfigError(f"{folder}: its seeds are {seeds or 'unrecorded'}, not held-out")
     if "readings" not in summary or not (Path(folder) / "controllers.csv").is_file():
         raise ConfigError(f"{folder}: no readings or controllers.csv (made by an earlier version?)")
+    validity = summary.get("validity", {})
+    if not validity.get("valid", False):  # a run its own checks reject is never pooled into a table
+        reasons = "; ".join(validity.get("reasons", [])) or "no validity recorded"
+        raise ConfigError(f"{folder}: the run failed its validity checks ({reasons})")
 
 
 def load_runs(folders: list[str]) -> dict[str, list[tuple[dict, list[dict]]]]:

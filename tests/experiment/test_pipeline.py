@@ -112,6 +112,21 @@ def test_heldout_table_refuses_selection_seeds(smoke, tmp_path):
     assert not (tmp_path / "h.md").exists()
 
 
+def test_heldout_table_refuses_an_invalid_run(smoke, tmp_path):
+    import shutil
+
+    from mjx_khepera.cli.heldout import main
+
+    _, out, summary = smoke
+    folder = tmp_path / "invalid"
+    shutil.copytree(out, folder)
+    rejected = {"valid": False, "reasons": ["a robot went 3.2 mm into a wall or obstacle"]}
+    relabelled = {**summary, "protocol": {**summary["protocol"], "seeds": "held-out"}, "validity": rejected}
+    (folder / "summary.json").write_text(json.dumps(relabelled))
+    assert main([str(folder), "--out", str(tmp_path / "h.md")]) == 2
+    assert not (tmp_path / "h.md").exists()
+
+
 def test_the_paper_report_gathers_the_experiments_tables(smoke, tmp_path):
     from mjx_khepera.reporting.paper_report import write_paper_report
 
