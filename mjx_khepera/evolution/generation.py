@@ -115,8 +115,9 @@ def init_population(key: jax.Array, cfg: ExperimentConfig) -> pde.MaskedNetwork:
     return population._replace(hidden_mask=masks)
 
 
-def init_evolution(cfg: ExperimentConfig) -> Evolution:
-    """Every repeat's random initial population (paper step 2.0), not yet evaluated."""
+def init_evolution(cfg: ExperimentConfig, params=None) -> Evolution:
+    """Every repeat's random initial population (paper step 2.0), not yet evaluated. params: the algorithm's
+    params of every repeat (`RunSettings.algorithm`), computed from cfg when not given."""
     keys = jnp.stack([jax.random.key(s) for s in run_seeds(cfg)])
     algorithm = algorithm_of(cfg).algorithm
 
@@ -126,7 +127,7 @@ def init_evolution(cfg: ExperimentConfig) -> Evolution:
         nan = jnp.full((cfg.optimiser.population, 2), jnp.nan, jnp.float32)  # strongly typed: one compile
         return Evolution(k_run, population, population, nan, jnp.int32(0), state)
 
-    return jax.vmap(one)(keys, run_settings(cfg).algorithm)
+    return jax.vmap(one)(keys, run_settings(cfg).algorithm if params is None else params)
 
 
 def make_generation(cfg: ExperimentConfig):

@@ -21,7 +21,7 @@ from mjx_khepera.config.experiment_config import TEST_SEED_OFFSET
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.evolution.generation import generation_of, init_evolution, make_generations
-from mjx_khepera.evolution.settings import run_seeds, run_settings
+from mjx_khepera.evolution.settings import RunSettings, run_seeds, run_settings
 from mjx_khepera.experiment import assess, budget, compiles, outdir, records
 from mjx_khepera.experiment.interrupt import Interrupted, deferred_interrupts
 from mjx_khepera.experiment.outdir import CHECKPOINT
@@ -33,7 +33,9 @@ from mjx_khepera.reporting.comparison import sweep_section
 from mjx_khepera.sim.arena import mjx_model
 
 
-def evolve_all(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int | None, bar: Progress):
+def evolve_all(
+    cfg: ExperimentConfig, settings: RunSettings, out: Path, resume: bool, stop_after: int | None, bar: Progress
+):
     """The generation loop with checkpoints. Returns the final Evolution, its log rows and timings. Each device call
     runs up to `optimiser.generations_per_call` generations (fewer to end at `total` or `stop_after`); checkpoints
     and the log are written after the call in which a multiple of `output.checkpoint_every` is reached."""
@@ -42,8 +44,8 @@ def evolve_all(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int |
     if resume:
         evolution, log_rows = checkpoint.load_checkpoint(out / CHECKPOINT, cfg)
     else:
-        evolution, log_rows = init_evolution(cfg), []
-    generations, settings = make_generations(cfg), run_settings(cfg)
+        evolution, log_rows = init_evolution(cfg, settings.algorithm), []
+    generations = make_generations(cfg)
     done, total, every = generation_of(evolution), cfg.optimiser.generations, cfg.output.checkpoint_every
     t1, calls = time.perf_counter(), []  # (seconds, generations) of each call
     if done < total:
@@ -104,14 +106,15 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
     write_json(out / "config.json", to_dict(cfg))
     compiles.listen()
     compiled_before = compiles.snapshot()
-    warming = precompile_tests(cfg)
-    evolution, log_rows, timing = evolve_all(cfg, out, resume, stop_after, bar)
+    model, settings = mjx_model(cfg.env), run_settings(cfg)  # computed once, passed to each phase
+    warming = precompile_tests(cfg, model, settings)
+    evolution, log_rows, timing = evolve_all(cfg, settings, out, resume, stop_after, bar)
     population, objectives = algorithm_of(cfg).population_of(evolution.state, evolution.evaluated, evolution.objectives)
     final = (population, np.asarray(objectives))  # the run's population: NSGA-II's survivors, not its offspring
     controllers = assess.pareto_controllers(*final)
     t_tests = time.perf_counter()
     bar.phase("testing every final controller (the paper's Tables 4-8, under each reading)")
-    key, model, settings = jax.random.key(cfg.seed + TEST_SEED_OFFSET), mjx_model(cfg.env), run_settings(cfg)
+    key = jax.random.key(cfg.seed + TEST_SEED_OFFSET)
     warming.join()
     tested = assess.assess(key, model, *final, settings, cfg)
     timing["tests_s"] = time.perf_counter() - t_tests
@@ -141,16 +144,16 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
     return clean(summary)
 
 
-def precompile_tests(cfg: ExperimentConfig) -> threading.Thread:
+def precompile_tests(cfg: ExperimentConfig, model, settings: RunSettings) -> threading.Thread:
     """Compile the tests' programs in a thread while the evolution runs (their batch's shape is known from the
     start: every final member is tested), so the tests start at once. A failure there is left to the tests
     themselves, which compile again and report it."""
-    shapes = jax.eval_shape(lambda: init_evolution(cfg).population)
+    shapes = jax.eval_shape(lambda: init_evolution(cfg, settings.algorithm).population)
     population = jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
 
     def compile_quietly() -> None:
         try:
-            assess.precompile(mjx_model(cfg.env), population, run_settings(cfg), cfg)
+            assess.precompile(model, population, settings, cfg)
         except Exception:  # noqa: BLE001  (the tests' own call raises it where it matters)
             pass
 
