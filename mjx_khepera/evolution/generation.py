@@ -153,14 +153,19 @@ def _generation_body(env_static: EnvConfig, algorithm_name: str, devices: int):
     return generation
 
 
+def _on_devices(call, devices: int):
+    """`call(e, settings, *rest)` with the Evolution and RunSettings put on every device of the mesh first (the
+    small PDE state lives on every device); `call` itself on one device."""
+    mesh = device_mesh(devices)
+    if mesh is None:
+        return call
+    replicated = NamedSharding(mesh, PartitionSpec())
+    return lambda e, settings, *rest: call(*jax.device_put((e, settings), replicated), *rest)
+
+
 @functools.lru_cache(maxsize=8)
 def _generation(env_static: EnvConfig, algorithm_name: str, devices: int):
-    mesh = device_mesh(devices)
-    generation = jax.jit(_generation_body(env_static, algorithm_name, devices))
-    if mesh is None:
-        return generation
-    replicated = NamedSharding(mesh, PartitionSpec())  # the small PDE state lives on every device
-    return lambda e, settings: generation(*jax.device_put((e, settings), replicated))
+    return _on_devices(jax.jit(_generation_body(env_static, algorithm_name, devices)), devices)
 
 
 def make_generations(cfg: ExperimentConfig):
@@ -202,11 +207,8 @@ def _generations(env_static: EnvConfig, algorithm_name: str, devices: int, k: in
         e, (objectives, history) = jax.lax.scan(body, e, jnp.arange(k))
         return e, objectives, history
 
-    mesh = device_mesh(devices)
-    if mesh is None:
-        return lambda e, settings, count=k: generations(e, settings, jnp.int32(count))
-    replicated = NamedSharding(mesh, PartitionSpec())
-    return lambda e, settings, count=k: generations(*jax.device_put((e, settings), replicated), jnp.int32(count))
+    placed = _on_devices(generations, devices)
+    return lambda e, settings, count=k: placed(e, settings, jnp.int32(count))
 
 
 def generation_of(evolution: Evolution) -> int:
