@@ -1,7 +1,7 @@
 """mjx-khepera sanity (python -m mjx_khepera.sanity): many random-genome episodes in every start pose and obstacle
 variant, checked for NaN, divergence and wall penetration (mjx_khepera.experiment.random_episodes). The full check
 (10 000 episodes x 60 s) is a command, not a test. Prints the result as JSON (`passed`, and the bound the
-penetration was held to: `penetration_bound_m`, the config's validity.max_penetration_m); exit code 0 when every
+penetration was held to: `penetration_bound_m`, validity.max_penetration_steps steps' advance); exit code 0 when every
 check passes, 1 when one fails (or a file-system fault), 2 for a bad input, 130 interrupted."""
 
 from __future__ import annotations

@@ -109,7 +109,11 @@ LEGACY_PARAMS = {
 
 def migrate(data: dict) -> dict:
     """Plain config data with every flat optimiser key of earlier configs (and of sweep entries, as
-    "optimiser.KEY") moved under optimiser.params, as the algorithm's field."""
+    "optimiser.KEY") moved under optimiser.params, as the algorithm's field, and without earlier configs' fixed
+    validity.max_penetration_m (3 mm; the bound is now validity.max_penetration_steps of the run's drive)."""
+    validity = data.get("validity")
+    if isinstance(validity, dict) and "max_penetration_m" in validity:
+        data = {**data, "validity": {k: v for k, v in validity.items() if k != "max_penetration_m"}}
     optimiser = data.get("optimiser")
     if not isinstance(optimiser, dict):
         return data
@@ -239,16 +243,20 @@ class ValidityConfig:
     report.md) and `python -m mjx_khepera.run` exits with code 3."""
 
     max_diverged_fraction: float = 0.01  # of the evolution's member evaluations, and of the test episodes
-    # m: the deepest the body may go into a wall or obstacle in the recorded test paths (python -m
-    # mjx_khepera.sanity's bound). Webots' averaged pushes leave a robot driving into a corner up to one step's
-    # advance inside each wall: 10 rad/s x 8 mm (the 2006 world's wheel) x 32 ms x 1.1 (slip) = 2.8 mm (2.7-2.8 mm
-    # the deepest in the committed paper runs); deeper means a robot going through a box.
-    max_penetration_m: float = 0.003
+    # How deep the body may go into a wall or obstacle in the recorded test paths (and in python -m
+    # mjx_khepera.sanity), in steps' advances (`step_advance_m`: 2.8 mm at the 2006 world's drive). Webots moves a
+    # kinematic robot once a step by the average of its contacts' pushes, so a robot driving into a corner settles
+    # up to one advance inside each wall (tests/sim/test_kinematics.py). Measured, the second: a robot held by the
+    # wedge rule at the mouth of a gap narrower than its body sits up to one advance inside the obstacle's corner,
+    # whose push alone then moves it diagonally into the wall beside it, a contact the one pass does not see: 3.24 mm
+    # into the south wall at Table 7's X-0.05 gap (results/heldout.md). Two advances allow both; a robot going
+    # through a box is a body radius (28.5 mm) deep.
+    max_penetration_steps: float = 2.0
     min_test_episodes: int = 1  # a rate over no episode means nothing
 
     def validate(self, path: str) -> None:
         in_range(self.max_diverged_fraction, 0.0, 1.0, f"{path}.max_diverged_fraction")
-        non_negative(self.max_penetration_m, f"{path}.max_penetration_m")
+        non_negative(self.max_penetration_steps, f"{path}.max_penetration_steps")
         if isinstance(self.min_test_episodes, bool) or self.min_test_episodes < 0:
             raise ConfigError(f"{path}.min_test_episodes: must be >= 0")
 
@@ -421,3 +429,14 @@ def variants(cfg: ExperimentConfig) -> list[ExperimentConfig]:
         except ConfigError as error:
             raise ConfigError(f"config.sweep[{i}]: {error}") from None
     return out
+
+
+def step_advance_m(env: EnvConfig) -> float:
+    """m: the farthest one physics step moves the robot: max wheel speed x wheel radius x time step x (1 + slip)."""
+    robot = env.robot
+    return robot.max_wheel_speed * robot.wheel_radius * env.sim.timestep * (1.0 + robot.slip_noise)
+
+
+def penetration_bound_m(cfg: ExperimentConfig) -> float:
+    """m: validity.max_penetration_steps advances at the fastest drive of the run (of its sweep's variants)."""
+    return cfg.validity.max_penetration_steps * max(step_advance_m(v.env) for v in variants(cfg))

@@ -30,6 +30,7 @@ from mjx_khepera.files import clean, write_json
 from mjx_khepera.provenance import provenance
 from mjx_khepera.reporting import report
 from mjx_khepera.reporting.comparison import sweep_section
+from mjx_khepera.reporting.validity import validity
 from mjx_khepera.sim.arena import mjx_model
 
 
@@ -171,26 +172,6 @@ def protocol(seeds: list[int]) -> dict:
         "selection_seeds": [0, HELD_OUT_FROM - 1],
         "run_seeds": seeds,
     }
-
-
-def validity(summary: dict, cfg: ExperimentConfig) -> dict:
-    """Whether the run means anything (`cfg.validity`): enough test episodes, few diverged worlds, no robot deep
-    in a wall. Every failed check is a reason."""
-    v, checks, o = cfg.validity, summary["checks"], cfg.optimiser
-    evaluations = o.generations * o.population * len(summary["evolution"]["runs"])
-    diverged = summary["diverged"]["evolution_member_evaluations"] / max(evaluations, 1)
-    tested, diverged_tests = checks["test_episodes"], checks["diverged_test_episodes"] / max(checks["test_episodes"], 1)
-    reasons = []
-    if tested < v.min_test_episodes:
-        reasons.append(f"{tested} test episodes, fewer than validity.min_test_episodes = {v.min_test_episodes}")
-    for what, fraction in (("evolution's member evaluations", diverged), ("test episodes", diverged_tests)):
-        if fraction > v.max_diverged_fraction:
-            reasons.append(f"{100 * fraction:.1f} % of the {what} diverged (validity.max_diverged_fraction "
-                           f"{100 * v.max_diverged_fraction:g} %)")  # fmt: skip
-    if checks["max_penetration_m"] > v.max_penetration_m:
-        reasons.append(f"a robot went {checks['max_penetration_m'] * 1000:.1f} mm into a wall or obstacle "
-                       f"(validity.max_penetration_m {v.max_penetration_m * 1000:g} mm)")  # fmt: skip
-    return {"valid": not reasons, "reasons": reasons}
 
 
 def device_name() -> str:

@@ -11,6 +11,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_khepera.config import shift_names
+from mjx_khepera.config.experiment_config import penetration_bound_m
 from mjx_khepera.control.network import NUM_OUTPUTS
 from mjx_khepera.episode.rollout import make_evaluator
 from mjx_khepera.experiment import load_experiment
@@ -33,7 +34,7 @@ def sanity_check(
     config: str | None, episodes: int, episode_s: float, seed: int, progress: Progress | None = None
 ) -> dict:
     """The check's result; `passed`: no non-finite fitness, no diverged world, and the deepest penetration below
-    the config's validity.max_penetration_m (`penetration_bound_m`)."""
+    the config's bound (`penetration_bound_m`: validity.max_penetration_steps steps' advance)."""
     progress = progress or Progress(0, enabled=False)
     cfg = load_experiment(config, [f"env.sim.episode_s={episode_s}"])
     env = cfg.env
@@ -54,7 +55,7 @@ def sanity_check(
     gaps = path_clearance(paths[..., :2], np.asarray(batch.obstacle_xy), env.arena).min(-1)  # per episode
     progress.phase(f"checked in {seconds:.1f} s")
     radius = env.robot.body_radius
-    penetration, bound = deepest_penetration(gaps, radius), cfg.validity.max_penetration_m
+    penetration, bound = deepest_penetration(gaps, radius), penetration_bound_m(cfg)
     non_finite, diverged = int((~np.isfinite(np.asarray(stats.fitness))).sum()), int(np.asarray(stats.diverged).sum())
     return {
         "passed": non_finite == 0 and diverged == 0 and penetration < bound,

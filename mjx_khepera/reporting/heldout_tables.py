@@ -15,9 +15,11 @@ import json
 from pathlib import Path
 
 from mjx_khepera.config import ConfigError
+from mjx_khepera.config.experiment_config import with_defaults
 from mjx_khepera.files import write_json, write_text
 from mjx_khepera.reporting import published
 from mjx_khepera.reporting.tables import bootstrap_interval, markdown_table, spread
+from mjx_khepera.reporting.validity import validity
 
 FAMILIES = ("start_positions", "obstacles", "moving_source")
 TITLES = {
@@ -30,16 +32,16 @@ TITLES = {
 
 def held_out_protocol(folder: str, summary: dict) -> None:
     """A folder may stand in a held-out table: its seeds held out, its readings and controllers.csv there, and its
-    run valid (`summary.json`'s `validity`: no diverged share or penetration beyond the config's bounds)."""
+    run valid: its recorded checks judged by the current validity rule (`reporting.validity`; summary.json's own
+    `validity` is the verdict of the version that made it)."""
     seeds = summary.get("protocol", {}).get("seeds")
     if seeds != "held-out":
         raise ConfigError(f"{folder}: its seeds are {seeds or 'unrecorded'}, not held-out")
     if "readings" not in summary or not (Path(folder) / "controllers.csv").is_file():
         raise ConfigError(f"{folder}: no readings or controllers.csv (made by an earlier version?)")
-    validity = summary.get("validity", {})
-    if not validity.get("valid", False):  # a run its own checks reject is never pooled into a table
-        reasons = "; ".join(validity.get("reasons", [])) or "no validity recorded"
-        raise ConfigError(f"{folder}: the run failed its validity checks ({reasons})")
+    verdict = validity(summary, with_defaults(summary["config"]))
+    if not verdict["valid"]:  # a run its checks reject is never pooled into a table
+        raise ConfigError(f"{folder}: the run failed its validity checks ({'; '.join(verdict['reasons'])})")
 
 
 def load_runs(folders: list[str]) -> dict[str, list[tuple[dict, list[dict]]]]:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import pde
-from analysis import phototaxis_misses, rf_start_poses
+from analysis import deepest_penetration, phototaxis_misses, rf_start_poses
 from mjx_khepera.config import to_dict
 from mjx_khepera.experiment import assess, load_experiment, records
 from mjx_khepera.files import write_json
@@ -43,3 +43,12 @@ def test_a_study_prints_its_table_for_a_run_named_on_the_command_line(study, beh
     assert study.main([str(run), "--episode-s", "1.28", *flags]) == 0
     out = capsys.readouterr().out
     assert "controllers" in out and ("CO:" in out if study is rf_start_poses else "| 0.15 |" in out), out
+
+
+@pytest.mark.slow  # one compile of the tests' evaluator
+def test_deepest_penetration_lists_the_deepest_recorded_poses(key, tmp_path, capsys):
+    run = fake_run(tmp_path / "run", "phototaxis", key)
+    assert deepest_penetration.main([str(run), "--episode-s", "0.64", "--top", "3"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("824 episodes of 8 controllers") and lines[1].startswith("| mm | world |")
+    assert len(lines) == 2 + 1 + 3 and all(line.count("|") == 7 for line in lines[1:])

@@ -112,19 +112,28 @@ def test_heldout_table_refuses_selection_seeds(smoke, tmp_path):
     assert not (tmp_path / "h.md").exists()
 
 
-def test_heldout_table_refuses_an_invalid_run(smoke, tmp_path):
+def test_heldout_table_judges_each_run_by_its_recorded_checks(smoke, tmp_path, capsys):
+    """A run deeper in a wall than the current bound is refused, whatever its summary.json says; one that an
+    earlier bound rejected (3 mm, fixed) but the current one allows (two steps' advance, 5.6 mm) is pooled."""
     import shutil
 
     from mjx_khepera.cli.heldout import main
 
     _, out, summary = smoke
-    folder = tmp_path / "invalid"
-    shutil.copytree(out, folder)
-    rejected = {"valid": False, "reasons": ["a robot went 3.2 mm into a wall or obstacle"]}
-    relabelled = {**summary, "protocol": {**summary["protocol"], "seeds": "held-out"}, "validity": rejected}
-    (folder / "summary.json").write_text(json.dumps(relabelled))
-    assert main([str(folder), "--out", str(tmp_path / "h.md")]) == 2
-    assert not (tmp_path / "h.md").exists()
+    for name, depth, earlier in (
+        ("deep", 6.0e-3, {"valid": True, "reasons": []}),
+        ("earlier_bound", 3.2e-3, {"valid": False, "reasons": ["3.2 mm (3 mm allowed)"]}),
+    ):
+        folder = tmp_path / name
+        shutil.copytree(out, folder)
+        checks = {**summary["checks"], "max_penetration_m": depth}
+        relabelled = {**summary, "protocol": {**summary["protocol"], "seeds": "held-out"}, "validity": earlier,
+                      "checks": checks}  # fmt: skip
+        (folder / "summary.json").write_text(json.dumps(relabelled))
+    assert main([str(tmp_path / "deep"), "--out", str(tmp_path / "h.md")]) == 2
+    assert "6.00 mm into a wall" in capsys.readouterr().err and not (tmp_path / "h.md").exists()
+    assert main([str(tmp_path / "earlier_bound"), "--out", str(tmp_path / "h.md")]) == 0
+    assert (tmp_path / "h.md").is_file()
 
 
 def test_the_paper_report_gathers_the_experiments_tables(smoke, tmp_path):
@@ -242,7 +251,7 @@ def test_kill_9_then_resume_gives_the_uninterrupted_result(smoke, tmp_path):
 
 def test_validity_is_reported(smoke):
     _, out, summary = smoke
-    assert summary["validity"] == {"valid": True, "reasons": []}
+    assert summary["validity"] == {"valid": True, "reasons": [], "penetration_bound_m": pytest.approx(5.632e-3)}
     assert summary["checks"]["max_penetration_m"] < 2e-3 and summary["checks"]["test_episodes"] > 0
     assert "INVALID" not in (out / "report.md").read_text()
 
@@ -250,10 +259,10 @@ def test_validity_is_reported(smoke):
 def test_a_run_that_tested_too_little_or_diverged_is_invalid(smoke):
     import dataclasses
 
-    from mjx_khepera.experiment.pipeline import validity
+    from mjx_khepera.reporting.validity import validity
 
     cfg, _, summary = smoke
-    strict = dataclasses.replace(cfg.validity, min_test_episodes=10**6, max_penetration_m=0.0)
+    strict = dataclasses.replace(cfg.validity, min_test_episodes=10**6, max_penetration_steps=0.0)
     broken = {**summary, "diverged": {"evolution_member_evaluations": 10**6}}
     verdict = validity(broken, dataclasses.replace(cfg, validity=strict))
     assert not verdict["valid"]

@@ -20,8 +20,9 @@ def test_sanity_reports_passed_and_its_bound(tmp_path, capsys):
     captured = capsys.readouterr()
     result = json.loads(out.read_text())
     assert result == json.loads(captured.out)
-    assert result["passed"] is (code == 0) and result["penetration_bound_m"] == 0.003
-    assert result["passed"] == (result["diverged"] == 0 and result["max_penetration_m"] < 0.003)
+    bound = result["penetration_bound_m"]
+    assert result["passed"] is (code == 0) and bound == pytest.approx(2 * 10 * 0.008 * 0.032 * 1.1)  # two steps
+    assert result["passed"] == (result["diverged"] == 0 and result["max_penetration_m"] < bound)
     assert "random-genome episodes" in captured.err and "checked in" in captured.err
 
 

@@ -144,9 +144,8 @@ def test_slide_walls_do_not_let_the_robot_squeeze_through_a_gap_narrower_than_it
 @pytest.mark.parametrize("heading_deg", [10.0, 45.0, 80.0])
 def test_a_robot_pressing_into_a_corner_stays_within_one_step_of_its_walls(heading_deg):
     """Webots averages the two walls' pushes, so a robot driving into a corner settles inside both walls by up
-    to one step's advance (slip included), which validity.max_penetration_m allows, and no deeper however long
-    it pushes."""
-    from mjx_khepera.config.experiment_config import ValidityConfig
+    to one step's advance (slip included), and no deeper however long it pushes."""
+    from mjx_khepera.config.experiment_config import step_advance_m
 
     cfg = small_env(episode_s=0.064, noise=True, wall_contact="slide")
     model, params = mjx.put_model(compile_model(cfg)), model_params(cfg)
@@ -160,7 +159,35 @@ def test_a_robot_pressing_into_a_corner_stays_within_one_step_of_its_walls(headi
         path.append(np.asarray(env.pose(state))[:2])
     depth = cfg.robot.body_radius - box_clearance(np.array(path), boxes).min()
     one_step = 10.0 * cfg.robot.wheel_radius * 0.032 * 1.1  # max wheel speed x radius x dt x (1 + slip)
-    assert 0.5e-3 < depth <= one_step <= ValidityConfig().max_penetration_m
+    assert step_advance_m(cfg) == pytest.approx(one_step)
+    assert 0.5e-3 < depth <= one_step
+
+
+def test_a_robot_held_at_a_narrow_gap_is_pushed_into_the_wall_beside_it_by_less_than_two_steps():
+    """Held by the wedge rule at the mouth of Table 7's 50 mm gap (X-0.05), 2.5 mm inside the obstacle's corner
+    and touching the wall, a robot turned a little north moves off the wall; the corner's push alone (the one
+    pass sees no wall contact) then sends it diagonally into the wall, deeper than a step's advance, where the
+    wedge rule holds it. validity.max_penetration_steps (2) allows this; a robot going through a box would not be."""
+    from mjx_khepera.config.experiment_config import ExperimentConfig, ValidityConfig, step_advance_m
+
+    cfg = small_env(episode_s=0.064, noise=False, wall_contact="slide")
+    model, params = mjx.put_model(compile_model(cfg)), model_params(cfg)
+    world = jax.tree.map(jnp.asarray, make_world(cfg, start="CO", obstacle_shift=(0.0, -0.05)))
+    boxes = arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
+    corner, radius = np.array([0.175, -0.45]), cfg.robot.body_radius  # the shifted obstacle's south-west corner
+    y = -0.5 + radius  # touching the south wall
+    x = corner[0] - np.sqrt((radius - 2.5e-3) ** 2 - (corner[1] - y) ** 2)
+    step = jax.jit(functools.partial(env.step, cfg=static_part(cfg)))
+    state = env.reset(jax.random.key(0), model, world, params.task.success_radius, cfg)
+    state, path = state._replace(data=state.data.replace(qpos=jnp.array([x, y, 0.1]))), []
+    for _ in range(30):
+        state, _ = step(jax.random.key(1), model, state, jnp.ones(2), params.world)
+        path.append(np.asarray(env.pose(state))[:2])
+    wall_depth = radius - (np.array(path)[:, 1] + 0.5)
+    advance = 10.0 * cfg.robot.wheel_radius * 0.032  # no slip here
+    assert wall_depth[0] > advance and np.ptp(wall_depth) < 1e-6  # deeper than a step at once, then held
+    assert radius - box_clearance(np.array(path), boxes).min() <= 2 * step_advance_m(cfg)
+    assert ValidityConfig().max_penetration_steps == 2.0 and ExperimentConfig().validity == ValidityConfig()
 
 
 def test_wedged_means_two_pushes_against_each_other():
