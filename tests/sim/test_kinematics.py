@@ -73,6 +73,12 @@ def test_pose_update_is_webots_midpoint_rule():
                                                   advance * np.sin(heading + half_turn), 2 * half_turn])  # fmt: skip
 
 
+@functools.lru_cache
+def _jitted_step(static: EnvConfig):
+    """env.step jitted once per static config: the tests that share one share its compile."""
+    return jax.jit(functools.partial(env.step, cfg=static))
+
+
 def _pressed(wall_contact: str):
     """A robot 1 mm from the north wall (inner face y = 0.5), heading 45 degrees into it, one control step."""
     cfg = small_env(episode_s=0.064, noise=False, wall_contact=wall_contact)
@@ -80,7 +86,7 @@ def _pressed(wall_contact: str):
     params = model_params(cfg)
     world = jax.tree.map(jnp.asarray, make_world(cfg, start="CO", obstacles=False))
     y = 0.5 - cfg.robot.body_radius - 1e-3
-    step = jax.jit(functools.partial(env.step, cfg=static_part(cfg)))
+    step = _jitted_step(static_part(cfg))
 
     def run(command, heading=np.pi / 4, steps=10):
         state = env.reset(jax.random.key(0), model, world, params.task.success_radius, cfg)
@@ -125,7 +131,7 @@ def test_slide_walls_do_not_let_the_robot_squeeze_through_a_gap_narrower_than_it
     model, params = mjx.put_model(compile_model(cfg)), model_params(cfg)
     world = jax.tree.map(jnp.asarray, make_world(cfg, start="CO", obstacle_shift=(0.0, -0.05)))
     boxes = arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
-    step = jax.jit(functools.partial(env.step, cfg=static_part(cfg)))
+    step = _jitted_step(static_part(cfg))
     state = env.reset(jax.random.key(0), model, world, params.task.success_radius, cfg)
     start = jnp.array([0.1, -0.5 + cfg.robot.body_radius, 0.0])  # on the south wall, heading east into the gap
     state, path = state._replace(data=state.data.replace(qpos=start)), []
@@ -151,7 +157,7 @@ def test_a_robot_pressing_into_a_corner_stays_within_one_step_of_its_walls(headi
     model, params = mjx.put_model(compile_model(cfg)), model_params(cfg)
     world = jax.tree.map(jnp.asarray, make_world(cfg, start="CO", obstacles=False))
     boxes = arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
-    step = jax.jit(functools.partial(env.step, cfg=static_part(cfg)))
+    step = _jitted_step(static_part(cfg))
     state = env.reset(jax.random.key(0), model, world, params.task.success_radius, cfg)
     state, path = state._replace(data=state.data.replace(qpos=jnp.array([0.46, 0.46, np.radians(heading_deg)]))), []
     for k in jax.random.split(jax.random.key(2), 60):
@@ -177,7 +183,7 @@ def test_a_robot_held_at_a_narrow_gap_is_pushed_into_the_wall_beside_it_by_less_
     corner, radius = np.array([0.175, -0.45]), cfg.robot.body_radius  # the shifted obstacle's south-west corner
     y = -0.5 + radius  # touching the south wall
     x = corner[0] - np.sqrt((radius - 2.5e-3) ** 2 - (corner[1] - y) ** 2)
-    step = jax.jit(functools.partial(env.step, cfg=static_part(cfg)))
+    step = _jitted_step(static_part(cfg))
     state = env.reset(jax.random.key(0), model, world, params.task.success_radius, cfg)
     state, path = state._replace(data=state.data.replace(qpos=jnp.array([x, y, 0.1]))), []
     for _ in range(30):
