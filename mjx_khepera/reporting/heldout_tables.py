@@ -37,8 +37,8 @@ def held_out_protocol(folder: str, summary: dict) -> None:
     seeds = summary.get("protocol", {}).get("seeds")
     if seeds != "held-out":
         raise ConfigError(f"{folder}: its seeds are {seeds or 'unrecorded'}, not held-out")
-    if "readings" not in summary or not (Path(folder) / "controllers.csv").is_file():
-        raise ConfigError(f"{folder}: no readings or controllers.csv (made by an earlier version?)")
+    if "readings" not in summary or "config" not in summary or not (Path(folder) / "controllers.csv").is_file():
+        raise ConfigError(f"{folder}: no readings, config or controllers.csv (made by an earlier version?)")
     verdict = validity(summary, with_defaults(summary["config"]))
     if not verdict["valid"]:  # a run its checks reject is never pooled into a table
         raise ConfigError(f"{folder}: the run failed its validity checks ({'; '.join(verdict['reasons'])})")
