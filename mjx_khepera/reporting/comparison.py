@@ -3,11 +3,14 @@
 One row per (behaviour, algorithm): test success rate (the run's headline reading of the tested set) with its 95 %
 bootstrap interval over the repeats and the seeds it stands on (held-out or selection), time taken with its spread
 over the repeats (mean, standard deviation, min-max), the hidden units of each repeat's fittest controller,
-robustness averages, the evaluations spent and the wall time. Writes a Markdown table (and JSON beside it).
+robustness averages, the hypervolume of each repeat's population after a quarter, half and all of its generations
+(mean over the repeats, from generations.csv; every algorithm's on the same reference point, so at equal
+evaluations they compare), the evaluations spent and the wall time. Writes a Markdown table (and JSON beside it).
 """
 
 from __future__ import annotations
 
+import csv
 import json
 import sys
 from pathlib import Path
@@ -55,6 +58,19 @@ def row(summary: dict) -> dict:
         "settings": {k: o[k] for k in LEGACY_SETTINGS if k in o} | o.get("params", {}),
         "episode_s": cfg["env"]["sim"]["episode_s"],
     }
+
+
+def hypervolume_at(folder: Path) -> dict[int, float]:
+    """Mean over repeats of the population's hypervolume after a quarter, half and all of the run's generations
+    (generations.csv; none without a log), by generation."""
+    path = Path(folder) / "generations.csv"
+    if not path.is_file():
+        return {}
+    with open(path, newline="") as f:
+        rows = [(int(r["generation"]), float(r["hypervolume"])) for r in csv.DictReader(f) if r["hypervolume"]]
+    last = max((g for g, _ in rows), default=0)
+    marks = sorted({max(1, last // 4), max(1, last // 2), last}) if last else []
+    return {g: sum(v for h, v in rows if h == g) / sum(h == g for h, _ in rows) for g in marks}
 
 
 def sweep_section(summary: dict, cfg) -> list[dict]:
@@ -120,6 +136,7 @@ def markdown(rows: list[dict]) -> str:
         "hidden units of each repeat's fittest",
         "global front hidden units",
         "robustness success % (start / obstacles / moving)",
+        "hypervolume at 1/4, 1/2, all of the generations",
         "evaluations",
         "wall s (evolution s)",
         "device",
@@ -141,6 +158,7 @@ def markdown(rows: list[dict]) -> str:
                 _ms(r["fittest_hidden"]),
                 ", ".join(map(str, r["global_front_hidden"])),
                 rob,
+                " / ".join(f"{v:.2f} ({g})" for g, v in r.get("hypervolume_at", {}).items()) or "—",
                 r["evaluations"],
                 f"{r['wall_s']:.0f} ({r['evolution_s']:.0f})",
                 r["device"],
@@ -153,8 +171,8 @@ def _interval(ci) -> str:
     return "—" if ci is None else f"[{ci[0]:.1f}, {ci[1]:.1f}]"
 
 
-def _num(value) -> str:
-    return "—" if value is None else f"{value:.1f}"
+def _num(value, digits: int = 1) -> str:
+    return "—" if value is None else f"{value:.{digits}f}"
 
 
 def compare(runs: list[str], out: str) -> int:
@@ -165,7 +183,7 @@ def compare(runs: list[str], out: str) -> int:
         if not path.is_file():
             print(f"error: {path} not found", file=sys.stderr)
             return 2
-        rows.append({"run": str(folder), **row(json.loads(path.read_text()))})
+        rows.append({"run": str(folder), **row(json.loads(path.read_text())), "hypervolume_at": hypervolume_at(folder)})
     rows.sort(key=lambda r: (r["behaviour"], r["algorithm"] != "pde", r["algorithm"]))
     out = Path(out)
     write_text(out, markdown(rows))

@@ -6,6 +6,7 @@ rollout.make_evaluator are cached per config): the suite pays for one set of com
 
 from __future__ import annotations
 
+import csv
 import json
 import subprocess
 import sys
@@ -221,6 +222,10 @@ def test_compare_table_reads_the_summary(smoke, tmp_path):
     table = json.loads((tmp_path / "cmp.json").read_text())["rows"]
     assert table[0]["algorithm"] == "pde" and table[0]["evaluations"] == 4 * 12 * 2
     assert table[0]["success_rate"]["n"] == 2
+    volumes = table[0]["hypervolume_at"]  # after 1, 2 and 4 of the 4 generations, mean over the 2 repeats
+    with open(out / "generations.csv", newline="") as f:
+        last = [float(r["hypervolume"]) for r in csv.DictReader(f) if r["generation"] == "4"]
+    assert list(volumes) == ["1", "2", "4"] and volumes["4"] == pytest.approx(sum(last) / 2)
     assert "PDE-EMO" in (tmp_path / "cmp.md").read_text()
 
 
