@@ -171,8 +171,8 @@ def _interval(ci) -> str:
     return "—" if ci is None else f"[{ci[0]:.1f}, {ci[1]:.1f}]"
 
 
-def _num(value, digits: int = 1) -> str:
-    return "—" if value is None else f"{value:.{digits}f}"
+def _num(value) -> str:
+    return "—" if value is None else f"{value:.1f}"
 
 
 def compare(runs: list[str], out: str) -> int:
