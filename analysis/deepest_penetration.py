@@ -1,7 +1,8 @@
 """Where a run's robots went deepest into a wall or obstacle: its static tests (Tables 4-7) run again exactly as the
 pipeline ran them (the same key, so the same episodes and recorded paths), and the --top deepest recorded poses
 listed with their world, controller, time, position and the boxes they touch. summary.json's
-`checks.max_penetration_m` is the first row's depth (with the run's own --episode-s and --record-every).
+`checks.max_penetration_m` is the deeper of the first row's depth (at the run's own --episode-s) and the moving
+source's.
 
     python -m analysis.deepest_penetration results/heldout/phototaxis   # 15 min on 2 CPU cores
 """
@@ -12,14 +13,12 @@ import argparse
 import sys
 from pathlib import Path
 
-import jax
 import numpy as np
 
-from mjx_khepera.config.experiment_config import TEST_SEED_OFFSET
 from mjx_khepera.evolution.settings import run_settings
 from mjx_khepera.experiment import assess, load_experiment
 from mjx_khepera.experiment.retest import load_final
-from mjx_khepera.sim.arena import arena_boxes, mjx_model, stack_worlds
+from mjx_khepera.sim.arena import arena_boxes, box_distances, mjx_model, stack_worlds
 
 BOXES = ("north wall", "south wall", "east wall", "west wall")  # arena_boxes' order, then the obstacles
 
@@ -34,9 +33,9 @@ def main(argv: list[str] | None = None) -> int:
     cfg = load_experiment(args.run / "config.json", episode)
     population, objectives = load_final(args.run / "genomes.npz")
     everyone = assess.pick(population, objectives, np.ones(objectives.shape[:2], bool))
-    static_key, _ = jax.random.split(jax.random.key(cfg.seed + TEST_SEED_OFFSET))  # as assess.assess splits it
-    envs = assess.static_environments(cfg)
-    _, paths, world_index = assess.run_trials(static_key, mjx_model(cfg.env), everyone, envs, run_settings(cfg), cfg)
+    envs, _, paths, world_index = assess.static_trials(
+        assess.tests_key(cfg), mjx_model(cfg.env), everyone, run_settings(cfg), cfg
+    )
     obstacles = np.asarray(stack_worlds([e.world for e in envs]).obstacle_xy)[world_index]
     depth = _depths(np.asarray(paths)[..., :2], arena_boxes(np, cfg.env.arena, obstacles), cfg.env.robot.body_radius)
     deepest = depth.max(-1).max(-1)  # (K, N)
@@ -60,8 +59,7 @@ def _depths(points: np.ndarray, boxes: np.ndarray, radius: float) -> np.ndarray:
     """m: how deep the body at each point (K, N, T, 2) is inside each of its world's boxes (N, B, 4): (K, N, T, B)."""
     out = np.empty(points.shape[:3] + boxes.shape[1:2], np.float32)
     for n in range(points.shape[1]):  # a column at a time: the whole batch at once would not fit in memory
-        gap = np.maximum(np.abs(points[:, n, :, None] - boxes[n, :, :2]) - boxes[n, :, 2:], 0.0)
-        out[:, n] = np.maximum(radius - np.sqrt((gap**2).sum(-1)), 0.0)
+        out[:, n] = np.maximum(radius - box_distances(points[:, n], boxes[n]), 0.0)
     return out
 
 

@@ -23,6 +23,7 @@ import numpy as np
 
 import pde
 from mjx_khepera.config import START_SAMPLINGS, ExperimentConfig, moving_source_config, shift_names
+from mjx_khepera.config.experiment_config import TEST_SEED_OFFSET
 from mjx_khepera.episode.rollout import broadcast_batch, device_mesh, make_evaluator, precompile_evaluator
 from mjx_khepera.evolution.settings import RunSettings, run_seeds
 from mjx_khepera.reporting.results import PathPanel, PlottedPaths, Sections
@@ -110,6 +111,18 @@ def run_trials(key, model, controllers: Controllers, envs: list[TrialWorld], set
     stats, paths = evaluator(key, model, genomes, worlds, params)
     cut = lambda tree: jax.tree.map(lambda x: np.asarray(x)[: controllers.run.shape[0]], tree)  # noqa: E731
     return cut(stats), cut(paths), world_index
+
+
+def tests_key(cfg: ExperimentConfig) -> jax.Array:
+    """The key of a run's tests (`assess`): seed + TEST_SEED_OFFSET, apart from every repeat's seed."""
+    return jax.random.key(cfg.seed + TEST_SEED_OFFSET)
+
+
+def static_trials(key, model, controllers: Controllers, settings: RunSettings, cfg):
+    """Tables 4-7: `run_trials` in every `static_environments` world with the first half of the tests' key (the
+    moving source takes the second). Returns the worlds, then run_trials' stats, paths and world index."""
+    envs = static_environments(cfg)
+    return envs, *run_trials(jax.random.split(key)[0], model, controllers, envs, settings, cfg)
 
 
 def trial_batch(controllers: Controllers, envs: list[TrialWorld], settings: RunSettings):
@@ -202,14 +215,12 @@ def assess(
     # Every member, diverged ones too (in no reading): the batch's shape is then known before evolution ends.
     everyone = pick(population, objectives, np.ones(masks["population"].shape, bool))
     member_of = {name: mask[everyone.run, everyone.member] for name, mask in masks.items()}
-    k_static, k_moving = jax.random.split(key)
-    envs = static_environments(cfg)
-    stats, paths, world_index = run_trials(k_static, model, everyone, envs, settings, cfg)
+    envs, stats, paths, world_index = static_trials(key, model, everyone, settings, cfg)
     depths = [max_penetration(paths, envs, world_index, cfg)]
     families = {family: [i for i, e in enumerate(envs) if e.family == family] for family in ("tests", *FAMILIES)}
     moving = None
     if "moving_source" in cfg.evaluation.robustness and everyone.run.size:
-        moving = _moving_source(k_moving, model, everyone, settings, cfg)
+        moving = _moving_source(jax.random.split(key)[1], model, everyone, settings, cfg)
         depths.append(max_penetration(moving[1], moving[2], np.zeros(moving[1].shape[1], int), cfg))
     runs = len(run_seeds(cfg))
     readings = {

@@ -17,7 +17,6 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_khepera.config import HELD_OUT_FROM, ExperimentConfig, to_dict
-from mjx_khepera.config.experiment_config import TEST_SEED_OFFSET
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.evolution.generation import generation_of, init_evolution, make_generations
@@ -115,9 +114,8 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
     controllers = assess.pareto_controllers(*final)
     t_tests = time.perf_counter()
     bar.phase("testing every final controller (the paper's Tables 4-8, under each reading)")
-    key = jax.random.key(cfg.seed + TEST_SEED_OFFSET)
     warming.join()
-    tested = assess.assess(key, model, *final, settings, cfg)
+    tested = assess.assess(assess.tests_key(cfg), model, *final, settings, cfg)
     timing["tests_s"] = time.perf_counter() - t_tests
     records.save_genomes(out / "genomes.npz", *final, controllers)
     records.write_csv(out / "controllers.csv", tested.controllers)

@@ -22,7 +22,6 @@ from numpy.typing import ArrayLike
 
 import pde
 from mjx_khepera.config import EnvConfig, ExperimentConfig
-from mjx_khepera.config.experiment_config import TEST_SEED_OFFSET
 from mjx_khepera.evolution.settings import run_settings
 from mjx_khepera.experiment import assess
 from mjx_khepera.files import atomic
@@ -63,7 +62,7 @@ def replay(
     ("tests": (K, T, 3), fittest first: `fittest_first(load_controllers(path, reading))`'s order) and the
     fittest's path in each robustness environment. key: default the pipeline's, so the episodes are those of
     summary.json."""
-    key = jax.random.key(cfg.seed + TEST_SEED_OFFSET) if key is None else key
+    key = assess.tests_key(cfg) if key is None else key
     every = dataclasses.replace(
         cfg.evaluation, num_trajectories=population.hidden_mask.shape[0] * population.hidden_mask.shape[1]
     )

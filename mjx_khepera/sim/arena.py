@@ -166,11 +166,16 @@ def arena_boxes(xp, arena: ArenaConfig, obstacle_xy):
     return xp.concatenate([walls, obstacles], axis=-2)
 
 
-def box_clearance(points, boxes, xp=np):
-    """Distance (m) from each point (..., 2) to the nearest box surface, 0 inside; boxes (..., B, 4) as in
+def box_distances(points, boxes, xp=np):
+    """Distance (m) from each point (..., 2) to each box's surface (..., B), 0 inside; boxes (..., B, 4) as in
     `arena_boxes`, broadcast against the points' leading axes."""
     gap = xp.maximum(xp.abs(points[..., None, :] - boxes[..., :2]) - boxes[..., 2:], 0.0)
-    return xp.sqrt((gap**2).sum(-1)).min(-1)
+    return xp.sqrt((gap**2).sum(-1))
+
+
+def box_clearance(points, boxes, xp=np):
+    """Distance (m) from each point (..., 2) to the nearest box surface, 0 inside (`box_distances`)."""
+    return box_distances(points, boxes, xp).min(-1)
 
 
 def path_clearance(points, obstacle_xy, arena: ArenaConfig):

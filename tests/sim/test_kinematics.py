@@ -79,6 +79,20 @@ def _jitted_step(static: EnvConfig):
     return jax.jit(functools.partial(env.step, cfg=static))
 
 
+def _drive_full_speed(cfg: EnvConfig, pose, keys, **world):
+    """The path (len(keys), 2) of a robot started at pose (x, y, heading) in make_world(cfg, start="CO", **world)
+    and driven at full speed, one control period per key; and that world's boxes."""
+    model, params = mjx.put_model(compile_model(cfg)), model_params(cfg)
+    world = jax.tree.map(jnp.asarray, make_world(cfg, start="CO", **world))
+    step = _jitted_step(static_part(cfg))
+    state = env.reset(jax.random.key(0), model, world, params.task.success_radius, cfg)
+    state, path = state._replace(data=state.data.replace(qpos=jnp.array(pose))), []
+    for k in keys:
+        state, _ = step(k, model, state, jnp.ones(2), params.world)
+        path.append(np.asarray(env.pose(state))[:2])
+    return np.array(path), arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
+
+
 def _pressed(wall_contact: str):
     """A robot 1 mm from the north wall (inner face y = 0.5), heading 45 degrees into it, one control step."""
     cfg = small_env(episode_s=0.064, noise=False, wall_contact=wall_contact)
@@ -128,17 +142,9 @@ def test_slide_walls_do_not_let_the_robot_squeeze_through_a_gap_narrower_than_it
     off); wedged between opposed pushes it stays where it was, and never goes deeper into a box than a slide step."""
     cfg = small_env(episode_s=0.064, noise=False, wall_contact="slide")
     cfg = dataclasses.replace(cfg, robot=dataclasses.replace(cfg.robot, wedge_rule=wedge_rule))
-    model, params = mjx.put_model(compile_model(cfg)), model_params(cfg)
-    world = jax.tree.map(jnp.asarray, make_world(cfg, start="CO", obstacle_shift=(0.0, -0.05)))
-    boxes = arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
-    step = _jitted_step(static_part(cfg))
-    state = env.reset(jax.random.key(0), model, world, params.task.success_radius, cfg)
-    start = jnp.array([0.1, -0.5 + cfg.robot.body_radius, 0.0])  # on the south wall, heading east into the gap
-    state, path = state._replace(data=state.data.replace(qpos=start)), []
-    for _ in range(60):  # 3.8 s at full speed: 0.29 m, far enough to have passed the 0.2 m long obstacle
-        state, _ = step(jax.random.key(1), model, state, jnp.ones(2), params.world)
-        path.append(np.asarray(env.pose(state))[:2])
-    path = np.array(path)
+    start = [0.1, -0.5 + cfg.robot.body_radius, 0.0]  # on the south wall, heading east into the gap
+    # 60 control periods, 3.8 s at full speed: 0.29 m, far enough to have passed the 0.2 m long obstacle
+    path, boxes = _drive_full_speed(cfg, start, [jax.random.key(1)] * 60, obstacle_shift=(0.0, -0.05))
     if not wedge_rule:
         assert path[:, 0].max() > 0.2  # through the gap, pressed into the wall and the obstacle
         assert cfg.robot.body_radius - box_clearance(path, boxes).min() > 2e-3
@@ -154,16 +160,9 @@ def test_a_robot_pressing_into_a_corner_stays_within_one_step_of_its_walls(headi
     from mjx_khepera.config.experiment_config import step_advance_m
 
     cfg = small_env(episode_s=0.064, noise=True, wall_contact="slide")
-    model, params = mjx.put_model(compile_model(cfg)), model_params(cfg)
-    world = jax.tree.map(jnp.asarray, make_world(cfg, start="CO", obstacles=False))
-    boxes = arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
-    step = _jitted_step(static_part(cfg))
-    state = env.reset(jax.random.key(0), model, world, params.task.success_radius, cfg)
-    state, path = state._replace(data=state.data.replace(qpos=jnp.array([0.46, 0.46, np.radians(heading_deg)]))), []
-    for k in jax.random.split(jax.random.key(2), 60):
-        state, _ = step(k, model, state, jnp.ones(2), params.world)
-        path.append(np.asarray(env.pose(state))[:2])
-    depth = cfg.robot.body_radius - box_clearance(np.array(path), boxes).min()
+    keys = jax.random.split(jax.random.key(2), 60)
+    path, boxes = _drive_full_speed(cfg, [0.46, 0.46, np.radians(heading_deg)], keys, obstacles=False)
+    depth = cfg.robot.body_radius - box_clearance(path, boxes).min()
     one_step = 10.0 * cfg.robot.wheel_radius * 0.032 * 1.1  # max wheel speed x radius x dt x (1 + slip)
     assert step_advance_m(cfg) == pytest.approx(one_step)
     assert 0.5e-3 < depth <= one_step
@@ -177,22 +176,14 @@ def test_a_robot_held_at_a_narrow_gap_is_pushed_into_the_wall_beside_it_by_less_
     from mjx_khepera.config.experiment_config import ExperimentConfig, ValidityConfig, step_advance_m
 
     cfg = small_env(episode_s=0.064, noise=False, wall_contact="slide")
-    model, params = mjx.put_model(compile_model(cfg)), model_params(cfg)
-    world = jax.tree.map(jnp.asarray, make_world(cfg, start="CO", obstacle_shift=(0.0, -0.05)))
-    boxes = arena_boxes(np, cfg.arena, np.asarray(world.obstacle_xy))
     corner, radius = np.array([0.175, -0.45]), cfg.robot.body_radius  # the shifted obstacle's south-west corner
     y = -0.5 + radius  # touching the south wall
     x = corner[0] - np.sqrt((radius - 2.5e-3) ** 2 - (corner[1] - y) ** 2)
-    step = _jitted_step(static_part(cfg))
-    state = env.reset(jax.random.key(0), model, world, params.task.success_radius, cfg)
-    state, path = state._replace(data=state.data.replace(qpos=jnp.array([x, y, 0.1]))), []
-    for _ in range(30):
-        state, _ = step(jax.random.key(1), model, state, jnp.ones(2), params.world)
-        path.append(np.asarray(env.pose(state))[:2])
-    wall_depth = radius - (np.array(path)[:, 1] + 0.5)
+    path, boxes = _drive_full_speed(cfg, [x, y, 0.1], [jax.random.key(1)] * 30, obstacle_shift=(0.0, -0.05))
+    wall_depth = radius - (path[:, 1] + 0.5)
     advance = 10.0 * cfg.robot.wheel_radius * 0.032  # no slip here
     assert wall_depth[0] > advance and np.ptp(wall_depth) < 1e-6  # deeper than a step at once, then held
-    assert radius - box_clearance(np.array(path), boxes).min() <= 2 * step_advance_m(cfg)
+    assert radius - box_clearance(path, boxes).min() <= 2 * step_advance_m(cfg)
     assert ValidityConfig().max_penetration_steps == 2.0 and ExperimentConfig().validity == ValidityConfig()
 
 
