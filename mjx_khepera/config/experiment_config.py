@@ -59,7 +59,7 @@ class OptimiserConfig:
     start_sampling: str = "episode"
     # Generations per device call (evolution.generation.make_generations): one call is a host round trip (launch,
     # loop predicate, the log's fetch), most of a generation's time on a GPU at the paper's batch. Results do not
-    # depend on it (tests/experiment/test_generations_per_call.py); checkpoints, the log and Ctrl-C act between calls.
+    # depend on it (tests/experiment/test_pipeline.py); checkpoints, the log and Ctrl-C act between calls.
     # It changes the compiled program (one more compile), so it is not sweepable.
     generations_per_call: int = 1
 
