@@ -6,6 +6,11 @@ first sweep's of the same behaviour, e.g. a wall model, which changes the compil
 success over the repeats with a 95 % interval (percentile bootstrap over the repeats, which resamples whole runs,
 since a run's episodes are not independent), the success of the other tested set (front or population), the
 robustness averages, the global front's hidden units and the evolution's time.
+
+`decide` applies the rule declared before the runs (results/ablation_notes.md) to those rows: a setting departs
+from its default only if its variant's mean success is higher than the base's in both behaviours and its 95 %
+interval lies above the base's mean in at least one. A variant that exists for one behaviour only (RF's success
+test) is a definition, not a model choice, and is reported, never adopted.
 """
 
 from __future__ import annotations
@@ -121,6 +126,69 @@ def markdown(behaviour: str, rows: list[dict]) -> str:
     return f"## {behaviour} (headline reading: {tested}; selection seeds)\n\n" + markdown_table(header, table) + "\n"
 
 
+def _changed(choice: dict) -> str:
+    """A row's choice without its seed (the base of a sweep is `{seed: 0}`), as a key."""
+    return json.dumps({k: v for k, v in choice.items() if k != "seed"}, sort_keys=True)
+
+
+def decide(by_behaviour: dict[str, list[dict]]) -> list[dict]:
+    """The declared rule on every variant: {choice, by behaviour (mean, interval, base mean), verdict, flags};
+    verdict "adopt", "keep the default" or "reported only". Of two adopted values of one setting, the one with the
+    higher summed mean keeps "adopt" (the other says "adopt (another value preferred)")."""
+    base = {b: next((r for r in rows if _changed(r["choice"]) == "{}"), None) for b, rows in by_behaviour.items()}
+    if None in base.values():  # a behaviour without its base row: nothing to decide against
+        return []
+    variants: dict[str, dict[str, dict]] = {}
+    for b, rows in by_behaviour.items():
+        for r in rows:
+            if _changed(r["choice"]) != "{}":
+                variants.setdefault(_changed(r["choice"]), {})[b] = r
+    decisions = []
+    for key, by in variants.items():
+        mean = {b: r["success_rate"]["mean"] for b, r in by.items()}
+        base_mean = {b: base[b]["success_rate"]["mean"] for b in by}
+        low = {b: (r["success_interval_95"] or (None, None))[0] for b, r in by.items()}
+        comparable = set(by) == set(base) and all(m is not None for m in (*mean.values(), *base_mean.values()))
+        higher = comparable and all(mean[b] > base_mean[b] for b in by)
+        clear = comparable and any(low[b] is not None and low[b] > base_mean[b] for b in by)
+        verdict = "reported only" if set(by) != set(base) else "adopt" if higher and clear else "keep the default"
+        choice = json.loads(key)
+        decisions.append({
+            "choice": choice,
+            "behaviours": {b: {"mean": mean[b], "interval_95": by[b]["success_interval_95"],
+                               "base_mean": base_mean[b]} for b in by},
+            "verdict": verdict,
+            "score": sum(mean.values()) if comparable else None,
+            "flags": [f"--set {k}={json.dumps(v)}" for k, v in choice.items()],
+        })  # fmt: skip
+    for d in decisions:  # one value per setting: the best-scoring adopted one
+        rivals = [e for e in decisions if e["verdict"] == "adopt" and set(e["choice"]) & set(d["choice"])]
+        if d["verdict"] == "adopt" and max(rivals, key=lambda e: e["score"]) is not d:
+            d["verdict"] = "adopt (another value preferred)"
+    return decisions
+
+
+def adopted_flags(decisions: list[dict]) -> list[str]:
+    """The `--set` flags of the adopted departures (empty when every default stays)."""
+    return [f for d in decisions if d["verdict"] == "adopt" for f in d["flags"]]
+
+
+def decisions_markdown(decisions: list[dict]) -> str:
+    lines = ["## Decisions (the declared rule)", ""]
+    rows = []
+    for d in decisions:
+        shown = []
+        for b, v in d["behaviours"].items():
+            ci = v["interval_95"]
+            interval = "—" if ci is None else f"[{ci[0]:.1f}, {ci[1]:.1f}]"
+            shown.append(f"{b} {_pct(v['mean'])} {interval} vs {_pct(v['base_mean'])}")
+        rows.append([_label(d["choice"]), "; ".join(shown), d["verdict"]])
+    lines.append(markdown_table(["choice", "success % [95 % interval] vs the base's mean", "verdict"], rows))
+    flags = adopted_flags(decisions)
+    lines += ["", "Adopted: " + (" ".join(f"`{f}`" for f in flags) if flags else "none; every default stays.")]
+    return "\n".join(lines) + "\n"
+
+
 def ablate(runs: list[str], out: str, notes: str | None = None) -> int:
     """The ablation tables of the experiment folders `runs`, written to `out` (Markdown) and its JSON."""
     missing = [f for f in runs if not (Path(f) / "summary.json").is_file()]
@@ -132,9 +200,12 @@ def ablate(runs: list[str], out: str, notes: str | None = None) -> int:
         behaviour = json.loads((Path(folder) / "summary.json").read_text())["behaviour"]
         by_behaviour.setdefault(behaviour, []).extend(rows_of(Path(folder), references))
     text = "\n".join(markdown(b, rows) for b, rows in by_behaviour.items())
+    decisions = decide(by_behaviour)
+    if decisions:
+        text += "\n" + decisions_markdown(decisions)
     if notes:
         text = Path(notes).read_text().rstrip() + "\n\n" + text
     write_text(Path(out), text)
-    write_json(Path(out).with_suffix(".json"), {"rows": by_behaviour})
+    write_json(Path(out).with_suffix(".json"), {"rows": by_behaviour, "decisions": decisions, "adopted": adopted_flags(decisions)})
     print(text)
     return 0

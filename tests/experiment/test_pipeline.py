@@ -230,6 +230,18 @@ def test_compare_table_reads_the_summary(smoke, tmp_path):
     assert "PDE-EMO" in (tmp_path / "cmp.md").read_text()
 
 
+def test_ablation_table_reads_the_summary(smoke, tmp_path):
+    from mjx_khepera.cli.ablation import main
+
+    _, out, summary = smoke
+    assert main([str(out), "--out", str(tmp_path / "abl.md")]) == 0
+    saved = json.loads((tmp_path / "abl.json").read_text())
+    (base,) = saved["rows"]["rf_localization"]  # a single run: its own base, nothing to decide
+    assert base["choice"] == {} and base["repeats"] == 2 and saved["decisions"] == saved["adopted"] == []
+    rates = [t["success_rate"] for t in summary["readings"]["paper"]["trials"]]
+    assert base["success_rate"]["mean"] == pytest.approx(np.mean(rates))
+
+
 @pytest.mark.slow
 def test_kill_9_then_resume_gives_the_uninterrupted_result(smoke, tmp_path):
     """A run killed outright (SIGKILL, after its first checkpoint) resumes to the uninterrupted run's result."""

@@ -1,0 +1,51 @@
+"""The ablation's declared rule (results/ablation_notes.md) on rows of known statistics: a default departs only
+where the variant is higher in both behaviours and clearly so (its interval above the base's mean) in one."""
+
+from __future__ import annotations
+
+from mjx_khepera.reporting.ablation_table import adopted_flags, decide, decisions_markdown
+
+
+def _row(choice: dict, mean: float, interval: tuple[float, float]) -> dict:
+    return {"choice": choice, "success_rate": {"mean": mean}, "success_interval_95": interval}
+
+
+SPEED, WEDGE, PARENTS = "env.robot.max_wheel_speed", "env.robot.wedge_rule", "optimiser.params.parent_selection"
+ROWS = {
+    "phototaxis": [
+        _row({"seed": 0}, 70.0, (60.0, 80.0)),
+        _row({SPEED: 20.0}, 85.0, (78.0, 92.0)),  # higher in both, clearly here: adopted
+        _row({SPEED: 5.0}, 80.0, (72.0, 88.0)),  # adopted too, but 20.0 scores higher
+        _row({WEDGE: False}, 75.0, (60.0, 88.0)),  # higher in both, clearly in neither
+        _row({PARENTS: "extremes"}, 85.0, (80.0, 90.0)),  # lower for RF
+    ],
+    "rf_localization": [
+        _row({"seed": 0}, 90.0, (85.0, 95.0)),
+        _row({SPEED: 20.0}, 92.0, (88.0, 96.0)),
+        _row({SPEED: 5.0}, 91.0, (85.0, 95.0)),
+        _row({WEDGE: False}, 92.0, (85.0, 97.0)),
+        _row({PARENTS: "extremes"}, 85.0, (80.0, 90.0)),
+        _row({"env.task.success_radius": 0.1}, 95.0, (93.0, 97.0)),  # one behaviour's definition
+    ],
+}
+
+
+def test_the_declared_rule_adopts_only_a_clear_gain_in_both_behaviours():
+    verdicts = {next(iter(d["choice"].values())): d["verdict"] for d in decide(ROWS)}
+    assert verdicts == {
+        20.0: "adopt",
+        5.0: "adopt (another value preferred)",
+        False: "keep the default",
+        "extremes": "keep the default",
+        0.1: "reported only",
+    }
+    assert adopted_flags(decide(ROWS)) == [f"--set {SPEED}=20.0"]
+    text = decisions_markdown(decide(ROWS))
+    assert "phototaxis 85.0 [78.0, 92.0] vs 70.0" in text and f"Adopted: `--set {SPEED}=20.0`" in text
+
+
+def test_no_departure_without_a_base_row_or_when_none_is_clear():
+    assert decide({"phototaxis": ROWS["phototaxis"][1:]}) == []
+    only_unclear = {b: [r for r in rows if SPEED not in r["choice"]] for b, rows in ROWS.items()}
+    assert adopted_flags(decide(only_unclear)) == []
+    assert "Adopted: none; every default stays." in decisions_markdown(decide(only_unclear))
