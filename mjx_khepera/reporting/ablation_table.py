@@ -131,6 +131,25 @@ def _changed(choice: dict) -> str:
     return json.dumps({k: v for k, v in choice.items() if k != "seed"}, sort_keys=True)
 
 
+def _decision(choice: dict, by: dict[str, dict], base: dict[str, dict]) -> dict:
+    """One variant (its rows by behaviour) against the base rows, by the declared rule."""
+    mean = {b: r["success_rate"]["mean"] for b, r in by.items()}
+    base_mean = {b: base[b]["success_rate"]["mean"] for b in by}
+    low = {b: (r["success_interval_95"] or (None, None))[0] for b, r in by.items()}
+    comparable = set(by) == set(base) and None not in (*mean.values(), *base_mean.values())
+    higher = comparable and all(mean[b] > base_mean[b] for b in by)
+    clear = comparable and any(low[b] is not None and low[b] > base_mean[b] for b in by)
+    return {
+        "choice": choice,
+        "behaviours": {
+            b: {"mean": mean[b], "interval_95": by[b]["success_interval_95"], "base_mean": base_mean[b]} for b in by
+        },
+        "verdict": "reported only" if set(by) != set(base) else "adopt" if higher and clear else "keep the default",
+        "score": sum(mean.values()) if comparable else None,
+        "flags": [f"--set {k}={json.dumps(v)}" for k, v in choice.items()],
+    }
+
+
 def decide(by_behaviour: dict[str, list[dict]]) -> list[dict]:
     """The declared rule on every variant: {choice, by behaviour (mean, interval, base mean), verdict, flags};
     verdict "adopt", "keep the default" or "reported only". Of two adopted values of one setting, the one with the
@@ -143,24 +162,7 @@ def decide(by_behaviour: dict[str, list[dict]]) -> list[dict]:
         for r in rows:
             if _changed(r["choice"]) != "{}":
                 variants.setdefault(_changed(r["choice"]), {})[b] = r
-    decisions = []
-    for key, by in variants.items():
-        mean = {b: r["success_rate"]["mean"] for b, r in by.items()}
-        base_mean = {b: base[b]["success_rate"]["mean"] for b in by}
-        low = {b: (r["success_interval_95"] or (None, None))[0] for b, r in by.items()}
-        comparable = set(by) == set(base) and all(m is not None for m in (*mean.values(), *base_mean.values()))
-        higher = comparable and all(mean[b] > base_mean[b] for b in by)
-        clear = comparable and any(low[b] is not None and low[b] > base_mean[b] for b in by)
-        verdict = "reported only" if set(by) != set(base) else "adopt" if higher and clear else "keep the default"
-        choice = json.loads(key)
-        decisions.append({
-            "choice": choice,
-            "behaviours": {b: {"mean": mean[b], "interval_95": by[b]["success_interval_95"],
-                               "base_mean": base_mean[b]} for b in by},
-            "verdict": verdict,
-            "score": sum(mean.values()) if comparable else None,
-            "flags": [f"--set {k}={json.dumps(v)}" for k, v in choice.items()],
-        })  # fmt: skip
+    decisions = [_decision(json.loads(key), by, base) for key, by in variants.items()]
     for d in decisions:  # one value per setting: the best-scoring adopted one
         rivals = [e for e in decisions if e["verdict"] == "adopt" and set(e["choice"]) & set(d["choice"])]
         if d["verdict"] == "adopt" and max(rivals, key=lambda e: e["score"]) is not d:
@@ -206,6 +208,7 @@ def ablate(runs: list[str], out: str, notes: str | None = None) -> int:
     if notes:
         text = Path(notes).read_text().rstrip() + "\n\n" + text
     write_text(Path(out), text)
-    write_json(Path(out).with_suffix(".json"), {"rows": by_behaviour, "decisions": decisions, "adopted": adopted_flags(decisions)})
+    saved = {"rows": by_behaviour, "decisions": decisions, "adopted": adopted_flags(decisions)}
+    write_json(Path(out).with_suffix(".json"), saved)
     print(text)
     return 0
