@@ -52,3 +52,25 @@ def test_deepest_penetration_lists_the_deepest_recorded_poses(key, tmp_path, cap
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].startswith("824 episodes of 8 controllers") and lines[1].startswith("| mm | world |")
     assert len(lines) == 2 + 1 + 3 and all(line.count("|") == 7 for line in lines[1:])
+
+
+def test_fitness_vs_success_judges_a_chosen_member_on_episodes_it_was_not_chosen_by(tmp_path, capsys):
+    from analysis import fitness_vs_success
+
+    header = "run,member,hidden,fitness,tests_episodes,tests_successes,start_positions_episodes,"
+    header += "start_positions_successes,obstacles_episodes,obstacles_successes"
+    # Run 1: the fittest member fails; member 1 is best on start poses and good in the obstacle worlds.
+    members = ["1,0,1,0.9,3,0,10,0,10,1", "1,1,1,0.5,3,3,10,9,10,8", "1,2,1,0.1,3,1,10,5,10,10",
+               "2,0,1,0.8,3,3,10,10,10,10", "2,1,1,0.2,3,0,10,2,10,0"]  # fmt: skip
+    (tmp_path / "run").mkdir()
+    (tmp_path / "run" / "controllers.csv").write_text("\n".join([header, *members]) + "\n")
+    assert fitness_vs_success.main([str(tmp_path / "run")]) == 0
+    out = capsys.readouterr().out
+    # fittest: run 1 member 0 (start 0.0, obstacles 0.1), run 2 member 0 (1.0, 1.0)
+    assert "| the fittest | 50.0 | 55.0 |" in out
+    # judged on start poses, chosen in the obstacle worlds: run 1 member 2 (0.5), run 2 member 0 (1.0); and back:
+    # chosen on start poses, judged in the obstacle worlds: run 1 member 1 (0.8), run 2 member 0 (1.0)
+    assert "| the best in the other family | 75.0 | 90.0 |" in out
+    tied = fitness_vs_success.spearman(np.array([1.0, 2.0, 3.0]), np.array([3.0, 2.0, 2.0]))
+    assert tied == pytest.approx(-np.sqrt(3) / 2)  # ranks (0, 1, 2) against (2, 0.5, 0.5)
+    assert fitness_vs_success.main([str(tmp_path / "nothing")]) == 2

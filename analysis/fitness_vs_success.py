@@ -1,0 +1,114 @@
+"""Does the evolved fitness rank controllers by test success? From finished runs' controllers.csv (every final
+member: its last fitness, formula (1) or (2) over the evaluation's starts, and its successes in the start-pose and
+obstacle worlds, 50 episodes each at the paper's settings); no simulation.
+
+    python -m analysis.fitness_vs_success results/phototaxis results/heldout/phototaxis
+
+Success is counted over the start-pose and obstacle episodes together, except where a member is chosen by its
+success in one family of worlds: it is then judged in the other, so that the choice and the judgement never share
+an episode.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from pathlib import Path
+
+import numpy as np
+
+
+def spearman(x: np.ndarray, y: np.ndarray) -> float:
+    """Rank correlation, ties at their mean rank."""
+
+    def ranks(a: np.ndarray) -> np.ndarray:
+        order = np.argsort(a, kind="stable")
+        r = np.empty(a.size)
+        r[order] = np.arange(a.size)
+        for value in np.unique(a):  # ties: their mean rank
+            r[a == value] = r[a == value].mean()
+        return r
+
+    return float(np.corrcoef(ranks(x), ranks(y))[0, 1])
+
+
+def load_members(folders: list[Path]) -> dict[str, np.ndarray]:
+    """Every final member of every run: run (unique across folders), fitness, start-pose and obstacle success."""
+    rows = []
+    for i, folder in enumerate(folders):
+        with open(folder / "controllers.csv", newline="") as f:
+            rows += [dict(r, run=f"{i}:{r['run']}") for r in csv.DictReader(f)]
+    column = lambda k: np.array([float(r[k]) for r in rows])  # noqa: E731
+    rate = lambda family: column(f"{family}_successes") / np.maximum(column(f"{family}_episodes"), 1)  # noqa: E731
+    return {
+        "run": np.array([r["run"] for r in rows]),
+        "fitness": column("fitness"),
+        "start": rate("start_positions"),
+        "obstacles": rate("obstacles"),
+        "both": (column("start_positions_successes") + column("obstacles_successes"))
+        / np.maximum(column("start_positions_episodes") + column("obstacles_episodes"), 1),
+    }
+
+
+def by_fitness_quintile(m: dict[str, np.ndarray]) -> list[str]:
+    edges = np.quantile(m["fitness"], np.linspace(0, 1, 6))
+    lines = ["| fitness quintile | fitness | members | success % | members >= 95 % success |", "|---|---|---|---|---|"]
+    for q, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
+        inside = (m["fitness"] >= lo) & ((m["fitness"] < hi) if q < 4 else (m["fitness"] <= hi))
+        rate = m["both"][inside]
+        lines.append(f"| {q + 1} | {lo:.3f}-{hi:.3f} | {inside.sum()} | {100 * rate.mean():.1f} | "
+                     f"{100 * (rate >= 0.95).mean():.0f} % |")  # fmt: skip
+    return lines
+
+
+def chosen_members(m: dict[str, np.ndarray]) -> list[str]:
+    """Per run: the fittest member and the member best in one family of worlds, both judged in the other."""
+    lines = [
+        "| member of each run | judged on start poses % | judged in the obstacle worlds % |",
+        "|---|---|---|",
+    ]
+    picks = {"the fittest": lambda idx, judge: idx[np.argmax(m["fitness"][idx])]}
+    picks["the best in the other family"] = lambda idx, judge: idx[
+        np.argmax(m["obstacles" if judge == "start" else "start"][idx])
+    ]
+    runs = [np.flatnonzero(m["run"] == run) for run in np.unique(m["run"])]
+    for name, pick in picks.items():
+        rates = [np.mean([m[judge][pick(idx, judge)] for idx in runs]) for judge in ("start", "obstacles")]
+        lines.append(f"| {name} | {100 * rates[0]:.1f} | {100 * rates[1]:.1f} |")
+    everyone = [np.mean([m[judge][idx].mean() for idx in runs]) for judge in ("start", "obstacles")]
+    lines.append(f"| every member (mean) | {100 * everyone[0]:.1f} | {100 * everyone[1]:.1f} |")
+    fittest = [idx[np.argmax(m["fitness"][idx])] for idx in runs]
+    correlation = spearman(m["fitness"][fittest], m["both"][fittest])
+    return lines + ["", f"Across runs, the fittest member's fitness against its success: rank correlation "
+                        f"{correlation:.2f} ({len(runs)} runs)."]  # fmt: skip
+
+
+def report(m: dict[str, np.ndarray]) -> str:
+    top = m["fitness"] >= np.quantile(m["fitness"], 0.75)
+    lines = [
+        f"{m['fitness'].size} final members of {np.unique(m['run']).size} runs. Rank correlation of fitness with "
+        f"success: {spearman(m['fitness'], m['both']):.2f} over every member, "
+        f"{spearman(m['fitness'][top], m['both'][top]):.2f} within the fittest quarter.",
+        "",
+        *by_fitness_quintile(m),
+        "",
+        *chosen_members(m),
+    ]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("runs", nargs="+", type=Path, help="finished runs' folders (controllers.csv)")
+    args = p.parse_args(argv)
+    missing = [str(r) for r in args.runs if not (r / "controllers.csv").is_file()]
+    if missing:
+        print(f"error: no controllers.csv in {missing}", file=sys.stderr)
+        return 2
+    print(report(load_members(args.runs)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
