@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mjx_khepera.reporting.tables import bootstrap_interval
+
 
 def spearman(x: np.ndarray, y: np.ndarray) -> float:
     """Rank correlation, ties at their mean rank."""
@@ -73,15 +75,27 @@ def chosen_members(m: dict[str, np.ndarray]) -> list[str]:
         np.argmax(m["obstacles" if judge == "start" else "start"][idx])
     ]
     runs = [np.flatnonzero(m["run"] == run) for run in np.unique(m["run"])]
-    for name, pick in picks.items():
-        rates = [np.mean([m[judge][pick(idx, judge)] for idx in runs]) for judge in ("start", "obstacles")]
-        lines.append(f"| {name} | {100 * rates[0]:.1f} | {100 * rates[1]:.1f} |")
-    everyone = [np.mean([m[judge][idx].mean() for idx in runs]) for judge in ("start", "obstacles")]
-    lines.append(f"| every member (mean) | {100 * everyone[0]:.1f} | {100 * everyone[1]:.1f} |")
+    per_run = {  # name -> judge -> each run's success
+        name: {judge: 100 * np.array([m[judge][pick(idx, judge)] for idx in runs]) for judge in ("start", "obstacles")}
+        for name, pick in picks.items()
+    }
+    per_run["every member (mean)"] = {
+        j: 100 * np.array([m[j][idx].mean() for idx in runs]) for j in ("start", "obstacles")
+    }
+    for name, by_judge in per_run.items():
+        lines.append(f"| {name} | " + " | ".join(_with_interval(by_judge[j]) for j in ("start", "obstacles")) + " |")
+    gain = {j: per_run["the best in the other family"][j] - per_run["the fittest"][j] for j in ("start", "obstacles")}
+    lines.append("| difference: the best in the other family - the fittest | "
+                 + " | ".join(_with_interval(gain[j]) for j in ("start", "obstacles")) + " |")  # fmt: skip
     fittest = [idx[np.argmax(m["fitness"][idx])] for idx in runs]
     correlation = spearman(m["fitness"][fittest], m["both"][fittest])
-    return lines + ["", f"Across runs, the fittest member's fitness against its success: rank correlation "
-                        f"{correlation:.2f} ({len(runs)} runs)."]  # fmt: skip
+    return lines + ["", "Mean over runs [95 % bootstrap interval over runs]. Across runs, the fittest member's fitness "
+                        f"against its success: rank correlation {correlation:.2f} ({len(runs)} runs)."]  # fmt: skip
+
+
+def _with_interval(values: np.ndarray) -> str:
+    low, high = bootstrap_interval(list(values))
+    return f"{values.mean():.1f} [{low:.1f}, {high:.1f}]"
 
 
 def report(m: dict[str, np.ndarray]) -> str:

@@ -67,10 +67,11 @@ def test_fitness_vs_success_judges_a_chosen_member_on_episodes_it_was_not_chosen
     assert fitness_vs_success.main([str(tmp_path / "run")]) == 0
     out = capsys.readouterr().out
     # fittest: run 1 member 0 (start 0.0, obstacles 0.1), run 2 member 0 (1.0, 1.0)
-    assert "| the fittest | 50.0 | 55.0 |" in out
+    assert "| the fittest | 50.0 [0.0, 100.0] | 55.0 [10.0, 100.0] |" in out
     # judged on start poses, chosen in the obstacle worlds: run 1 member 2 (0.5), run 2 member 0 (1.0); and back:
     # chosen on start poses, judged in the obstacle worlds: run 1 member 1 (0.8), run 2 member 0 (1.0)
-    assert "| the best in the other family | 75.0 | 90.0 |" in out
+    assert "| the best in the other family | 75.0 [50.0, 100.0] | 90.0 [80.0, 100.0] |" in out
+    assert "| difference: the best in the other family - the fittest | 25.0 [0.0, 50.0] | 35.0 [0.0, 70.0] |" in out
     tied = fitness_vs_success.spearman(np.array([1.0, 2.0, 3.0]), np.array([3.0, 2.0, 2.0]))
     assert tied == pytest.approx(-np.sqrt(3) / 2)  # ranks (0, 1, 2) against (2, 0.5, 0.5)
     assert fitness_vs_success.main([str(tmp_path / "nothing")]) == 2
