@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mjx_khepera.reporting.tables import bootstrap_interval
+from mjx_khepera.reporting.tables import bootstrap_interval, markdown_table
 
 
 def spearman(x: np.ndarray, y: np.ndarray) -> float:
@@ -53,44 +53,42 @@ def load_members(folders: list[Path]) -> dict[str, np.ndarray]:
     }
 
 
-def by_fitness_quintile(m: dict[str, np.ndarray]) -> list[str]:
+JUDGES = ("start", "obstacles")  # the two families of worlds a chosen member is judged in
+OTHER = {"start": "obstacles", "obstacles": "start"}
+
+
+def by_fitness_quintile(m: dict[str, np.ndarray]) -> str:
     edges = np.quantile(m["fitness"], np.linspace(0, 1, 6))
-    lines = ["| fitness quintile | fitness | members | success % | members >= 95 % success |", "|---|---|---|---|---|"]
+    rows = []
     for q, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
         inside = (m["fitness"] >= lo) & ((m["fitness"] < hi) if q < 4 else (m["fitness"] <= hi))
         rate = m["both"][inside]
-        lines.append(f"| {q + 1} | {lo:.3f}-{hi:.3f} | {inside.sum()} | {100 * rate.mean():.1f} | "
-                     f"{100 * (rate >= 0.95).mean():.0f} % |")  # fmt: skip
-    return lines
+        rows.append([q + 1, f"{lo:.3f}-{hi:.3f}", inside.sum(), f"{100 * rate.mean():.1f}",
+                     f"{100 * (rate >= 0.95).mean():.0f} %"])  # fmt: skip
+    header = ["fitness quintile", "fitness", "members", "success %", "members >= 95 % success"]
+    return markdown_table(header, rows)
 
 
-def chosen_members(m: dict[str, np.ndarray]) -> list[str]:
+def chosen_members(m: dict[str, np.ndarray]) -> str:
     """Per run: the fittest member and the member best in one family of worlds, both judged in the other."""
-    lines = [
-        "| member of each run | judged on start poses % | judged in the obstacle worlds % |",
-        "|---|---|---|",
-    ]
-    picks = {"the fittest": lambda idx, judge: idx[np.argmax(m["fitness"][idx])]}
-    picks["the best in the other family"] = lambda idx, judge: idx[
-        np.argmax(m["obstacles" if judge == "start" else "start"][idx])
-    ]
     runs = [np.flatnonzero(m["run"] == run) for run in np.unique(m["run"])]
-    per_run = {  # name -> judge -> each run's success
-        name: {judge: 100 * np.array([m[judge][pick(idx, judge)] for idx in runs]) for judge in ("start", "obstacles")}
-        for name, pick in picks.items()
+    fittest = np.array([idx[np.argmax(m["fitness"][idx])] for idx in runs])
+    best_in = {f: np.array([idx[np.argmax(m[f][idx])] for idx in runs]) for f in JUDGES}
+    per_run = {  # name -> judging family -> each run's success %
+        "the fittest": {j: 100 * m[j][fittest] for j in JUDGES},
+        "the best in the other family": {j: 100 * m[j][best_in[OTHER[j]]] for j in JUDGES},
+        "every member (mean)": {j: 100 * np.array([m[j][idx].mean() for idx in runs]) for j in JUDGES},
     }
-    per_run["every member (mean)"] = {
-        j: 100 * np.array([m[j][idx].mean() for idx in runs]) for j in ("start", "obstacles")
+    per_run["difference: the best in the other family - the fittest"] = {
+        j: per_run["the best in the other family"][j] - per_run["the fittest"][j] for j in JUDGES
     }
-    for name, by_judge in per_run.items():
-        lines.append(f"| {name} | " + " | ".join(_with_interval(by_judge[j]) for j in ("start", "obstacles")) + " |")
-    gain = {j: per_run["the best in the other family"][j] - per_run["the fittest"][j] for j in ("start", "obstacles")}
-    lines.append("| difference: the best in the other family - the fittest | "
-                 + " | ".join(_with_interval(gain[j]) for j in ("start", "obstacles")) + " |")  # fmt: skip
-    fittest = [idx[np.argmax(m["fitness"][idx])] for idx in runs]
+    header = ["member of each run", "judged on start poses %", "judged in the obstacle worlds %"]
+    rows = [[name, *(_with_interval(by_judge[j]) for j in JUDGES)] for name, by_judge in per_run.items()]
     correlation = spearman(m["fitness"][fittest], m["both"][fittest])
-    return lines + ["", "Mean over runs [95 % bootstrap interval over runs]. Across runs, the fittest member's fitness "
-                        f"against its success: rank correlation {correlation:.2f} ({len(runs)} runs)."]  # fmt: skip
+    return markdown_table(header, rows) + (
+        "\n\nMean over runs [95 % bootstrap interval over runs]. Across runs, the fittest member's fitness against "
+        f"its success: rank correlation {correlation:.2f} ({len(runs)} runs)."
+    )
 
 
 def _with_interval(values: np.ndarray) -> str:
@@ -105,9 +103,9 @@ def report(m: dict[str, np.ndarray]) -> str:
         f"success: {spearman(m['fitness'], m['both']):.2f} over every member, "
         f"{spearman(m['fitness'][top], m['both'][top]):.2f} within the fittest quarter.",
         "",
-        *by_fitness_quintile(m),
+        by_fitness_quintile(m),
         "",
-        *chosen_members(m),
+        chosen_members(m),
     ]
     return "\n".join(lines)
 
