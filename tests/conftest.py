@@ -10,6 +10,7 @@ import jax
 import pytest
 
 from mjx_khepera.cli import hooks
+from mjx_khepera.cli.run import enable_compilation_cache
 from mjx_khepera.config import ArenaConfig, EnvConfig, ObstacleConfig, RobotConfig, SimConfig, TaskConfig
 
 # The robustness arena's two obstacles (configs/rf_localization.yaml uses the same).
@@ -25,6 +26,9 @@ _OWN_CACHE = "MJX_KHEPERA_CACHE" not in os.environ
 hooks.install()  # as the commands do: MuJoCo's warnings to stderr, MJX's Warp notice off stdout
 if _OWN_CACHE:
     os.environ["MJX_KHEPERA_CACHE"] = tempfile.mkdtemp(prefix="mjx_khepera_test_cache_")
+# The tests' own programs go there too: many files compile the same small rollout, and a worker that finds it there
+# loads it instead of compiling it again.
+enable_compilation_cache()
 
 
 def pytest_unconfigure(config) -> None:

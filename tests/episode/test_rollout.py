@@ -152,6 +152,7 @@ def test_vmap_equals_loop_over_members(model, episodes):
         np.testing.assert_allclose(path[0], worlds.start_pose[i], atol=1e-6)
 
 
+@pytest.mark.slow
 def test_jit_equals_no_jit(model):
     cfg = small_env(episode_s=0.64)
     world = jax.tree.map(jnp.asarray, make_world(cfg, start="TR"))
