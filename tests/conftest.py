@@ -23,6 +23,12 @@ TWO_OBSTACLES = (
 # shared by its workers (they inherit the environment) and removed at the end: tests leave ~/.cache alone. A folder
 # the user names in MJX_KHEPERA_CACHE is used as given.
 _OWN_CACHE = "MJX_KHEPERA_CACHE" not in os.environ
+# Tests are compile-bound: at LLVM's lowest optimisation level the fast tier takes 2.6 min instead of 3.4 on 2 cores.
+# Read when the backend starts (before any test computes); workers and the commands the tests start inherit it, so
+# every run a test compares was made alike. Results agree with the default level to float rounding (a smoke run's
+# genomes within 3e-6), not bit for bit; the commands keep XLA's default.
+USER_XLA_FLAGS = os.environ.get("XLA_FLAGS")  # for the notebooks' kernels, whose minutes are run time, not compiles
+os.environ["XLA_FLAGS"] = f"{USER_XLA_FLAGS or ''} --xla_backend_optimization_level=0".strip()
 hooks.install()  # as the commands do: MuJoCo's warnings to stderr, MJX's Warp notice off stdout
 if _OWN_CACHE:
     os.environ["MJX_KHEPERA_CACHE"] = tempfile.mkdtemp(prefix="mjx_khepera_test_cache_")
