@@ -13,6 +13,7 @@ import pytest
 
 from mjx_khepera.bench.__main__ import main as bench_main
 from mjx_khepera.cli.run import main as run_main
+from mjx_khepera.experiment.load import load_experiment
 from pde.benchmarks import main as pde_main
 
 COMPILES: list[str] = []
@@ -20,6 +21,7 @@ jax.monitoring.register_event_duration_secs_listener(
     lambda name, *args, **kwargs: COMPILES.append(name) if name.endswith("backend_compile_duration") else None
 )
 SMOKE = str(Path(__file__).parents[2] / "configs" / "smoke.yaml")
+PHOTOTAXIS = str(Path(__file__).parents[2] / "configs" / "phototaxis.yaml")  # it sets PDE's params (Table 1)
 # 9 ** 9 = 387 million values in 300 bytes once the aliases are expanded ("a billion laughs")
 ALIASES = (
     "a0: &a0 [x, x, x, x, x, x, x, x, x]\n"
@@ -168,6 +170,16 @@ def test_bad_config_files_say_so(content, words, tmp_path, capsys):
     line = error_line(err)
     assert code == 2 and all(word in line for word in words), line
     assert not out.exists() and time.perf_counter() - start < 5
+
+
+def test_another_algorithm_says_how_to_leave_the_configs_params_behind(tmp_path, capsys):
+    argv = ["--config", PHOTOTAXIS, "--out", str(tmp_path / "out"), "--quiet", "--set", "optimiser.algorithm=es"]
+    code, err = run(argv, capsys)
+    line = error_line(err)
+    assert code == 2 and "'crossover_rate'" in line and "not a param of es" in line
+    assert "--set 'optimiser.params={}' starts from es's" in line
+    cfg = load_experiment(PHOTOTAXIS, ["optimiser.algorithm=es", "optimiser.params={}"])  # the hint's command loads
+    assert set(cfg.optimiser.params) == {"sigma", "learning_rate", "weight_decay"}
 
 
 def test_missing_config_file(tmp_path, capsys):
