@@ -374,7 +374,6 @@ def one_per_call(smoke):
     return results(smoke[1])  # the smoke run is one generation per call
 
 
-@pytest.mark.slow
 def test_five_per_call_with_a_shorter_last_call_is_the_same_run(one_per_call, tmp_path):
     cfg = load_experiment(SMOKE, ["optimiser.generations_per_call=5"])  # 4 generations: one call, one skipped
     assert cfg.optimiser.generations == 4
