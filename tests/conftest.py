@@ -27,8 +27,12 @@ _OWN_CACHE = "MJX_KHEPERA_CACHE" not in os.environ
 # Read when the backend starts (before any test computes); workers and the commands the tests start inherit it, so
 # every run a test compares was made alike. Results agree with the default level to float rounding (a smoke run's
 # genomes within 3e-6), not bit for bit; the commands keep XLA's default.
-USER_XLA_FLAGS = os.environ.get("XLA_FLAGS")  # for the notebooks' kernels, whose minutes are run time, not compiles
-os.environ["XLA_FLAGS"] = f"{USER_XLA_FLAGS or ''} --xla_backend_optimization_level=0".strip()
+# The user's own flags are kept in the environment (this file is imported twice, and workers inherit it) for the
+# notebooks' kernels, whose minutes are run time, not compiles.
+USER_XLA_FLAGS = "MJX_KHEPERA_USER_XLA_FLAGS"
+if USER_XLA_FLAGS not in os.environ:
+    os.environ[USER_XLA_FLAGS] = os.environ.get("XLA_FLAGS", "")
+    os.environ["XLA_FLAGS"] = f"{os.environ[USER_XLA_FLAGS]} --xla_backend_optimization_level=0".strip()
 hooks.install()  # as the commands do: MuJoCo's warnings to stderr, MJX's Warp notice off stdout
 if _OWN_CACHE:
     os.environ["MJX_KHEPERA_CACHE"] = tempfile.mkdtemp(prefix="mjx_khepera_test_cache_")

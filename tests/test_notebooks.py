@@ -7,6 +7,7 @@ not by relative path. New notebooks are picked up by the glob.
 
 from __future__ import annotations
 
+import os
 import shutil
 from pathlib import Path
 
@@ -24,10 +25,7 @@ CELL_TIMEOUT_S = 600
 @pytest.mark.parametrize("notebook", NOTEBOOKS, ids=[p.name for p in NOTEBOOKS])
 def test_notebook_runs_without_errors(notebook: Path, tmp_path: Path, monkeypatch) -> None:
     # The kernel as a user starts it: XLA's default optimisation (a notebook's minutes are run time, not compiles).
-    if USER_XLA_FLAGS is None:
-        monkeypatch.delenv("XLA_FLAGS")
-    else:
-        monkeypatch.setenv("XLA_FLAGS", USER_XLA_FLAGS)
+    monkeypatch.setenv("XLA_FLAGS", os.environ[USER_XLA_FLAGS])
     copy = Path(shutil.copy(notebook, tmp_path / notebook.name))
     nb = nbformat.read(copy, as_version=4)
     client = NotebookClient(
