@@ -29,10 +29,10 @@ _OWN_CACHE = "MJX_KHEPERA_CACHE" not in os.environ
 # genomes within 3e-6), not bit for bit; the commands keep XLA's default.
 # The user's own flags are kept in the environment (this file is imported twice, and workers inherit it) for the
 # notebooks' kernels, whose minutes are run time, not compiles.
-USER_XLA_FLAGS = "MJX_KHEPERA_USER_XLA_FLAGS"
-if USER_XLA_FLAGS not in os.environ:
-    os.environ[USER_XLA_FLAGS] = os.environ.get("XLA_FLAGS", "")
-    os.environ["XLA_FLAGS"] = f"{os.environ[USER_XLA_FLAGS]} --xla_backend_optimization_level=0".strip()
+USER_XLA_FLAGS_VAR = "MJX_KHEPERA_USER_XLA_FLAGS"
+if USER_XLA_FLAGS_VAR not in os.environ:
+    os.environ[USER_XLA_FLAGS_VAR] = os.environ.get("XLA_FLAGS", "")
+    os.environ["XLA_FLAGS"] = f"{os.environ[USER_XLA_FLAGS_VAR]} --xla_backend_optimization_level=0".strip()
 hooks.install()  # as the commands do: MuJoCo's warnings to stderr, MJX's Warp notice off stdout
 if _OWN_CACHE:
     os.environ["MJX_KHEPERA_CACHE"] = tempfile.mkdtemp(prefix="mjx_khepera_test_cache_")

@@ -15,7 +15,7 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
-from tests.conftest import USER_XLA_FLAGS
+from tests.conftest import USER_XLA_FLAGS_VAR
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("*.ipynb"))
 CELL_TIMEOUT_S = 600
@@ -25,7 +25,7 @@ CELL_TIMEOUT_S = 600
 @pytest.mark.parametrize("notebook", NOTEBOOKS, ids=[p.name for p in NOTEBOOKS])
 def test_notebook_runs_without_errors(notebook: Path, tmp_path: Path, monkeypatch) -> None:
     # The kernel as a user starts it: XLA's default optimisation (a notebook's minutes are run time, not compiles).
-    monkeypatch.setenv("XLA_FLAGS", os.environ[USER_XLA_FLAGS])
+    monkeypatch.setenv("XLA_FLAGS", os.environ[USER_XLA_FLAGS_VAR])
     copy = Path(shutil.copy(notebook, tmp_path / notebook.name))
     nb = nbformat.read(copy, as_version=4)
     client = NotebookClient(
