@@ -64,7 +64,10 @@ class AlgorithmEntry:
             raise ConfigError(f"{path}.params.min_hidden: set {path}.min_hidden (the initial population's too)")
         unknown = sorted(set(optimiser.params) - set(self.fields()))
         if unknown:
-            raise ConfigError(f"{path}.params: {unknown} not a param of {self.name}; it has {list(self.fields())}")
+            raise ConfigError(  # a config written for another algorithm (the paper's set PDE's rates) hits this
+                f"{path}.params: {unknown} not a param of {self.name}; it has {list(self.fields())} "
+                f"(--set '{path}.params={{}}' starts from {self.name}'s defaults)"
+            )
         values = {k: self._typed(k, v, getattr(defaults, k), f"{path}.params.{k}") for k, v in optimiser.params.items()}
         if "min_hidden" in defaults._fields:
             values["min_hidden"] = optimiser.min_hidden

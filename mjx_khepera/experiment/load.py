@@ -24,18 +24,7 @@ from mjx_khepera.tasks import success_radius
 def load_experiment(path: str | Path | None = None, overrides: list[str] | None = None) -> ExperimentConfig:
     """The experiment from a YAML file (or the embedded default) with `a.b=value` overrides, validated."""
     data = read_yaml(path) if path is not None else to_dict(DEFAULT)
-    try:
-        return check(with_defaults(apply_overrides(data, overrides or [])))
-    except ConfigError as error:
-        raise ConfigError(f"{error}{_new_algorithm_hint(str(error), overrides or [])}") from None
-
-
-def _new_algorithm_hint(message: str, overrides: list[str]) -> str:
-    """An algorithm changed with --set keeps the file's params (the paper's PDE rates): say how to drop them."""
-    switched = [o.partition("=")[2] for o in overrides if o.partition("=")[0] == "optimiser.algorithm"]
-    if not switched or "not a param of" not in message:
-        return ""
-    return f" (the config's params are its own algorithm's: --set 'optimiser.params={{}}' starts from {switched[-1]}'s)"
+    return check(with_defaults(apply_overrides(data, overrides or [])))
 
 
 def check(cfg: ExperimentConfig) -> ExperimentConfig:
