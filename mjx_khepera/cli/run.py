@@ -69,15 +69,18 @@ def enable_compilation_cache() -> str:
 
     import jax  # noqa: PLC0415
 
-    folder = os.environ.get("MJX_KHEPERA_CACHE") or os.path.join(
-        os.path.expanduser("~"), ".cache", "mjx_khepera", "jax"
-    )
+    folder = cache_folder()
     jax.config.update("jax_compilation_cache_dir", folder)
     # Every program, small ones too: a smoke run compiles 320, and at JAX's 1 s floor (or 0.5 s) only the 6 large
     # ones were kept, the other 314 costing 8 s again on every run (2 CPU cores; 14 s cached instead of 21 s,
     # benchmarks/NOTES.md). The cache holds 3 MB for the smoke run.
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     return folder
+
+
+def cache_folder() -> str:
+    """The commands' compilation cache: $MJX_KHEPERA_CACHE, else ~/.cache/mjx_khepera/jax."""
+    return os.environ.get("MJX_KHEPERA_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "mjx_khepera", "jax")
 
 
 def main(argv: list[str] | None = None) -> int:
