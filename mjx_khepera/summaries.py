@@ -71,20 +71,23 @@ def guarded(
     return one_line_faults(checked, "nothing more was written")
 
 
-def one_line_faults(body: Callable[[], int], interrupted: str) -> int:
+def one_line_faults(body: Callable[[], int], interrupted: str, folder: str | Path | None = None) -> int:
     """`body()`'s exit code, every fault one line on stderr: 2 a bad input (ConfigError), 1 a file-system fault,
-    130 interrupted (`interrupted` says what is left)."""
+    130 interrupted (`interrupted` says what is left). Where a failed overwrite of `folder` could not put its
+    previous results back, the line says where they wait instead."""
     from mjx_khepera.config import ConfigError  # noqa: PLC0415
+    from mjx_khepera.experiment.outdir import left_aside  # noqa: PLC0415
     from mjx_khepera.files import describe  # noqa: PLC0415
 
+    waiting = lambda: left_aside(folder) if folder is not None else None  # noqa: E731
     try:
         return body()
     except ConfigError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     except OSError as error:
-        print(f"error: {describe(error)}", file=sys.stderr)
+        print(f"error: {describe(error)}{'; ' + waiting() if waiting() else ''}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print(f"interrupted: {interrupted}", file=sys.stderr)
+        print(f"interrupted: {waiting() or interrupted}", file=sys.stderr)
         return 130

@@ -37,10 +37,6 @@ def main(argv: list[str] | None = None) -> int:
     if args.frames < 1:
         print(f"error: --frames: must be >= 1, got {args.frames}", file=sys.stderr)
         return 2
-    missing = [name for name in ("config.json", "summary.json", "genomes.npz") if not (args.run / name).is_file()]
-    if missing:
-        print(f"error: {args.run} is not a finished run's folder (no {', '.join(missing)})", file=sys.stderr)
-        return 2
     out = args.out or args.run / "replay"
     from mjx_khepera.summaries import one_line_faults  # noqa: PLC0415 (after --help: JAX takes a moment)
 
@@ -49,18 +45,23 @@ def main(argv: list[str] | None = None) -> int:
         print(f"replayed into {out}: {', '.join(sorted(p.name for p in replayed))}")
         return 0
 
-    return one_line_faults(body, f"{out} holds what it held before")
+    return one_line_faults(body, f"{out} holds what it held before", folder=out)
 
 
 def _guarded(args: argparse.Namespace, out: Path) -> list[Path]:
     """The replay inside its own folder's lock: an earlier replay is replaced only with --overwrite (and only once
-    this one has finished), a folder of anything else never."""
+    this one has finished), a folder of anything else never. Both folders are settled first: a run still being
+    written is named as such, and what a killed replay set aside is put back before anything is judged."""
     from mjx_khepera.config import ConfigError  # noqa: PLC0415
     from mjx_khepera.experiment import outdir  # noqa: PLC0415
     from mjx_khepera.experiment.progress import Progress  # noqa: PLC0415
 
-    for note in outdir.settle(args.run):
-        print(f"note: {args.run}: {note}", file=sys.stderr)
+    for folder in (args.run, out):
+        for note in outdir.settle(folder):
+            print(f"note: {folder}: {note}", file=sys.stderr)
+    missing = [name for name in ("config.json", "summary.json", "genomes.npz") if not (args.run / name).is_file()]
+    if missing:
+        raise ConfigError(f"{args.run} is not a finished run's folder (no {', '.join(missing)})")
     marker = outdir.check_folder(out, REPLAY)
     if marker is None and out.is_dir() and any(out.iterdir()):
         raise ConfigError(f"--out {out}: not empty, and not a replay's folder (no {outdir.MARKER}); choose another")

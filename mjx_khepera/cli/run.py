@@ -163,13 +163,21 @@ def _fix(error: ConfigError, args: argparse.Namespace, argv: list[str]) -> str:
 
 
 def _resume_hint(args: argparse.Namespace, argv: list[str]) -> str:
-    from pathlib import Path  # noqa: PLC0415
+    """What the folder holds after a failure, and the command that goes on from there (never one that loses a
+    result: an overwrite's previous results are put back before this is said)."""
+    from mjx_khepera.experiment import outdir  # noqa: PLC0415
 
-    if args.out is None or not (Path(args.out) / "config.json").is_file():
-        return f"nothing was kept; start again with: {command(args, argv, '')}" if args.out else "nothing was written"
-    if args.overwrite:
+    if args.out is None:
+        return "nothing was written"
+    waiting = outdir.left_aside(args.out)
+    if waiting:
+        return waiting
+    held = set(outdir.results_in(args.out))
+    if args.overwrite and held - {"config.json"}:
         return f"{args.out} holds what it held before; replace it again with: {command(args, argv, '--overwrite')}"
-    return f"continue with: {command(args, argv, '--resume')}"
+    if outdir.CHECKPOINT in held:
+        return f"continue with: {command(args, argv, '--resume')}"
+    return f"no generation was kept; start again with: {command(args, argv, '')}"
 
 
 def _where(stop: KeyboardInterrupt) -> str:

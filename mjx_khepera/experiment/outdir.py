@@ -37,6 +37,7 @@ from mjx_khepera.files import atomic, clean, process_alive, stale_temporaries, u
 MARKER = ".mjx_khepera.json"
 LOCK = ".mjx_khepera.lock"
 PREVIOUS = ".previous-"
+COMMITTED = ".committed-"  # an overwrite's old results on their way out
 CHECKPOINT = "checkpoint.npz"
 RUN = "python -m mjx_khepera.run"
 OUTPUTS = ("summary.json", "report.md", "genomes.npz", "generations.csv", "controllers.csv", "config.json", CHECKPOINT)
@@ -133,7 +134,8 @@ class Lock:
 
     def release(self) -> None:
         if self.fd >= 0:
-            (self.folder / LOCK).unlink(missing_ok=True)  # before unlocking: a waiter then sees a new file
+            with contextlib.suppress(OSError):  # a folder gone read-only: the next taker names the file stale
+                (self.folder / LOCK).unlink(missing_ok=True)  # before unlocking: a waiter then sees a new file
             os.close(self.fd)
             self.fd = -1
 
@@ -176,25 +178,41 @@ class Claim:
         _write_marker(self.folder, self.marker)
 
     def commit(self) -> None:
-        """The new results are complete: the old ones set aside (if any) are deleted."""
-        previous = self.marker.pop("previous", None)
+        """The new results are complete: the old ones set aside (if any) are deleted. Their folder is renamed
+        first, so whatever fails or is killed from here on, no command ever takes them for results to put back
+        over the new ones (`restore` keeps the new files when the folder is gone)."""
+        previous = self.marker.get("previous")
         if previous:
+            gone = self.folder / f"{COMMITTED}{os.getpid()}"
+            os.replace(self.folder / previous["folder"], gone)
+            self.marker.pop("previous")
             _write_marker(self.folder, self.marker)
-            shutil.rmtree(self.folder / previous["folder"], ignore_errors=True)
+            shutil.rmtree(gone, ignore_errors=True)
 
     def abandon(self) -> bool:
-        """The new run failed: its files go and the old ones come back. Returns whether there were old ones."""
+        """The new run failed: its files go and the old ones come back. Returns whether they did; where the
+        file system refuses (a permission, a full disk), they wait set aside, as the marker says, for the next
+        command on the folder."""
         if not self.marker.get("previous"):
             return False
-        self.marker = restore(self.folder, self.marker)
+        try:
+            self.marker = restore(self.folder, self.marker)
+        except OSError:
+            return False
         return True
 
 
 def restore(folder: Path, marker: dict) -> dict:
     """Undo an overwrite: delete the new run's files, move the old ones back from `.previous-PID/`, and return the
-    old marker. Safe to repeat after a kill part-way."""
+    old marker. Safe to repeat after a kill part-way. Without that folder, the overwrite was committed (or killed
+    before it moved anything): the files in place are kept."""
     previous = marker["previous"]
     aside = folder / previous["folder"]
+    if not aside.is_dir():
+        files = list(dict.fromkeys(marker["files"] + [n for n in previous["files"] if (folder / n).exists()]))
+        kept = {k: v for k, v in marker.items() if k != "previous"} | {"files": files}
+        _write_marker(folder, kept)
+        return kept
     for name in marker["files"]:
         (folder / name).unlink(missing_ok=True)
     for name in previous["files"]:
@@ -209,17 +227,46 @@ def restore(folder: Path, marker: dict) -> dict:
 
 def set_aside(folder: Path, marker: dict) -> dict:
     """Move the manifest's files into `.previous-PID/`, the marker saying so first (so a kill at any point leaves
-    a folder `restore` puts back)."""
+    a folder `restore` puts back). A move the file system refuses puts back those already moved, then raises."""
     present = [name for name in marker["files"] if (folder / name).exists()]
     if not present:
         return {**marker, "files": []}
     aside = f"{PREVIOUS}{os.getpid()}"
     marker = {**marker, "files": [], "previous": {"folder": aside, "files": present, "pid": os.getpid()}}
     _write_marker(folder, marker)
-    for name in present:
-        (folder / aside / name).parent.mkdir(parents=True, exist_ok=True)
-        os.replace(folder / name, folder / aside / name)
+    try:
+        for name in present:
+            (folder / aside / name).parent.mkdir(parents=True, exist_ok=True)
+            os.replace(folder / name, folder / aside / name)
+    except OSError:
+        with contextlib.suppress(OSError):  # else the marker says where they are, for the next command
+            restore(folder, marker)
+        raise
     return marker
+
+
+def left_aside(folder: str | os.PathLike) -> str | None:
+    """Where a failed overwrite of `folder` left the previous results, in words, when it could not put them back
+    (the next command on the folder does); None when nothing waits."""
+    try:
+        marker = read_marker(Path(folder)) if Path(folder).is_dir() else None
+    except ConfigError:
+        return None
+    if not marker or not marker.get("previous"):
+        return None
+    return (
+        f"the previous results wait in {Path(folder) / marker['previous']['folder']}, and the next command on "
+        f"{folder} puts them back"
+    )
+
+
+def results_in(folder: str | os.PathLike) -> list[str]:
+    """The files of the folder's manifest that are there (none for a folder without a readable marker)."""
+    try:
+        marker = read_marker(Path(folder)) if Path(folder).is_dir() else None
+    except ConfigError:
+        return []
+    return [name for name in (marker or {}).get("files", []) if (Path(folder) / name).exists()]
 
 
 def _recover(folder: Path, marker: dict, notes: list[str]) -> dict:
@@ -230,10 +277,11 @@ def _recover(folder: Path, marker: dict, notes: list[str]) -> dict:
         notes.append(f"put back the results that an interrupted --overwrite (process {pid}) had set aside")
     for stale in stale_temporaries(folder):
         stale.unlink(missing_ok=True)
-    for aside in folder.glob(f"{PREVIOUS}*"):  # an overwrite killed after it finished (already committed)
-        pid = aside.name[len(PREVIOUS) :]
-        if aside.is_dir() and pid.isdigit() and not process_alive(int(pid)):
-            shutil.rmtree(aside, ignore_errors=True)
+    for prefix in (PREVIOUS, COMMITTED):  # an overwrite killed after it finished (already committed)
+        for aside in folder.glob(f"{prefix}*"):
+            pid = aside.name[len(prefix) :]
+            if aside.is_dir() and pid.isdigit() and not process_alive(int(pid)):
+                shutil.rmtree(aside, ignore_errors=True)
     return marker
 
 
@@ -342,7 +390,7 @@ def _mode(out: Path, held: Claim, cfg: ExperimentConfig, resume: bool, overwrite
     if resume:
         if (out / CHECKPOINT).is_file():
             _check_resume(out, cfg)
-            _check_checkpoint(out / CHECKPOINT)
+            _check_checkpoint(out / CHECKPOINT, cfg, held.notes)
             return True
         if results:
             raise FolderError(
@@ -383,23 +431,54 @@ def _checkpoint_generation(out: Path) -> str:
         return CHECKPOINT
 
 
-def _check_checkpoint(path: Path) -> None:
-    """The checkpoint opens and holds its arrays whole (before anything is compiled); the evolution's loader
-    checks their structure against the config."""
+def _check_checkpoint(path: Path, cfg: ExperimentConfig, notes: list[str]) -> None:
+    """The checkpoint opens, holds its arrays whole, and was written by this config's run with these versions of
+    the code (its record, `evolution.checkpoint`), all before anything is compiled; a note names another git
+    commit. The evolution's loader checks the arrays' shapes too."""
     import zipfile  # noqa: PLC0415
 
     import numpy as np  # noqa: PLC0415
+
+    from mjx_khepera.evolution import checkpoint  # noqa: PLC0415 (JAX: loaded by now, the run needs it)
 
     try:
         with np.load(path) as f:
             for name in f.files:
                 f[name]  # reads, and checks the CRC of, every array
-            int(f["generation"].max())
+            generation = int(f["generation"].max())
+            record = checkpoint.read_record(f)
     except (zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError) as error:
         raise FolderError(
             f"--resume: {path} is corrupt or incomplete ({type(error).__name__}); start afresh with --overwrite",
             "--overwrite",
         ) from None
+    if record is None:
+        raise FolderError(
+            f"--resume: {path} was written by an earlier version, which did not record its run's config, so it "
+            "cannot be checked against this one; start afresh with --overwrite",
+            "--overwrite",
+        )
+    differs = checkpoint.mismatch(_current(record["config"]), _current(clean(to_dict(cfg))))
+    if differs:
+        raise FolderError(
+            f"--resume: {path} is not this run's checkpoint: {differs}; resume with the config that wrote it, or "
+            f"move {path.name} away"
+        )
+    versions = checkpoint.version_mismatch(record)
+    if versions:
+        raise FolderError(
+            f"--resume: {path} was written by other code ({versions}); continue it under the version that wrote it "
+            "(one run's generations come from one version)"
+        )
+    if generation > cfg.optimiser.generations:
+        raise FolderError(
+            f"--resume: {path} is at generation {generation}, past this config's optimiser.generations = "
+            f"{cfg.optimiser.generations}; resume with the config that wrote it"
+        )
+    from mjx_khepera.provenance import git_commit  # noqa: PLC0415
+
+    if record.get("git_commit") != git_commit():
+        notes.append(f"the checkpoint was written at commit {record.get('git_commit')}; this is {git_commit()}")
 
 
 def _saved_differences(out: Path, cfg: ExperimentConfig) -> list[str]:

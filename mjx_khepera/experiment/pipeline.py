@@ -66,7 +66,7 @@ def evolve_all(
                 bar.generation(done, rows, last_of_call=i == count - 1)
             stop = interrupt.requested or (stop_after is not None and stop_after <= done < total)
             if done // every > before // every or done == total or stop:
-                checkpoint.save_checkpoint(out / CHECKPOINT, evolution, log_rows)
+                checkpoint.save_checkpoint(out / CHECKPOINT, evolution, log_rows, cfg)
                 records.write_csv(out / "generations.csv", log_rows)
             if stop:
                 bar.close()

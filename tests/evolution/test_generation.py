@@ -33,7 +33,7 @@ def test_baseline_generation_and_checkpoint_round_trip(algorithm, tmp_path):
     hidden = np.asarray(evolution.objectives[..., 1])
     if algorithm != "weighted_de":  # no structural search: every hidden unit on
         assert np.all(hidden == cfg.env.controller.num_hidden)
-    checkpoint.save_checkpoint(tmp_path / "c.npz", evolution, [])
+    checkpoint.save_checkpoint(tmp_path / "c.npz", evolution, [], cfg)
     loaded, _ = checkpoint.load_checkpoint(tmp_path / "c.npz", cfg)
     plain = lambda x: jax.random.key_data(x) if jax.dtypes.issubdtype(x.dtype, jax.dtypes.prng_key) else x
     for a, b in zip(jax.tree.leaves(evolution), jax.tree.leaves(loaded)):

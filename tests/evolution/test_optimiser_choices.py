@@ -49,7 +49,7 @@ def test_nsga2_runs_generations_of_the_robot_experiment_through_the_registry(tmp
     assert np.all(np.asarray(children.hidden_mask).sum(-1) >= cfg.optimiser.min_hidden)
     assert not np.array_equal(np.asarray(children.w_in), np.asarray(first.evaluated.w_in))  # offspring are new
     # The second generation merges the offspring with the survivors; a checkpoint in between changes nothing.
-    checkpoint.save_checkpoint(tmp_path / "c.npz", first, [])
+    checkpoint.save_checkpoint(tmp_path / "c.npz", first, [], cfg)
     loaded, _ = checkpoint.load_checkpoint(tmp_path / "c.npz", cfg)
     second, _ = generation(first, settings)
     again, _ = generation(loaded, settings)

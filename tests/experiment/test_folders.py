@@ -5,6 +5,7 @@ path another owns. Nothing here compiles: the folders are made through the same 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -19,7 +20,8 @@ import pytest
 from mjx_khepera.cli.run import main as run_main
 from mjx_khepera.config import ConfigError, to_dict
 from mjx_khepera.experiment import load_experiment, outdir
-from mjx_khepera.files import TEMPORARY, temporary_name, write_npz, write_text
+from mjx_khepera.files import TEMPORARY, clean, temporary_name, write_npz, write_text
+from mjx_khepera.provenance import provenance
 
 ROOT = Path(__file__).parents[2]
 SMOKE = str(ROOT / "configs" / "smoke.yaml")
@@ -200,7 +202,9 @@ def test_a_run_with_a_checkpoint_names_the_one_command_that_continues_it(tmp_pat
     cfg = load_experiment(SMOKE)
     _interrupted_before_a_checkpoint(tmp_path, cfg)
     with outdir.hold(tmp_path, RUN, outdir.read_marker(tmp_path)):
-        write_npz(tmp_path / "checkpoint.npz", {"generation": np.array([3, 3])})  # the folder checks read this
+        record = {"format": 2, "config": clean(to_dict(cfg)), **provenance()}  # the run that wrote it
+        arrays = {"generation": np.array([3, 3]), "record": np.frombuffer(json.dumps(record).encode(), np.uint8)}
+        write_npz(tmp_path / "checkpoint.npz", arrays)  # what the folder's checks read
     code = run_main(["--config", SMOKE, "--out", str(tmp_path), "--no-cache"])
     line = one_error(capsys.readouterr().err)
     assert code == 2 and "interrupted run (checkpoint at generation 3)" in line
@@ -255,3 +259,106 @@ def test_replay_replaces_only_its_own_earlier_replay_and_only_when_asked(tmp_pat
     assert replay_main([str(run), "--out", str(other), "--overwrite"]) == 2
     assert "not a replay's folder" in one_error(capsys.readouterr().err)
     assert (earlier / "replay.json").read_text() == "{}" and (other / "notes.md").read_text() == "mine"
+
+
+@contextlib.contextmanager
+def immutable(path: Path):
+    """`path` made immutable (chattr +i: root, on a file system that has it) until the block has left, its
+    exception handled; skips where that cannot be (chmod stops no root)."""
+
+    def freeze() -> None:
+        if subprocess.run(["chattr", "+i", str(path)], capture_output=True).returncode:
+            pytest.skip("an immutable file needs chattr +i (root, ext4 or tmpfs)")
+
+    try:
+        yield freeze
+    finally:
+        subprocess.run(["chattr", "-i", str(path)], capture_output=True)
+
+
+def test_an_overwrite_the_file_system_refuses_puts_every_file_back_before_it_says_so(tmp_path, capsys):
+    out = tmp_path / "run"
+    old = old_run(out, ("config.json", "report.md", "summary.json"))  # the last one refuses to move
+    with immutable(out / "summary.json") as freeze:
+        freeze()
+        code = run_main(["--config", SMOKE, "--out", str(out), "--overwrite", "--no-cache"])
+        line = one_error(capsys.readouterr().err)
+    assert code == 1 and f"{out / 'summary.json'}: Operation not permitted" in line, line
+    assert line.endswith(f"{out} holds what it held before; replace it again with: python -m mjx_khepera.run "
+                         f"--config {SMOKE} --out {out} --no-cache --overwrite")  # fmt: skip
+    assert {name: (out / name).read_bytes() for name in old} == old and not list(out.glob(".previous-*"))
+    assert sorted(outdir.read_marker(out)["files"]) == sorted(old) and not (out / outdir.LOCK).exists()
+
+
+def test_a_restore_the_file_system_refuses_says_where_the_results_wait_and_the_next_command_restores(tmp_path):
+    old = old_run(tmp_path)
+    with immutable(tmp_path) as freeze, pytest.raises(RuntimeError):
+        with outdir.hold(tmp_path, RUN, outdir.read_marker(tmp_path)) as held:
+            held.marker = outdir.set_aside(tmp_path, held.marker)
+            write_text(tmp_path / "summary.json", "new, half done")
+            freeze()  # nothing can move back now
+            raise RuntimeError("the new run failed")
+    (aside,) = tmp_path.glob(".previous-*")
+    assert outdir.left_aside(tmp_path) == f"the previous results wait in {aside}, and the next command on {tmp_path} "\
+        "puts them back"  # fmt: skip
+    with outdir.hold(tmp_path, RUN, outdir.read_marker(tmp_path)) as held:
+        assert any("put back the results" in note for note in held.notes)
+    assert {name: (tmp_path / name).read_bytes() for name in old} == old and outdir.left_aside(tmp_path) is None
+
+
+def test_a_committed_overwrite_is_never_undone_even_if_its_marker_says_otherwise(tmp_path):
+    old_run(tmp_path)
+    marker = outdir.set_aside(tmp_path, outdir.read_marker(tmp_path))
+    write_text(tmp_path / "summary.json", "new")
+    marker["files"] = ["summary.json"]
+    (aside,) = tmp_path.glob(".previous-*")
+    aside.rename(tmp_path / f"{outdir.COMMITTED}{dead_pid()}")  # committed, then killed before the marker
+    with outdir.hold(tmp_path, RUN, marker):
+        pass
+    assert (tmp_path / "summary.json").read_text() == "new" and not list(tmp_path.glob(".committed-*"))
+
+
+KILLED_REPLAY = """
+import os, signal, sys
+from pathlib import Path
+from mjx_khepera.experiment import outdir
+from mjx_khepera.files import write_text
+out = Path(sys.argv[1])
+with outdir.hold(out, "python -m mjx_khepera.replay", outdir.read_marker(out)) as held:
+    held.marker = outdir.set_aside(out, held.marker)
+    write_text(out / "replay.json", "new, half done")
+    os.kill(os.getpid(), signal.SIGKILL)
+"""
+
+
+def test_a_replay_killed_during_overwrite_is_put_back_by_the_next_replay(tmp_path, capsys):
+    from mjx_khepera.cli.replay import REPLAY
+    from mjx_khepera.cli.replay import main as replay_main
+
+    run = tmp_path / "run"
+    old_run(run, ("summary.json", "config.json", "genomes.npz"))
+    earlier = run / "replay"
+    with outdir.hold(earlier, REPLAY, None):
+        write_text(earlier / "replay.json", "old")
+    killed = subprocess.run([sys.executable, "-c", KILLED_REPLAY, str(earlier)], cwd=ROOT, capture_output=True)
+    assert killed.returncode == -signal.SIGKILL and list(earlier.glob(".previous-*"))
+    assert replay_main([str(run)]) == 2
+    err = capsys.readouterr().err
+    assert "put back the results that an interrupted --overwrite" in err
+    assert "holds a replay already; pass --overwrite" in one_error(err)
+    assert (earlier / "replay.json").read_text() == "old" and not list(earlier.glob(".previous-*"))
+
+
+def test_replay_of_a_run_being_written_names_its_writer(tmp_path, capsys):
+    from mjx_khepera.cli.replay import main as replay_main
+
+    run = tmp_path / "run"
+    old_run(run, ("config.json",))  # an --overwrite in progress: its results set aside, summary.json not yet written
+    holder = subprocess.Popen([sys.executable, "-c", HOLD_LOCK, str(run)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        assert replay_main([str(run)]) == 2
+        assert f"is in use by process {holder.pid}" in one_error(capsys.readouterr().err)
+    finally:
+        holder.kill()
+        holder.wait()
