@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import os
 import shlex
+import socket
 import sys
 import time
 
@@ -60,7 +61,70 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--num-processes", type=int, help="multi-host: number of processes (hosts)")
     parser.add_argument("--process-id", type=int, help="multi-host: this process's index")
+    parser.add_argument(
+        "--coordinator-timeout",
+        type=float,
+        default=300.0,
+        metavar="SECONDS",
+        help="multi-host: how long to wait for the coordinator and every process to join",
+    )
     return parser
+
+
+def check_hosts(args: argparse.Namespace) -> None:
+    """The multi-host flags together, before JAX is touched: a coordinator needs a HOST:PORT, a process count
+    and this process's index in range; the count and index mean nothing without one."""
+    if not args.coordinator:
+        given = [flag for flag, value in (("--num-processes", args.num_processes), ("--process-id", args.process_id))
+                 if value is not None]  # fmt: skip
+        if given:
+            raise ConfigError(f"{' and '.join(given)}: only with --coordinator HOST:PORT (a multi-host run)")
+        return
+    host, _, port = args.coordinator.rpartition(":")
+    if not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+        raise ConfigError(f"--coordinator {args.coordinator!r}: expected HOST:PORT, the port a number in [1, 65535]")
+    if args.num_processes is None or args.num_processes < 1:
+        raise ConfigError(f"--num-processes: with --coordinator, a number of processes >= 1, got {args.num_processes}")
+    if args.process_id is None or not 0 <= args.process_id < args.num_processes:
+        raise ConfigError(
+            f"--process-id: with --coordinator, this process's index in [0, {args.num_processes - 1}], "
+            f"got {args.process_id}"
+        )
+    if not 1 <= args.coordinator_timeout < float("inf"):
+        raise ConfigError(f"--coordinator-timeout: at least 1 s, got {args.coordinator_timeout}")
+    try:
+        socket.getaddrinfo(host.strip("[]"), int(port))
+    except (socket.gaierror, UnicodeError):
+        raise ConfigError(f"--coordinator {args.coordinator}: the host {host!r} is not known here") from None
+
+
+def join_hosts(args: argparse.Namespace) -> None:
+    """jax.distributed.initialize, within --coordinator-timeout: JAX itself aborts the process when its own
+    timeout passes (no exception to catch), so a watchdog says why in one line first and exits with code 1."""
+    import threading  # noqa: PLC0415
+
+    import jax  # noqa: PLC0415
+
+    joined, seconds = threading.Event(), args.coordinator_timeout
+    waiting = (f"the coordinator {args.coordinator} did not answer" if args.process_id else
+               f"not every one of the {args.num_processes} processes joined {args.coordinator}")  # fmt: skip
+
+    def watchdog() -> None:
+        if not joined.wait(seconds):
+            advice = "start process 0 on the host named, and every process with the same --coordinator"
+            print(f"error: --coordinator: {waiting} within {seconds:g} s (--coordinator-timeout); {advice}",
+                  file=sys.stderr)  # fmt: skip
+            exit_now(1)
+
+    threading.Thread(target=watchdog, name="coordinator-watchdog", daemon=True).start()
+    try:
+        jax.distributed.initialize(
+            args.coordinator, args.num_processes, args.process_id, initialization_timeout=int(seconds) + 60
+        )
+    except (RuntimeError, ValueError) as error:
+        raise ConfigError(f"--coordinator {args.coordinator}: {' '.join(str(error).split())[:300]}") from None
+    finally:
+        joined.set()
 
 
 def enable_compilation_cache() -> str:
@@ -103,10 +167,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args: argparse.Namespace, argv: list[str]) -> int:
+    check_hosts(args)
     if args.coordinator:  # before any JAX computation: every host's devices join one mesh
-        import jax
-
-        jax.distributed.initialize(args.coordinator, args.num_processes, args.process_id)
+        join_hosts(args)
     from mjx_khepera.experiment import load_experiment  # after --help: importing JAX takes a moment
 
     if not args.no_cache:

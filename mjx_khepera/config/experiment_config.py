@@ -13,7 +13,7 @@ import re
 import typing
 
 from mjx_khepera.config.checks import ConfigError, in_range, non_negative
-from mjx_khepera.config.schema import ArenaConfig, EnvConfig, ObstacleConfig, TaskConfig
+from mjx_khepera.config.schema import ArenaConfig, EnvConfig, ObstacleConfig, TaskConfig, check_episode_steps
 from mjx_khepera.config.serialise import apply_overrides, from_dict, to_dict, yaml_text
 from mjx_khepera.config.traced import is_traced
 
@@ -24,6 +24,29 @@ NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9._-]{0,99}")
 START_SAMPLINGS = ("episode", "generation", "run")
 TESTED_CONTROLLERS = ("front", "paper", "population")
 HELD_OUT_FROM = 1000  # seeds 0-999 select model choices; 1000 and up are held out (see ExperimentConfig.seed)
+# Upper bounds on counts, checked at load so that a slip (1e9 for 100) is one line, not a crash hours later. Each is
+# far above any study's: the paper runs 100 generations of 30 members, tests 3 and 10 times.
+MAX_COUNT = {
+    "optimiser.generations": 1_000_000,
+    "optimiser.generations_per_call": 10_000,
+    "optimiser.population": 1_000_000,
+    "optimiser.repeats": 100_000,
+    "optimiser.episodes_per_evaluation": 10_000,
+    "evaluation.test_trials": 10_000,
+    "evaluation.robustness_trials": 10_000,
+    "evaluation.num_trajectories": 1_000,
+    "output.checkpoint_every": 1_000_000,
+    "output.record_every": 1_000_000,
+}
+
+
+def _at_most(section, path: str) -> None:
+    for key, bound in MAX_COUNT.items():
+        if key.startswith(path + "."):
+            name = key.removeprefix(path + ".")
+            if getattr(section, name) > bound:
+                raise ConfigError(f"{key}: at most {bound:,}, got {getattr(section, name):,}")
+
 
 # The two obstacles of Section IV.D / Fig. 5, "positioned to block the most common paths" from the start (CO,
 # facing north) to the emitter (south wall). Choice: the paper gives no coordinates; these block the straight
@@ -81,6 +104,7 @@ class OptimiserConfig:
             raise ConfigError(f"{path}.population: differential evolution needs at least 3 members")
         if self.min_hidden < 0:
             raise ConfigError(f"{path}.min_hidden: must be >= 0")
+        _at_most(self, path)
         for name, value in self.params.items():
             if not isinstance(value, (bool, int, float, str)):
                 raise ConfigError(f"{path}.params.{name}: a number, true/false or a name, got {value!r}")
@@ -216,6 +240,7 @@ class EvaluationConfig:
                 raise ConfigError(f"{path}.{name}: {getattr(self, name)!r} is not one of {list(TESTED_CONTROLLERS)}")
         if self.num_trajectories < 0:
             raise ConfigError(f"{path}.num_trajectories: must be >= 0")
+        _at_most(self, path)
         if not 0 <= self.stay_s < float("inf"):
             raise ConfigError(f"{path}.stay_s: must be a number >= 0, got {self.stay_s}")
         for name in ("start_positions", "moving_source"):  # the tests index these lists
@@ -235,6 +260,7 @@ class OutputConfig:
         for name in ("checkpoint_every", "record_every"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"{path}.{name}: must be >= 1")
+        _at_most(self, path)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -315,9 +341,14 @@ class ExperimentConfig:
                 f"evaluation.moving_source_period_s: shorter than one control period (env.sim.control_period "
                 f"{period:g} s)"
             )
+        if "moving_source" in self.evaluation.robustness:  # its one episode visits every spot in turn
+            moving = moving_source_config(self).env.sim
+            where = "evaluation.moving_source_period_s (the moving source's episode, every spot in turn)"
+            check_episode_steps(moving.episode_s, moving.timestep, where)
         if len(self.env.arena.source) != 1:
             raise ConfigError("env.arena.source: evolution uses a static source (one spot); moving sources are tests")
         self._check_starts_clear_of_obstacles()
+        self._check_sources_clear_of_obstacles()
         sweepable = sweepable_keys()
         for i, variant in enumerate(self.sweep):
             if not isinstance(variant, dict) or not variant:
@@ -360,6 +391,21 @@ class ExperimentConfig:
                         raise ConfigError(
                             f"env.arena.obstacles[{i}]: start pose {name} overlaps it (shifted by "
                             f"({dx:+g}, {dy:+g}) m); move the obstacle or the start pose"
+                        )
+
+    def _check_sources_clear_of_obstacles(self) -> None:
+        """The source may not lie under an obstacle, in place or shifted (in Table 7's worlds no robot could reach
+        it: every episode would fail)."""
+        arena, shift = self.env.arena, self.evaluation.obstacle_shift_m
+        offsets = [(0.0, 0.0), (shift, 0.0), (-shift, 0.0), (0.0, shift), (0.0, -shift)]
+        for name in arena.source:
+            x, y = arena.source_spots[name]
+            for i, o in enumerate(arena.obstacles):
+                for dx, dy in offsets:
+                    if abs(x - o.center[0] - dx) <= o.half_size[0] and abs(y - o.center[1] - dy) <= o.half_size[1]:
+                        raise ConfigError(
+                            f"env.arena.obstacles[{i}]: covers the source {name} (shifted by ({dx:+g}, {dy:+g}) m), "
+                            "where no robot can reach it; move the obstacle or the source"
                         )
 
 

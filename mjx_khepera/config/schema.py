@@ -254,6 +254,22 @@ class ArenaConfig:
                 raise ConfigError(f"{path}.source: {name!r} is not one of {sorted(self.source_spots)}")
 
 
+# Bounds that keep a config inside what can be compiled and run: an episode of at most MAX_EPISODE_STEPS physics
+# steps (8.9 h of simulated time at 32 ms; the paper's longest, the moving source, is 300 s: 9 375 steps), and
+# at most MAX_SOLVER_ITERATIONS solver iterations or unrolled control steps (each one more copy to compile).
+MAX_EPISODE_STEPS = 1_000_000
+MAX_SOLVER_ITERATIONS = 100
+
+
+def check_episode_steps(seconds: float, timestep: float, path: str) -> None:
+    steps = seconds / timestep
+    if steps > MAX_EPISODE_STEPS:
+        raise ConfigError(
+            f"{path}: {seconds:g} s is {steps:,.0f} physics steps of {timestep:g} s, more than the "
+            f"{MAX_EPISODE_STEPS:,} an episode may have ({MAX_EPISODE_STEPS * timestep / 3600:.1f} h)"
+        )
+
+
 @dataclasses.dataclass(frozen=True)
 class SimConfig:
     """Time stepping and solver. A batch of small robots leaves the GPU latency bound (benchmarks/NOTES.md), so the
@@ -288,8 +304,9 @@ class SimConfig:
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
             raise ConfigError(f"{path}.control_period: must be a whole multiple of {path}.timestep")
         for name in ("solver_iterations", "solver_ls_iterations", "scan_unroll"):
-            if getattr(self, name) < 1:
-                raise ConfigError(f"{path}.{name}: must be >= 1")
+            if not 1 <= getattr(self, name) <= MAX_SOLVER_ITERATIONS:
+                raise ConfigError(f"{path}.{name}: must be in [1, {MAX_SOLVER_ITERATIONS}], got {getattr(self, name)}")
+        check_episode_steps(self.episode_s, self.timestep, f"{path}.episode_s")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 import types
 import typing
 from pathlib import Path
@@ -86,6 +87,7 @@ def to_dict(config: Any) -> Any:
     return config
 
 
+MAX_BYTES = 256 * 1024  # a config file or --set value; the shipped configs hold 0.5-1.5 kB (PyYAML reads ~100 kB/s)
 MAX_DEPTH = 32  # nested sections and lists; a config needs 5
 MAX_NODES = 100_000  # values once every alias is expanded; the largest shipped config has about 300
 MAX_KEY_PARTS = 16  # the dots in a --set key
@@ -122,6 +124,13 @@ _Loader.yaml_implicit_resolvers = {
     first: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:timestamp"]
     for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
 }
+# A number in exponent form without a dot (1e9, 2E-3) is a float, as in YAML 1.2 and JSON; YAML 1.1 (PyYAML)
+# reads it as a string. Resolvers are tried in order, so this one goes first for every character it can start with.
+_EXPONENT = re.compile(r"^[-+]?(?:\.[0-9]+|[0-9][0-9_]*(?:\.[0-9_]*)?)[eE][-+]?[0-9]+$")
+for _first in "+-.0123456789":
+    _Loader.yaml_implicit_resolvers[_first] = [("tag:yaml.org,2002:float", _EXPONENT)] + list(
+        _Loader.yaml_implicit_resolvers.get(_first, [])
+    )
 
 
 def _line(node) -> str:
@@ -130,10 +139,14 @@ def _line(node) -> str:
 
 def parse_yaml(text: str) -> Any:
     """Plain data from YAML text, or a yaml.YAMLError (or ValueError) saying why not. Bounded before anything is
-    built: nesting deeper than MAX_DEPTH, or aliases expanding to more than MAX_NODES values (a few hundred bytes
-    of nested aliases can stand for billions), are refused at once."""
+    built: text longer than MAX_BYTES, nesting deeper than MAX_DEPTH, or more than MAX_NODES values once aliases
+    are expanded (a few hundred bytes of nested aliases can stand for billions) are refused at once."""
+    if len(text) > MAX_BYTES:
+        raise ValueError(f"{len(text):,} characters, more than a config's {MAX_BYTES:,}")
     depth = 0
-    for event in yaml.parse(text, Loader=_Loader):
+    for count, event in enumerate(yaml.parse(text, Loader=_Loader)):
+        if count > MAX_NODES:
+            raise ValueError(f"more than {MAX_NODES} values ({_line(event)})")
         if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
             depth += 1
             if depth > MAX_DEPTH:
@@ -166,7 +179,7 @@ def _count_nodes(node, sizes: dict, open_: set) -> int:
     total = 1 + sum(_count_nodes(child, sizes, open_) for child in children)
     open_.discard(key)
     if total > MAX_NODES:
-        raise ValueError(f"aliases expand to more than {MAX_NODES} values ({_line(node)})")
+        raise ValueError(f"more than {MAX_NODES} values once its aliases are expanded ({_line(node)})")
     sizes[key] = total
     return total
 
@@ -188,10 +201,15 @@ def _parse(text: str, where: str) -> Any:
 def read_yaml(path: str | Path) -> dict:
     """A config file's mapping; an empty file is an error (leave --config out to run the embedded default)."""
     path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"--config {path}: is a folder; name a YAML file (configs/*.yaml)")
     if not path.is_file():
         raise ConfigError(f"config file not found: {path}")
     try:
-        text = path.read_text()
+        size = path.stat().st_size
+        if size > MAX_BYTES:  # by its size, before a byte is parsed
+            raise ConfigError(f"{path}: {size:,} bytes, more than a config's {MAX_BYTES:,}; is it a config?")
+        text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not a text file (a YAML config is text)") from None
     except OSError as error:

@@ -21,14 +21,29 @@ def check_budget(cfg: ExperimentConfig) -> None:
     available = jax.device_count()
     if cfg.devices > available:
         raise ConfigError(f"--devices / config.devices: {cfg.devices} asked for, {available} available")
-    episodes = len(run_seeds(cfg)) * cfg.optimiser.population * num_episodes(cfg)
-    need, have = episodes * BYTES_PER_EPISODE, device_memory() * (cfg.devices or available)
-    if need > MEMORY_SHARE * have:
-        raise ConfigError(
-            f"a generation's {episodes:,} episodes need about {need / 1e9:.1f} GB, more than the "
-            f"{have / 1e9:.1f} GB of the device(s); shrink optimiser.population, optimiser.repeats, "
-            "optimiser.episodes_per_evaluation or the sweep"
-        )
+    members = len(run_seeds(cfg)) * cfg.optimiser.population
+    have = device_memory() * (cfg.devices or available)
+    batches = (
+        ("a generation's", members * num_episodes(cfg), "optimiser.episodes_per_evaluation"),
+        ("the tests'", members * episodes_tested(cfg), "evaluation.test_trials, evaluation.robustness_trials"),
+    )
+    for what, episodes, knobs in batches:
+        need = episodes * BYTES_PER_EPISODE
+        if need > MEMORY_SHARE * have:
+            raise ConfigError(
+                f"{what} {episodes:,} episodes need about {need / 1e9:.1f} GB, more than the {have / 1e9:.1f} GB of "
+                f"the device(s); shrink optimiser.population, optimiser.repeats, {knobs} or the sweep"
+            )
+
+
+def episodes_tested(cfg: ExperimentConfig) -> int:
+    """Episodes per member in the tests' larger program: the evolution world's and Tables 6-7's (the moving
+    source's program has fewer)."""
+    ev = cfg.evaluation
+    worlds = (len(ev.start_positions) if "start_positions" in ev.robustness else 0) + (
+        5 if "obstacles" in ev.robustness and cfg.env.arena.obstacles else 0
+    )
+    return ev.test_trials + ev.robustness_trials * worlds
 
 
 def device_memory() -> float:

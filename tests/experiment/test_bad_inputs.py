@@ -72,11 +72,22 @@ BAD_SETTINGS = [
     (["validity.max_diverged_fraction=2"], ["validity.max_diverged_fraction", "[0.0, 1.0]"]),
     (["output.checkpoint_every=0"], ["output.checkpoint_every", ">= 1"]),
     (["optimiser.generations_per_call=0"], ["optimiser.generations_per_call", ">= 1"]),
-    (["env.sim.scan_unroll=0"], ["env.sim.scan_unroll", ">= 1"]),
+    (["env.sim.scan_unroll=0"], ["env.sim.scan_unroll", "[1, 100]"]),
+    (["env.sim.scan_unroll=1000"], ["env.sim.scan_unroll", "[1, 100]"]),
+    (["env.sim.episode_s=1.0e+9"], ["env.sim.episode_s", "31,250,000,000 physics steps", "1,000,000"]),
+    (["env.sim.episode_s=1e9"], ["env.sim.episode_s", "physics steps"]),  # a number, as in YAML 1.2
+    (["optimiser.generations=1e9"], ["optimiser.generations", "integer", "float 1000000000.0"]),
+    (["optimiser.generations=2000000"], ["optimiser.generations", "at most 1,000,000"]),
+    (["evaluation.test_trials=100000"], ["evaluation.test_trials", "at most 10,000"]),
+    (["output.record_every=10000000"], ["output.record_every", "at most"]),
+    (["evaluation.moving_source_period_s=1e6"], ["evaluation.moving_source_period_s", "moving source's episode"]),
+    (["optimiser.population=10000", "evaluation.robustness_trials=10000"], ["the tests'", "GB"]),
+    (["env.arena.obstacles=[{center: [0.0, -0.42], half_size: [0.05, 0.05]}]"], ["obstacles[0]", "covers the source"]),
     (["sweep=[{env.sim.episode_s: 3.2}]"], ["config.sweep[0]", "cannot be swept", "env.sim.episode_s"]),
     (["sweep=[{seed: 1}, {env.controller.hidden_activation: relu}]"], ["config.sweep[1]", "hidden_activation"]),
     (["sweep=[1, 2]"], ["config.sweep", "mapping"]),
-    (["optimiser.population=10000000"], ["GB", "optimiser.population"]),
+    (["optimiser.population=1000000", "optimiser.repeats=20"], ["GB", "optimiser.population"]),
+    (["optimiser.population=10000000"], ["optimiser.population", "at most 1,000,000"]),
     (["optimiser.generations"], ["KEY=VALUE"]),
     (["optimiser.generations=[1, 2"], ["--set", "not valid YAML"]),
     (["devices=-1"], ["config.devices", ">= 0"]),
@@ -142,7 +153,9 @@ def _file(tmp_path: Path, name: str, content: bytes) -> str:
         (b"optimiser:\n  generatoins: 3\n", ["unknown key", "generatoins"]),
         (b"optimiser:\n  generations: 4\noptimiser:\n  generations: 1000\n", ["'optimiser' is given twice", "line 1"]),
         (b"optimiser: {generations: 4, generations: 5}\n", ["'generations' is given twice"]),
-        (ALIASES, ["aliases expand to more than 100000 values"]),
+        (ALIASES, ["more than 100000 values once its aliases are expanded"]),
+        (b"a: [" + b"1," * 110_000 + b"1]\n", ["more than 100000 values", "line 1"]),
+        (b"a: [" + b"1," * 150_000 + b"1]\n", ["300,007 bytes, more than a config's 262,144"]),
         (b"optimiser: " + b"[" * 5000 + b"]" * 5000 + b"\n", ["nested deeper than 32"]),
         (b"a: &a [*a]\n", ["alias refers to a value that contains it"]),
         (b"seed: " + b"9" * 5000 + b"\n", ["not a usable config", "digits"]),
@@ -157,6 +170,8 @@ def _file(tmp_path: Path, name: str, content: bytes) -> str:
         "twice",
         "twice inline",
         "aliases",
+        "many values",
+        "too large",
         "deep",
         "recursive",
         "huge int",
@@ -185,6 +200,48 @@ def test_another_algorithm_says_how_to_leave_the_configs_params_behind(tmp_path,
 def test_missing_config_file(tmp_path, capsys):
     code, err = run(["--config", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "out")], capsys)
     assert code == 2 and "not found" in error_line(err)
+    code, err = run(["--config", str(tmp_path), "--out", str(tmp_path / "out")], capsys)
+    assert code == 2 and f"--config {tmp_path}: is a folder; name a YAML file" in error_line(err)
+
+
+@pytest.mark.parametrize(
+    "flags, words",
+    [
+        (["--coordinator", "nohost:abc", "--num-processes", "2", "--process-id", "0"], ["HOST:PORT", "[1, 65535]"]),
+        (["--coordinator", "localhost:1"], ["--num-processes", ">= 1", "None"]),
+        (["--coordinator", "localhost:1", "--num-processes", "2"], ["--process-id", "[0, 1]", "None"]),
+        (["--coordinator", "localhost:1", "--num-processes", "2", "--process-id", "2"], ["--process-id", "got 2"]),
+        (["--process-id", "-5", "--num-processes", "0"], ["--num-processes and --process-id", "only with"]),
+        (["--coordinator", "nohost.invalid:1234", "--num-processes", "2", "--process-id", "1"], ["not known here"]),
+        (
+            ["--coordinator", "localhost:1", "--num-processes", "2", "--process-id", "1", "--coordinator-timeout", "0"],
+            ["--coordinator-timeout", "at least 1 s"],
+        ),  # fmt: skip
+    ],
+    ids=["bad port", "no count", "no id", "id out of range", "no coordinator", "unknown host", "no timeout"],
+)
+def test_multi_host_flags_are_checked_together(flags, words, tmp_path, capsys):
+    code, err = run(["--config", SMOKE, "--out", str(tmp_path / "out"), *flags], capsys)
+    line = error_line(err)
+    assert code == 2 and all(word in line for word in words), line
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_unreachable_coordinator_is_one_line_within_its_timeout(tmp_path):
+    import subprocess
+    import sys
+
+    start = time.perf_counter()
+    argv = ["--coordinator", "localhost:1", "--num-processes", "2", "--process-id", "1", "--coordinator-timeout", "2"]
+    done = subprocess.run(
+        [sys.executable, "-m", "mjx_khepera.run", "--config", SMOKE, "--out", str(tmp_path / "out"), *argv],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    line = error_line(done.stderr)
+    assert done.returncode == 1 and "did not answer within 2 s (--coordinator-timeout)" in line, done.stderr
+    assert time.perf_counter() - start < 60 and not (tmp_path / "out").exists()
 
 
 def test_an_out_that_is_a_file(tmp_path, capsys):
