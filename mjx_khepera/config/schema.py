@@ -49,6 +49,7 @@ ALL_SENSORS = (0, 1, 2, 3, 4, 5, 6, 7)
 WALL_CONTACTS = ("slide", "stop", "solver")
 ACTIVATIONS = ("sigmoid", "tanh")
 SPEED_READINGS = ("command", "encoders")
+WHEEL_DRIVES = ("signed", "forward")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -318,8 +319,15 @@ class ControllerConfig:
 
     num_hidden: int = 15  # paper Table 1: at most 15 hidden neurons
     hidden_activation: str = traced("sigmoid")  # "sigmoid" (logistic) or "tanh"
-    # "sigmoid": output o in (0, 1) drives its wheel at (2 o - 1) x the maximum speed; "tanh": at tanh x maximum.
+    # "sigmoid": output o in (0, 1) drives its wheel at (2 o - 1) x the maximum speed; "tanh": at tanh x maximum
+    # (under the "signed" wheel drive below).
     output_activation: str = traced("sigmoid")
+    # How an output sets its wheel: "signed", forwards or backwards (the output's range onto [-1, 1] x the maximum
+    # speed), or "forward" only (onto [0, 1]: the robot cannot reverse). The paper's robots "did not ... directly
+    # rotate backwards" (Section VIII, three times) and its RF robots "did not learn to navigate with matching
+    # wheel speeds, thus ... performed circular movements"; the paper says no more. Choice: see
+    # results/ablation_notes.md.
+    wheel_drive: str = traced("signed")
     # Fig. 1's chromosome has none; choice: on, which lifts RF's robustness tables from 25-98 % to 62-99 % per start
     # pose and phototaxis' test success (results/ablation_earlier.md). Off is the paper's literal chromosome.
     biases: bool = traced(True)
@@ -329,6 +337,7 @@ class ControllerConfig:
             raise ConfigError(f"{path}.num_hidden: must be in [1, 256], got {self.num_hidden}")
         one_of(self.hidden_activation, ACTIVATIONS, f"{path}.hidden_activation")
         one_of(self.output_activation, ACTIVATIONS, f"{path}.output_activation")
+        one_of(self.wheel_drive, WHEEL_DRIVES, f"{path}.wheel_drive")
 
 
 @dataclasses.dataclass(frozen=True)

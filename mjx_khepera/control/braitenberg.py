@@ -32,10 +32,13 @@ class Unit(NamedTuple):
     wheels: tuple[float, float]
 
 
-def _logit_drive(cruise: tuple[float, float]) -> np.ndarray:
-    """The outputs' pre-activations that give wheel commands `cruise`: logit((cruise + 1) / 2)."""
-    cruise = np.asarray(cruise, np.float32)
-    return np.log((1 + cruise) / (1 - cruise))
+def _logit_drive(cruise: tuple[float, float], forward: bool = False) -> np.ndarray:
+    """The outputs' pre-activations that give wheel commands `cruise`: logit((cruise + 1) / 2) under the signed
+    wheel drive, logit(cruise) under the forward-only one (`ControllerConfig.wheel_drive`)."""
+    output = np.asarray(cruise, np.float32) if forward else (1 + np.asarray(cruise, np.float32)) / 2
+    if not np.all((output > 0) & (output < 1)):
+        raise ValueError(f"vehicle: cruise {cruise} is outside the wheel drive's range")
+    return np.log(output / (1 - output))
 
 
 def vehicle(
@@ -44,8 +47,8 @@ def vehicle(
     """A `MaskedNetwork` of cfg.controller.num_hidden units: a bias unit, `units`, the rest switched off (and no
     biases: the wiring works with or without them).
 
-    cruise: the (left, right) wheel commands in (-1, 1) at rest; rest: the (num_inputs,) input with nothing
-    sensed (default zeros).
+    cruise: the (left, right) wheel commands at rest, in (-1, 1) (in (0, 1) under the forward-only wheel drive);
+    rest: the (num_inputs,) input with nothing sensed (default zeros).
     """
     num_in, num_hidden, controller = task_of(cfg).num_inputs, cfg.controller.num_hidden, cfg.controller
     if (controller.hidden_activation, controller.output_activation) != ("sigmoid", "sigmoid"):
@@ -59,7 +62,8 @@ def vehicle(
         w_out[h] = unit.wheels
     rest = np.zeros(num_in, np.float32) if rest is None else np.asarray(rest, np.float32)
     at_rest = 1.0 / (1.0 + np.exp(-(rest @ w_in)))  # each unit's activation at rest
-    w_out[0] = 2.0 * (_logit_drive(cruise) - at_rest[1:] @ w_out[1:])  # unit 0 sits at 0.5
+    forward = controller.wheel_drive == "forward"
+    w_out[0] = 2.0 * (_logit_drive(cruise, forward) - at_rest[1:] @ w_out[1:])  # unit 0 sits at 0.5
     mask = np.arange(num_hidden) <= len(units)
     zeros = lambda n: jnp.zeros(n, jnp.float32)  # noqa: E731
     return MaskedNetwork(
@@ -81,7 +85,7 @@ def wall_follower(
         Unit(side(LEFT_IR), (turn, -turn)),
         Unit(side(RIGHT_IR), (-turn, turn)),
         Unit(side(FRONT_IR), (turn, -turn)),
-        Unit({RF_INPUT: rf_gain}, tuple(-_logit_drive(cruise) / saturated)),
+        Unit({RF_INPUT: rf_gain}, tuple(-_logit_drive(cruise, cfg.controller.wheel_drive == "forward") / saturated)),
     ]
     return vehicle(cfg, units, cruise)
 

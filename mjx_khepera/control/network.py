@@ -4,8 +4,9 @@ Inputs are the normalised sensor values, up to 15 hidden units each gated by a b
 and right wheel speeds. A switched-off hidden unit is multiplied by zero, so it contributes exactly nothing.
 The family is traced (`ControllerParams`): hidden and output activations, logistic or tanh, and biases on or off
 (the paper names no activation, and Fig. 1's chromosome holds only the two weight matrices and the bits; see
-`config.ControllerConfig`). A logistic output o drives its wheel at (2 o - 1) x the maximum speed, so 0.5 stands
-still; a tanh output at o x the maximum.
+`config.ControllerConfig`). Under the "signed" wheel drive a logistic output o drives its wheel at (2 o - 1) x the
+maximum speed, so 0.5 stands still, a tanh output at o x the maximum; under the "forward" drive the output's range
+maps onto [0, 1] x the maximum (o itself for a logistic output): the robot cannot reverse.
 """
 
 from __future__ import annotations
@@ -26,12 +27,16 @@ class ControllerParams(NamedTuple):
     hidden_tanh: Any  # () bool: tanh hidden units, else logistic
     output_tanh: Any  # () bool: tanh outputs, else logistic
     biases: Any  # () bool: biases on
+    forward_only: Any  # () bool: the "forward" wheel drive (outputs onto [0, 1]), else "signed" ([-1, 1])
 
     @classmethod
     def from_config(cls, controller: ControllerConfig) -> ControllerParams:
         tanh = lambda activation: np.asarray(activation == "tanh")  # noqa: E731
         return cls(
-            tanh(controller.hidden_activation), tanh(controller.output_activation), np.asarray(controller.biases)
+            tanh(controller.hidden_activation),
+            tanh(controller.output_activation),
+            np.asarray(controller.biases),
+            np.asarray(controller.wheel_drive == "forward"),
         )
 
 
@@ -64,8 +69,11 @@ def network_outputs(xp: Any, genome: MaskedNetwork, inputs: Any, params: Control
 
 
 def wheel_command(xp: Any, outputs: Any, params: ControllerParams) -> Any:
-    """Normalised wheel speeds in [-1, 1] from the outputs."""
-    return xp.where(xp.asarray(params.output_tanh)[..., None], outputs, 2.0 * outputs - 1.0)
+    """Normalised wheel speeds from the outputs: the output's range onto [-1, 1] ("signed" drive) or onto [0, 1]
+    ("forward": no reversing)."""
+    tanh = xp.asarray(params.output_tanh)[..., None]
+    signed = xp.where(tanh, outputs, 2.0 * outputs - 1.0)
+    return xp.where(xp.asarray(params.forward_only)[..., None], 0.5 * (signed + 1.0), signed)
 
 
 def control(xp: Any, genome: MaskedNetwork, inputs: Any, params: ControllerParams) -> Any:

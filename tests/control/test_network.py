@@ -80,3 +80,19 @@ def test_numpy_equals_jax_and_batches_broadcast(key, family):
     batched = control(np, as_numpy, inputs, batched_params)
     single = np.stack([control(jnp, jax.tree.map(lambda x: x[i], genomes), inputs[i], params) for i in range(4)])
     np.testing.assert_allclose(batched, single, rtol=1e-5, atol=1e-6)
+
+
+@pytest.mark.parametrize("output", ["sigmoid", "tanh"])
+def test_the_forward_wheel_drive_maps_the_outputs_range_onto_no_reversing(key, output):
+    """Paper Section VIII: the robots "did not ... directly rotate backwards". Forward drive: a logistic output o
+    drives at o, a tanh output at (o + 1) / 2; the signed drive's commands are those of before, bit for bit."""
+    genome = init_masked_network(key, 9, 15, 2)._replace(hidden_mask=jnp.ones(15, bool))
+    inputs = jax.random.uniform(jax.random.key(1), (64, 9)) * 4.0
+    signed = ControllerParams.from_config(ControllerConfig(output_activation=output))
+    forward = ControllerParams.from_config(ControllerConfig(output_activation=output, wheel_drive="forward"))
+    outputs = network_outputs(jnp, genome, inputs, signed)
+    expected = outputs if output == "sigmoid" else (outputs + 1.0) / 2.0
+    np.testing.assert_allclose(control(jnp, genome, inputs, forward), expected, atol=1e-6)
+    assert float(jnp.min(control(jnp, genome, inputs, forward))) >= 0.0
+    back = 2.0 * outputs - 1.0 if output == "sigmoid" else outputs
+    np.testing.assert_array_equal(control(jnp, genome, inputs, signed), back)

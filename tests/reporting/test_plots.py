@@ -15,7 +15,7 @@ from matplotlib.patches import Circle, Rectangle
 from mujoco import mjx
 
 from mjx_khepera import tasks
-from mjx_khepera.config import EnvConfig, TaskConfig
+from mjx_khepera.config import ControllerConfig, EnvConfig, TaskConfig
 from mjx_khepera.control import braitenberg
 from mjx_khepera.control.network import control
 from mjx_khepera.episode.model_params import model_params
@@ -168,9 +168,10 @@ def test_save_is_atomic(tmp_path, monkeypatch):
     assert [p.name for p in target.parent.iterdir()] == ["figure.png"]  # no temporary file left behind
 
 
+@pytest.mark.parametrize("drive", ["signed", "forward"])
 @pytest.mark.parametrize("behaviour", ["rf_localization", "phototaxis"])
-def test_vehicles_cruise_at_rest_and_use_only_their_units(behaviour):
-    cfg = EnvConfig(task=TaskConfig(behaviour=behaviour)).validate()
+def test_vehicles_cruise_at_rest_and_use_only_their_units(behaviour, drive):
+    cfg = EnvConfig(task=TaskConfig(behaviour=behaviour), controller=ControllerConfig(wheel_drive=drive)).validate()
     build, cruise = (
         (braitenberg.wall_follower, (0.75, 0.9))
         if behaviour != "phototaxis"
