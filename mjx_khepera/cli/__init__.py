@@ -23,6 +23,8 @@ COMMANDS = {  # sub-command -> (module, what it does)
         "mjx_khepera.cli.levers",
         "a generation's time by scan_unroll, generations_per_call, command buffers",
     ),
+    "campaign": ("mjx_khepera.cli.campaign", "a committed list of runs, benchmarks and tables, resumable anywhere"),
+    "landscape": ("mjx_khepera.cli.landscape", "reference controllers' fitness beside their success, no evolution"),
     "zdt": ("pde.benchmarks", "PDE, NSGA-II or pymoo's NSGA2 on a ZDT problem (the pde library alone)"),
 }
 

@@ -1,0 +1,28 @@
+description: >
+  PDE-EMO against the baselines in rf_localization at the adopted defaults, the same settings, budget (equal evaluations)
+  and held-out seeds 2000-2009: NSGA-II (pymoo 0.6's NSGA2, in JAX), weighted-sum DE (fitness minus 0.1 per hidden
+  unit), OpenAI-ES, and evosax's OpenAI-ES, CMA-ES and SNES (each from its own defaults); then the comparison
+  table (mjx-khepera compare). PDE-EMO's run is the paper config's, as in the heldout campaign.
+steps:
+  - name: rf_localization
+    run: configs/rf_localization.yaml
+  - name: rf_localization_nsga2
+    run: configs/rf_localization.yaml
+    set: [name=rf_localization_nsga2, optimiser.algorithm=nsga2, "optimiser.params={}"]
+  - name: rf_localization_weighted_de
+    run: configs/rf_localization.yaml
+    set: [name=rf_localization_weighted_de, optimiser.algorithm=weighted_de, "optimiser.params={weight: 0.1}"]
+  - name: rf_localization_es
+    run: configs/rf_localization.yaml
+    set: [name=rf_localization_es, optimiser.algorithm=es, "optimiser.params={}"]
+  - name: rf_localization_evosax_open_es
+    run: configs/rf_localization.yaml
+    set: [name=rf_localization_evosax_open_es, optimiser.algorithm=evosax_open_es, "optimiser.params={}"]
+  - name: rf_localization_evosax_cma_es
+    run: configs/rf_localization.yaml
+    set: [name=rf_localization_evosax_cma_es, optimiser.algorithm=evosax_cma_es, "optimiser.params={}"]
+  - name: rf_localization_evosax_snes
+    run: configs/rf_localization.yaml
+    set: [name=rf_localization_evosax_snes, optimiser.algorithm=evosax_snes, "optimiser.params={}"]
+  - name: comparison
+    compare: [rf_localization, rf_localization_nsga2, rf_localization_weighted_de, rf_localization_es, rf_localization_evosax_open_es, rf_localization_evosax_cma_es, rf_localization_evosax_snes]

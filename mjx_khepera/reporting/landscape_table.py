@@ -1,0 +1,83 @@
+"""The landscape check's page: a summary row per setting, then each setting's panel (experiment.landscape)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mjx_khepera.reporting.tables import markdown_table
+
+
+def setting_name(overrides: dict) -> str:
+    if not overrides:
+        return "**base**"
+    return ", ".join(f"`{k}` = {v}" for k, v in overrides.items())
+
+
+def _num(value, digits: int = 3) -> str:
+    return "—" if value is None or (isinstance(value, float) and not np.isfinite(value)) else f"{value:.{digits}f}"
+
+
+def _pct(value) -> str:
+    return "—" if value is None else f"{value:.0f}"
+
+
+def summary_table(results: list[dict]) -> str:
+    header = [
+        "setting", "lamp saturates (m)", "rho (fitness, success)", "fittest controller", "its fitness",
+        "its success %", "best success %", "best hand-wired fitness", "points at the source",
+    ]  # fmt: skip
+    rows = [
+        [
+            setting_name(r["overrides"]),
+            _num(r["saturation_radius_m"], 2),
+            _num(r["spearman_rho"], 2),
+            f"{r['fittest']['controller']} ({r['fittest']['kind']})",
+            _num(r["fittest"]["fitness"]),
+            _pct(r["fittest"]["success_rate"]),
+            _pct(r["best_success_rate"]),
+            _num(r["hand_wired_fitness"]),
+            "**yes**" if r["points_at_source"] else "no",
+        ]
+        for r in results
+    ]
+    return markdown_table(header, rows)
+
+
+def panel_table(result: dict, radius: float) -> str:
+    """The hand-wired and exploiter rows, then the evolved members summed up by fitness quartile."""
+    header = ["controller", "fitness", f"success % ({radius:g} m)", "success % (saturation)", "time taken s"]
+    fixed = [r for r in result["rows"] if r["kind"] != "evolved"]
+    rows = [[r["controller"], _num(r["fitness"]), _pct(r["success_rate"]), _pct(r["success_rate_saturation"]),
+             _num(r["time_s"], 1)] for r in fixed]  # fmt: skip
+    evolved = sorted((r for r in result["rows"] if r["kind"] == "evolved"), key=lambda r: -r["fitness"])
+    for i, quarter in enumerate(np.array_split(np.arange(len(evolved)), 4) if len(evolved) >= 4 else []):
+        members = [evolved[j] for j in quarter]
+        mean = lambda key: float(np.mean([m[key] for m in members]))  # noqa: E731
+        times = [m["time_s"] for m in members if m["time_s"] is not None]
+        name = f"evolved members, fitness quartile {i + 1} of 4 ({len(members)})"
+        rows.append([name, _num(mean("fitness")), _pct(mean("success_rate")), _pct(mean("success_rate_saturation")),
+                     _num(float(np.mean(times)) if times else None, 1)])  # fmt: skip
+    return markdown_table(header, rows)
+
+
+def landscape_markdown(results: list[dict], context: dict) -> str:
+    """The whole page: how it was made, the summary, each setting's panel."""
+    lines = [
+        "# Landscape check: does the objective rank controllers by success?",
+        "",
+        f"`{context['command']}`",
+        "",
+        f"Every controller of the panel ran the same {context['episodes']} episodes under each setting (the "
+        f"evolution world, random starts, noise on; key seed {context['seed']}). Fitness: the objective evolution "
+        "maximises, the mean over the episodes. Success: reaching the source's success radius; the saturation "
+        "column counts reaching the distance inside which a sensor facing the lamp reads its brightest (the same "
+        "keys, the starts drawn outside that distance). The objective *points at the source* where Spearman's rho "
+        "over the panel is at least 0.5 and the fittest controller's success is within 10 points of the panel's "
+        f"best. {context['panel']}",
+        "",
+        summary_table(results),
+        "",
+    ]
+    for r in results:
+        lines += [f"## {setting_name(r['overrides'])}", "", panel_table(r, r["success_radius_m"]), ""]
+    return "\n".join(lines)
