@@ -39,7 +39,7 @@ def load_members(folders: list[Path]) -> dict[str, np.ndarray]:
     """Every final member of every run: run (unique across folders), fitness, start-pose and obstacle success."""
     rows = []
     for i, folder in enumerate(folders):
-        with open(folder / "controllers.csv", newline="") as f:
+        with open(folder / "controllers.csv", newline="", encoding="utf-8") as f:
             rows += [dict(r, run=f"{i}:{r['run']}") for r in csv.DictReader(f)]
     column = lambda k: np.array([float(r[k]) for r in rows])  # noqa: E731
     rate = lambda family: column(f"{family}_successes") / np.maximum(column(f"{family}_episodes"), 1)  # noqa: E731

@@ -108,7 +108,7 @@ def unwritable_ancestor(folder: str | os.PathLike) -> Path | None:
 
 
 def write_text(path: str | os.PathLike, text: str) -> Path:
-    return atomic(Path(path), lambda tmp: tmp.write_text(text))
+    return atomic(Path(path), lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
 def clean(value):

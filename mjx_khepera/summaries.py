@@ -1,6 +1,6 @@
-"""What the commands share at their edge: each run's summary.json read and checked, the --out paths compare,
-ablation and heldout write (FILE and FILE.json beside it) refused where another command owns them, and every fault
-one line (`one_line_faults`)."""
+"""What the commands share at their edge: each run's summary.json read and checked, invalid runs left out of the
+tables (`invalid_reasons`), the --out paths compare, ablation and heldout write (FILE and FILE.json beside it)
+refused where another command owns them, and every fault one line (`one_line_faults`)."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ def read_summary(folder: str | Path) -> dict:
     if not path.is_file():
         raise ConfigError(f"{path} not found (not a finished run's folder)")
     try:
-        summary = json.loads(path.read_text())
+        summary = json.loads(path.read_text(encoding="utf-8"))
     except (ValueError, UnicodeDecodeError):
         raise ConfigError(f"{path}: not valid JSON (corrupt or cut short)") from None
     if not isinstance(summary, dict) or not {"behaviour", "config", "evolution", "tests"} <= set(summary):
@@ -45,16 +45,37 @@ def check_outputs(out: str | Path, writer: str) -> None:
         raise ConfigError(f"--out {out}: nothing can be written in {blocked}; choose another --out")
 
 
+def invalid_reasons(summary: dict) -> list[str]:
+    """Why a run fails its validity checks: its recorded checks judged by the current rule (`reporting.validity`),
+    so every run in a table is held to one rule; a summary of an earlier version that cannot be judged so keeps
+    its own verdict. Empty for a valid run."""
+    from mjx_khepera.config import ConfigError, with_defaults  # noqa: PLC0415
+    from mjx_khepera.reporting.validity import validity  # noqa: PLC0415
+
+    try:
+        verdict = validity(summary, with_defaults(summary["config"]))
+    except (ConfigError, KeyError, TypeError, ValueError, ZeroDivisionError):
+        verdict = summary.get("validity") if isinstance(summary.get("validity"), dict) else {}
+    return [] if verdict.get("valid", True) else [str(r) for r in verdict.get("reasons", [])] or ["invalid"]
+
+
 def guarded(
-    runs: list[str], out: str, writer: str, body: Callable[[], int], check_row: Callable[[str, dict], object]
+    runs: list[str],
+    out: str,
+    writer: str,
+    body: Callable[[list[str], dict[str, str]], int],
+    check_row: Callable[[str, dict], object],
 ) -> int:
-    """Check the inputs and outputs, then run `body`; every fault one line: 2 a bad input, 1 a file-system fault,
-    130 interrupted. `check_row(folder, summary)` builds one run's rows, so a summary that lacks what the table needs is
-    named before anything is written."""
+    """Check the inputs and outputs, then run `body(kept, left_out)`; every fault one line: 2 a bad input, 1 a
+    file-system fault, 130 interrupted. `check_row(folder, summary)` builds one run's rows, so a summary that lacks
+    what the table needs is named before anything is written. A run that fails its validity checks is left out
+    (`left_out`: folder -> why), named on stderr and in the table; then the exit code is 3, as for the run itself,
+    and with every run left out nothing is written."""
     from mjx_khepera.config import ConfigError  # noqa: PLC0415
 
     def checked() -> int:
         check_outputs(out, writer)
+        left_out = {}
         for folder in runs:
             summary = read_summary(folder)
             try:
@@ -66,7 +87,18 @@ def guarded(
                     f"{Path(folder) / 'summary.json'}: lacks what the table needs ({type(error).__name__}: "
                     f"{error}); was it written by another version?"
                 ) from None
-        return body()
+            reasons = invalid_reasons(summary)
+            if reasons:
+                left_out[folder] = "; ".join(reasons)
+        kept = [folder for folder in runs if folder not in left_out]
+        if not kept:
+            why = "; ".join(f"{folder}: {reasons}" for folder, reasons in left_out.items())
+            print(f"error: every run given failed its validity checks, so nothing was written ({why})", file=sys.stderr)
+            return 3
+        for folder, why in left_out.items():
+            print(f"note: {folder}: left out of the table, the run failed its validity checks ({why})", file=sys.stderr)
+        code = body(kept, left_out)
+        return 3 if left_out and code == 0 else code
 
     return one_line_faults(checked, "nothing more was written")
 

@@ -104,7 +104,7 @@ def write_json_atomically(path: str, payload: dict) -> None:
     os.makedirs(folder, exist_ok=True)
     handle, temporary = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=".json")
     try:
-        with os.fdopen(handle, "w") as file:
+        with os.fdopen(handle, "w", encoding="utf-8") as file:
             json.dump(_finite(payload), file, indent=1, allow_nan=False)
         os.replace(temporary, path)
     except BaseException:

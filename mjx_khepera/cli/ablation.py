@@ -1,6 +1,7 @@
 """python -m mjx_khepera.ablation: the model choices side by side, from experiment folders: one row per sweep
-variant or single run, test success with a 95 % interval (mjx_khepera.reporting.ablation_table). Exit codes: 0 done, 1 a
-file-system fault, 2 a bad input (a missing or corrupt summary.json, an --out another command owns)."""
+variant or single run, test success with a 95 % interval (mjx_khepera.reporting.ablation_table). A run that failed its
+validity checks is left out, and named. Exit codes: 0 done, 1 a file-system fault, 2 a bad input (a missing or corrupt
+summary.json, an --out another command owns), 3 a run left out as invalid."""
 
 from __future__ import annotations
 
@@ -30,7 +31,7 @@ def main(argv: list[str] | None = None) -> int:
         args.runs,
         args.out,
         "python -m mjx_khepera.ablation",
-        lambda: ablate(args.runs, args.out, args.notes),
+        lambda kept, left_out: ablate(kept, args.out, args.notes, left_out),
         lambda folder, _: rows_of(Path(folder), {}),
     )
 

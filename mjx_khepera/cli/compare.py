@@ -1,6 +1,7 @@
 """python -m mjx_khepera.compare: PDE-EMO against the baselines, from experiments' summary.json files: one row per
-(behaviour, algorithm) with the spread over repeats (mjx_khepera.reporting.comparison). Exit codes: 0 done, 1 a
-file-system fault, 2 a bad input (a missing or corrupt summary.json, an --out another command owns)."""
+(behaviour, algorithm) with the spread over repeats (mjx_khepera.reporting.comparison). A run that failed its
+validity checks is left out, and named. Exit codes: 0 done, 1 a file-system fault, 2 a bad input (a missing or
+corrupt summary.json, an --out another command owns), 3 a run left out as invalid."""
 
 from __future__ import annotations
 
@@ -25,7 +26,7 @@ def main(argv: list[str] | None = None) -> int:
         args.runs,
         args.out,
         "python -m mjx_khepera.compare",
-        lambda: compare(args.runs, args.out),
+        lambda kept, left_out: compare(kept, args.out, left_out),
         lambda _, summary: row(summary),
     )
 

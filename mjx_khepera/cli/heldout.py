@@ -1,7 +1,8 @@
 """mjx-khepera heldout (python -m mjx_khepera.heldout): the paper's tables on held-out seeds, every row with its 95 %
-interval, under each reading of the tested set (mjx_khepera.reporting.heldout_tables). Exit codes: 0 done, 1 a
-file-system fault, 2 a bad input (a folder that is missing, unreadable or not on held-out seeds; an --out another
-command owns)."""
+interval, under each reading of the tested set (mjx_khepera.reporting.heldout_tables). A run that fails its validity
+checks (judged by the current rule) is left out, and named. Exit codes: 0 done, 1 a file-system fault, 2 a bad input (a
+folder that is missing, unreadable or not on held-out seeds; an --out another command owns), 3 a run left out as
+invalid."""
 
 from __future__ import annotations
 
@@ -30,8 +31,8 @@ def main(argv: list[str] | None = None) -> int:
     if notes_missing(args):
         return 2
 
-    def body() -> int:
-        short = shortfalls(heldout(args.runs, args.out, args.notes))
+    def body(kept: list[str], left_out: dict[str, str]) -> int:
+        short = shortfalls(heldout(kept, args.out, args.notes, left_out))
         print(f"wrote {args.out}; rows short of the paper: {', '.join(short) if short else 'none'}")
         return 0
 

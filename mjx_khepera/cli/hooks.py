@@ -4,6 +4,9 @@
   the JSON that commands print. The import of `mujoco.mjx.warp` runs with stdout captured; any other line it prints
   is passed on to stderr, so nothing but that notice is hidden.
 - MuJoCo's warnings go to stderr, not to a MUJOCO_LOG.TXT in the working directory.
+- Under a locale that cannot spell every character the reports use (LANG=C: ASCII), stdout and stderr write what
+  they cannot spell as escapes (\u2014) instead of failing: files are always UTF-8 (`mjx_khepera.files`), the
+  terminal gets what its locale allows.
 """
 
 from __future__ import annotations
@@ -46,8 +49,17 @@ def mujoco_warning(message: str) -> None:
     print(f"MuJoCo warning: {message}", file=sys.stderr)
 
 
+def spell_anything() -> None:
+    """stdout and stderr escape what their encoding cannot spell (an ASCII locale), where they are text files."""
+    for stream in (sys.stdout, sys.stderr):
+        encoding = (getattr(stream, "encoding", None) or "").lower().replace("-", "").replace("_", "")
+        if encoding not in ("utf8", "utf16", "utf32") and hasattr(stream, "reconfigure"):
+            stream.reconfigure(errors="backslashreplace")
+
+
 def install() -> None:
-    """Both hooks, once per process (a second call changes nothing). Importing `mujoco` itself prints nothing."""
+    """The hooks, once per process (a second call changes nothing). Importing `mujoco` itself prints nothing."""
+    spell_anything()
     if not any(isinstance(finder, _Quiet) for finder in sys.meta_path):
         sys.meta_path.insert(0, _Quiet())
     import mujoco  # noqa: PLC0415 (the C library alone: a few milliseconds, no JAX)

@@ -168,7 +168,7 @@ def child(args, flags: str, ks: list[int], baseline: np.ndarray, left_s: float) 
     out.with_suffix(".baseline.npy").unlink(missing_ok=True)
     if done.returncode != 0 or not out.is_file():
         return [{"flags": flags, "xla_flags": env["XLA_FLAGS"], "error": done.stderr[-1500:]}]
-    return [{**r, "xla_flags": env["XLA_FLAGS"]} for r in json.loads(out.read_text())["variants"]]
+    return [{**r, "xla_flags": env["XLA_FLAGS"]} for r in json.loads(out.read_text(encoding="utf-8"))["variants"]]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -203,7 +203,7 @@ def main(argv: list[str] | None = None) -> int:
         "variants": rows,
     }  # fmt: skip
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=1) + "\n")
+    args.out.write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
     print(f"wrote {args.out} ({result['wall_s']:.0f} s)", flush=True)
     return 0
 

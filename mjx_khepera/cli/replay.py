@@ -84,7 +84,7 @@ def _load(run: Path):
     texts = {}
     for name in ("config.json", "summary.json"):
         try:
-            texts[name] = json.loads((run / name).read_text())
+            texts[name] = json.loads((run / name).read_text(encoding="utf-8"))
         except (ValueError, UnicodeDecodeError):
             raise ConfigError(f"{run / name}: not valid JSON (corrupt or cut short)") from None
         if not isinstance(texts[name], dict):

@@ -3,10 +3,11 @@
 With no arguments it runs the embedded default, RF-localization at the paper's settings (Table 1: 10 repeats x 100
 generations x 30 members x 60 s, crossover 0.7, mutation 0.01, 15 hidden units, noise on), then the tests and
 robustness tests of Sections VII-VIII, into a fresh folder runs/NAME-YYYYmmdd-HHMMSS. configs/smoke.yaml is the
-same pipeline, tiny. Exit codes: 0 done, 1 a file-system fault (a full disk, a missing permission: one line naming
-the file), 2 a bad input (one line naming what to fix, and the command that works where a flag would), 3 the run
-finished but is invalid (summary.json's validity says why), 130 interrupted (Ctrl-C finishes the generation in
-hand and writes a checkpoint; the line says the command that continues).
+same pipeline, tiny. Exit codes: 0 done, 1 a fault of the file system (a full disk, a missing permission: one line
+naming the file) or of the hosts (a coordinator that never answers), 2 a bad input (one line naming what to fix, and
+the command that works where a flag would), 3 the run finished but is invalid (summary.json's validity says why), 130
+interrupted by Ctrl-C and 143 by SIGTERM (either finishes the generation in hand and writes a checkpoint; the line
+says the command that continues).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from __future__ import annotations
 import argparse
 import os
 import shlex
+import signal
 import socket
 import sys
 import time
@@ -127,13 +129,21 @@ def join_hosts(args: argparse.Namespace) -> None:
         joined.set()
 
 
-def enable_compilation_cache() -> str:
+def enable_compilation_cache() -> str | None:
     """JAX's persistent compilation cache in a user cache folder ($MJX_KHEPERA_CACHE, else
-    ~/.cache/mjx_khepera/jax): a second run of the same shapes loads its programs instead of compiling them."""
+    ~/.cache/mjx_khepera/jax): a second run of the same shapes loads its programs instead of compiling them. A
+    folder that cannot be written is said in one note, and the run compiles without it (None)."""
 
     import jax  # noqa: PLC0415
 
+    from mjx_khepera.files import unwritable_ancestor  # noqa: PLC0415
+
     folder = cache_folder()
+    blocked = unwritable_ancestor(folder)
+    if blocked is not None:
+        print(f"note: the compilation cache {folder} cannot be written (in {blocked}); compiling without it "
+              "(set MJX_KHEPERA_CACHE to a writable folder, or pass --no-cache)", file=sys.stderr)  # fmt: skip
+        return None
     jax.config.update("jax_compilation_cache_dir", folder)
     # Every program, small ones too: a smoke run compiles 320, and at JAX's 1 s floor (or 0.5 s) only the 6 large
     # ones were kept, the other 314 costing 8 s again on every run (2 CPU cores; 14 s cached instead of 21 s,
@@ -148,9 +158,32 @@ def cache_folder() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    owned = argv is None  # the process's own command line: its signals are this command's until it exits
     argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
     hooks.install()
+    previous = {s: signal.getsignal(s) for s in STOPS}
+    signal.signal(signal.SIGTERM, _as_ctrl_c)  # every `finally` runs: the lock released, an overwrite undone
+    try:
+        return _answer(args, argv)
+    finally:
+        if not owned:
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+
+
+STOPS = (signal.SIGINT, signal.SIGTERM)
+
+
+def _as_ctrl_c(signum, frame):
+    stop = KeyboardInterrupt(signal.Signals(signum).name)
+    stop.signum = signum
+    raise stop
+
+
+def _answer(args: argparse.Namespace, argv: list[str]) -> int:
+    """The run's exit code, every fault one line: 2 a bad input, 1 a fault of the file system (or of the hosts), 130
+    Ctrl-C, 143 SIGTERM (128 + the signal)."""
     try:
         return _run(args, argv)
     except ConfigError as error:
@@ -162,8 +195,23 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {describe(error)}; {_resume_hint(args, argv)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as stop:
-        print(f"interrupted{'' if args.overwrite else _where(stop)}: {_resume_hint(args, argv)}", file=sys.stderr)
-        return 130
+        signum = getattr(stop, "signum", None) or signal.SIGINT
+        what = "interrupted" if signum == signal.SIGINT else f"stopped by {signal.Signals(signum).name}"
+        print(f"{what}{'' if args.overwrite else _where(stop)}: {_resume_hint(args, argv)}", file=sys.stderr)
+        return 128 + signum
+
+
+def _when_finished(out: str) -> None:
+    """From here on a signal only says that the run is complete, and ends the process (the atexit hooks of JAX
+    included, which a signal would otherwise interrupt with a traceback)."""
+
+    def finished(signum, frame):
+        name = "Ctrl-C" if signum == signal.SIGINT else signal.Signals(signum).name
+        print(f"\n{name}: the run had finished; {out} holds its complete results", file=sys.stderr)
+        exit_now(128 + signum)
+
+    for s in STOPS:
+        signal.signal(s, finished)
 
 
 def _run(args: argparse.Namespace, argv: list[str]) -> int:
@@ -184,6 +232,7 @@ def _run(args: argparse.Namespace, argv: list[str]) -> int:
     from mjx_khepera.experiment.pipeline import run_experiment
 
     summary = run_experiment(cfg, args.out, resume=args.resume, progress=not args.quiet, overwrite=args.overwrite)
+    _when_finished(args.out)
     rate = summary["tests"]["average"]["success_rate"]
     print(
         f"done: {args.out}/summary.json, report.md; test success "

@@ -62,7 +62,7 @@ def read_marker(folder: Path) -> dict | None:
     if not path.is_file():
         return None
     try:
-        marker = json.loads(path.read_text())
+        marker = json.loads(path.read_text(encoding="utf-8"))
         if isinstance(marker, dict) and isinstance(marker.get("made_by"), str) and isinstance(marker["files"], list):
             return marker
     except (OSError, ValueError, KeyError):
@@ -72,7 +72,7 @@ def read_marker(folder: Path) -> dict | None:
 
 def _write_marker(folder: Path, marker: dict) -> None:
     text = json.dumps(marker, indent=1) + "\n"
-    atomic(folder / MARKER, lambda tmp: tmp.write_text(text))
+    atomic(folder / MARKER, lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
 def check_not_owned(path: str | os.PathLike, writer: str, flag: str = "--out") -> None:
@@ -142,7 +142,7 @@ class Lock:
 
 def _holder(path: Path) -> str:
     try:
-        info = json.loads(path.read_text())
+        info = json.loads(path.read_text(encoding="utf-8"))
         return f"process {info['pid']} on {info['host']} (`{info['command']}`, since {info['started']})"
     except (OSError, ValueError, KeyError, TypeError):
         return "another process"
@@ -483,7 +483,7 @@ def _check_checkpoint(path: Path, cfg: ExperimentConfig, notes: list[str]) -> No
 
 def _saved_differences(out: Path, cfg: ExperimentConfig) -> list[str]:
     try:
-        saved = json.loads((out / "config.json").read_text())
+        saved = json.loads((out / "config.json").read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return ["config.json unreadable"]
     return (
@@ -498,7 +498,7 @@ def _check_resume(out: Path, cfg: ExperimentConfig) -> None:
     if not saved_path.is_file():
         raise FolderError(f"--resume: no config.json in {out}, so the run cannot be identified", "--overwrite")
     try:
-        saved = json.loads(saved_path.read_text())
+        saved = json.loads(saved_path.read_text(encoding="utf-8"))
     except (ValueError, UnicodeDecodeError):
         raise FolderError(f"--resume: {saved_path} is not valid JSON", "--overwrite") from None
     if not isinstance(saved, dict):

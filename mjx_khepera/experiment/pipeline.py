@@ -22,7 +22,7 @@ from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.evolution.generation import generation_of, init_evolution, make_generations
 from mjx_khepera.evolution.settings import RunSettings, run_seeds, run_settings
 from mjx_khepera.experiment import assess, budget, compiles, outdir, records
-from mjx_khepera.experiment.interrupt import Interrupted, deferred_interrupts
+from mjx_khepera.experiment.interrupt import Interrupted, deferred_interrupts, signalled, stoppable
 from mjx_khepera.experiment.outdir import CHECKPOINT
 from mjx_khepera.experiment.progress import Progress
 from mjx_khepera.files import clean, write_json
@@ -70,7 +70,7 @@ def evolve_all(
                 records.write_csv(out / "generations.csv", log_rows)
             if stop:
                 bar.close()
-                raise Interrupted(done, total)
+                raise Interrupted(done, total, signum=interrupt.signum)
     bar.close()
     # The first call compiles (unless this process compiled the same config before); a later one does not.
     steady = float(np.median([s / n for s, n in calls[1:]])) if len(calls) > 1 else 0.0
@@ -93,11 +93,15 @@ def run_experiment(
 ) -> dict:
     """Evolve, test and write everything under `out`; returns summary.json's content. A folder holding results
     is written to only with `resume` (continue its checkpoint) or `overwrite` (the old results are set aside and
-    deleted once this run has finished, put back if it fails): outdir.claim. Ctrl-C (or `stop_after`
-    generations) stops after a checkpoint with `interrupt.Interrupted`."""
+    deleted once this run has finished, put back if it fails): outdir.claim. Ctrl-C or SIGTERM (or `stop_after`
+    generations, >= 1) stops after a checkpoint with `interrupt.Interrupted`; outside the evolution they stop at
+    once (`interrupt`)."""
+    whole = isinstance(stop_after, (int, np.integer)) and not isinstance(stop_after, bool)
+    if stop_after is not None and not (whole and stop_after >= 1):
+        raise ValueError(f"run_experiment: stop_after must be a whole number of generations >= 1, got {stop_after!r}")
     out = Path(out)
     budget.check_budget(cfg)
-    with outdir.claim(out, cfg, resume, overwrite) as held:
+    with stoppable(), outdir.claim(out, cfg, resume, overwrite) as held:
         return _experiment(cfg, out, held.resume, stop_after, Progress(cfg.optimiser.generations, progress))
 
 
@@ -134,12 +138,14 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
         },  # fmt: skip
         "provenance": made,
     }
-    bar.phase("writing summary.json, report.md and the plots")
+    bar.phase("writing report.md, the plots and summary.json")
     summary["validity"] = validity(summary, cfg)
     if cfg.sweep:
         summary["sweep"] = sweep_section(clean(summary), cfg)
-    write_json(out / "summary.json", summary)
     report.write_report(out, summary, tested.paths, cfg)
+    if signalled():  # a signal whose exception something on the way swallowed: the run stops all the same
+        raise Interrupted(cfg.optimiser.generations, cfg.optimiser.generations, signum=signalled())
+    write_json(out / "summary.json", summary)  # last: a folder holding it holds a finished run
     return clean(summary)
 
 
@@ -156,7 +162,9 @@ def precompile_tests(cfg: ExperimentConfig, model, settings: RunSettings) -> thr
         except Exception:  # noqa: BLE001  (the tests' own call raises it where it matters)
             pass
 
-    thread = threading.Thread(target=compile_quietly, name="precompile-tests", daemon=True)
+    # Not a daemon: an interpreter that exits while XLA compiles in a daemon thread aborts (a library caller that
+    # stops a run and exits); it waits for the compile instead. The commands exit at once after a fault.
+    thread = threading.Thread(target=compile_quietly, name="precompile-tests")
     thread.start()
     return thread
 

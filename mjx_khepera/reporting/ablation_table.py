@@ -20,7 +20,13 @@ import sys
 from pathlib import Path
 
 from mjx_khepera.files import write_json, write_text
-from mjx_khepera.reporting.tables import bootstrap_interval, front_hidden_units, markdown_table, spread
+from mjx_khepera.reporting.tables import (
+    bootstrap_interval,
+    front_hidden_units,
+    left_out_note,
+    markdown_table,
+    spread,
+)
 
 FAMILIES = ("start_positions", "obstacles", "moving_source")
 
@@ -73,7 +79,7 @@ def row(summary: dict, runs: list[int], choice: dict, source: str) -> dict:
 
 def rows_of(folder: Path, references: dict) -> list[dict]:
     """The rows of one experiment folder; `references` maps a behaviour to its first sweep's base config."""
-    summary = json.loads((folder / "summary.json").read_text())
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
     config, repeats = summary["config"], summary["config"]["optimiser"]["repeats"]
     if summary.get("sweep"):
         references.setdefault(summary["behaviour"], config)
@@ -191,24 +197,31 @@ def decisions_markdown(decisions: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def ablate(runs: list[str], out: str, notes: str | None = None) -> int:
-    """The ablation tables of the experiment folders `runs`, written to `out` (Markdown) and its JSON."""
+def ablate(runs: list[str], out: str, notes: str | None = None, left_out: dict[str, str] | None = None) -> int:
+    """The ablation tables of the experiment folders `runs`, written to `out` (Markdown) and its JSON; `left_out`
+    (folder -> why) names the invalid runs left out."""
     missing = [f for f in runs if not (Path(f) / "summary.json").is_file()]
     if missing:
         print(f"error: no summary.json in {missing}", file=sys.stderr)
         return 2
     references, by_behaviour = {}, {}
     for folder in runs:
-        behaviour = json.loads((Path(folder) / "summary.json").read_text())["behaviour"]
+        behaviour = json.loads((Path(folder) / "summary.json").read_text(encoding="utf-8"))["behaviour"]
         by_behaviour.setdefault(behaviour, []).extend(rows_of(Path(folder), references))
     text = "\n".join(markdown(b, rows) for b, rows in by_behaviour.items())
     decisions = decide(by_behaviour)
     if decisions:
         text += "\n" + decisions_markdown(decisions)
+    text += ("\n" + left_out_note(left_out)) if left_out else ""
     if notes:
-        text = Path(notes).read_text().rstrip() + "\n\n" + text
+        text = Path(notes).read_text(encoding="utf-8").rstrip() + "\n\n" + text
     write_text(Path(out), text)
-    saved = {"rows": by_behaviour, "decisions": decisions, "adopted": adopted_flags(decisions)}
+    saved = {
+        "rows": by_behaviour,
+        "decisions": decisions,
+        "adopted": adopted_flags(decisions),
+        "left_out": left_out or {},
+    }
     write_json(Path(out).with_suffix(".json"), saved)
     print(text)
     return 0

@@ -17,7 +17,13 @@ from pathlib import Path
 
 from mjx_khepera.evolution.algorithms import ALGORITHMS
 from mjx_khepera.files import write_json, write_text
-from mjx_khepera.reporting.tables import bootstrap_interval, front_hidden_units, markdown_table, spread
+from mjx_khepera.reporting.tables import (
+    bootstrap_interval,
+    front_hidden_units,
+    left_out_note,
+    markdown_table,
+    spread,
+)
 
 
 def repeat_statistics(tests: list[dict], fronts: list[list[dict]]) -> dict:
@@ -66,7 +72,7 @@ def hypervolume_at(folder: Path) -> dict[int, float]:
     path = Path(folder) / "generations.csv"
     if not path.is_file():
         return {}
-    with open(path, newline="") as f:
+    with open(path, newline="", encoding="utf-8") as f:
         rows = [(int(r["generation"]), float(r["hypervolume"])) for r in csv.DictReader(f) if r["hypervolume"]]
     last = max((g for g, _ in rows), default=0)
     marks = sorted({max(1, last // 4), max(1, last // 2), last}) if last else []
@@ -175,18 +181,20 @@ def _num(value) -> str:
     return "—" if value is None else f"{value:.1f}"
 
 
-def compare(runs: list[str], out: str) -> int:
-    """The comparison table of the experiment folders `runs`, written to `out` (Markdown) and its JSON."""
+def compare(runs: list[str], out: str, left_out: dict[str, str] | None = None) -> int:
+    """The comparison table of the experiment folders `runs`, written to `out` (Markdown) and its JSON; `left_out`
+    (folder -> why) names the invalid runs left out."""
     rows = []
     for folder in runs:
         path = Path(folder) / "summary.json"
         if not path.is_file():
             print(f"error: {path} not found", file=sys.stderr)
             return 2
-        rows.append({"run": str(folder), **row(json.loads(path.read_text())), "hypervolume_at": hypervolume_at(folder)})
+        summary = json.loads(path.read_text(encoding="utf-8"))
+        rows.append({"run": str(folder), **row(summary), "hypervolume_at": hypervolume_at(folder)})
     rows.sort(key=lambda r: (r["behaviour"], r["algorithm"] != "pde", r["algorithm"]))
-    out = Path(out)
-    write_text(out, markdown(rows))
-    write_json(out.with_suffix(".json"), {"rows": rows})
-    print(markdown(rows))
+    out, text = Path(out), markdown(rows) + left_out_note(left_out)
+    write_text(out, text)
+    write_json(out.with_suffix(".json"), {"rows": rows, "left_out": left_out or {}})
+    print(text)
     return 0

@@ -18,8 +18,7 @@ from mjx_khepera.config import ConfigError
 from mjx_khepera.config.experiment_config import with_defaults
 from mjx_khepera.files import write_json, write_text
 from mjx_khepera.reporting import published
-from mjx_khepera.reporting.tables import bootstrap_interval, markdown_table, spread
-from mjx_khepera.reporting.validity import validity
+from mjx_khepera.reporting.tables import bootstrap_interval, left_out_note, markdown_table, spread
 
 FAMILIES = ("start_positions", "obstacles", "moving_source")
 TITLES = {
@@ -31,25 +30,23 @@ TITLES = {
 
 
 def held_out_protocol(folder: str, summary: dict) -> None:
-    """A folder may stand in a held-out table: its seeds held out, its readings and controllers.csv there, and its
-    run valid: its recorded checks judged by the current validity rule (`reporting.validity`; summary.json's own
-    `validity` is the verdict of the version that made it)."""
+    """A folder may stand in a held-out table: its seeds held out, its readings, config and controllers.csv there.
+    Its validity is judged where every table's is (`summaries.invalid_reasons`, the current rule): a run its
+    checks reject is never pooled."""
     seeds = summary.get("protocol", {}).get("seeds")
     if seeds != "held-out":
         raise ConfigError(f"{folder}: its seeds are {seeds or 'unrecorded'}, not held-out")
     if "readings" not in summary or "config" not in summary or not (Path(folder) / "controllers.csv").is_file():
         raise ConfigError(f"{folder}: no readings, config or controllers.csv (made by an earlier version?)")
-    verdict = validity(summary, with_defaults(summary["config"]))
-    if not verdict["valid"]:  # a run its checks reject is never pooled into a table
-        raise ConfigError(f"{folder}: the run failed its validity checks ({'; '.join(verdict['reasons'])})")
+    with_defaults(summary["config"])  # a config this version cannot read is named here
 
 
 def load_runs(folders: list[str]) -> dict[str, list[tuple[dict, list[dict]]]]:
     """(summary, controller rows) of each folder, by behaviour (each checked by `held_out_protocol` first)."""
     out: dict[str, list] = {}
     for folder in folders:
-        summary = json.loads((Path(folder) / "summary.json").read_text())
-        with open(Path(folder) / "controllers.csv", newline="") as f:
+        summary = json.loads((Path(folder) / "summary.json").read_text(encoding="utf-8"))
+        with open(Path(folder) / "controllers.csv", newline="", encoding="utf-8") as f:
             rows = list(csv.DictReader(f))
         out.setdefault(summary["behaviour"], []).append((summary, rows))
     return out
@@ -159,8 +156,9 @@ def _spans(seeds: list[int]) -> str:
     return ", ".join(spans)
 
 
-def heldout(folders: list[str], out: str, notes: str | None = None) -> dict:
-    """The held-out tables of `folders`, written to `out` (Markdown) and its JSON; returns the JSON's content."""
+def heldout(folders: list[str], out: str, notes: str | None = None, left_out: dict[str, str] | None = None) -> dict:
+    """The held-out tables of `folders`, written to `out` (Markdown) and its JSON; returns the JSON's content.
+    `left_out` (folder -> why) names the invalid runs left out."""
     data = {}
     for behaviour, runs in load_runs(folders).items():
         readings = runs[0][0]["readings"]
@@ -168,11 +166,11 @@ def heldout(folders: list[str], out: str, notes: str | None = None) -> dict:
             reading: {"rows": reading_rows(runs, reading), "misses": misses(runs, reading)} for reading in readings
         }
         data[behaviour]["_text"] = markdown(behaviour, runs, data[behaviour])
-    text = "\n".join(d.pop("_text") for d in data.values())
+    text = "\n".join(d.pop("_text") for d in data.values()) + ("\n" + left_out_note(left_out) if left_out else "")
     if notes:
-        text = Path(notes).read_text().rstrip() + "\n\n" + text
+        text = Path(notes).read_text(encoding="utf-8").rstrip() + "\n\n" + text
     write_text(Path(out), text)
-    write_json(Path(out).with_suffix(".json"), data)
+    write_json(Path(out).with_suffix(".json"), {**data, "left_out": left_out or {}})
     return data
 
 

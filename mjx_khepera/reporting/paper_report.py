@@ -32,7 +32,7 @@ def _relink(text: str, folder: Path, out: Path) -> str:
 
 
 def write_paper_report(out: Path, folders: dict[str, Path], wall_s: float) -> None:
-    summaries = {b: json.loads((f / "summary.json").read_text()) for b, f in folders.items()}
+    summaries = {b: json.loads((f / "summary.json").read_text(encoding="utf-8")) for b, f in folders.items()}
     devices = sorted({s["timing"]["device"] for s in summaries.values()})
     parts = [
         "# Chin & Teo (2008), reproduced: both experiments beside the paper's Tables 2-8",

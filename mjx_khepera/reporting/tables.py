@@ -42,3 +42,11 @@ def bootstrap_interval(values: list[float], seed: int = 0) -> tuple[float, float
         return None
     draws = np.random.default_rng(seed).choice(a, (BOOTSTRAP_DRAWS, a.size)).mean(-1)
     return float(np.percentile(draws, 2.5)), float(np.percentile(draws, 97.5))
+
+
+def left_out_note(left_out: dict[str, str] | None) -> str:
+    """The runs a table leaves out for failing their validity checks, one Markdown paragraph ("" for none)."""
+    if not left_out:
+        return ""
+    runs = "; ".join(f"`{folder}` ({why})" for folder, why in left_out.items())
+    return f"Left out, having failed their validity checks: {runs}.\n"

@@ -132,7 +132,7 @@ def test_heldout_table_judges_each_run_by_its_recorded_checks(smoke, tmp_path, c
         relabelled = {**summary, "protocol": {**summary["protocol"], "seeds": "held-out"}, "validity": earlier,
                       "checks": checks}  # fmt: skip
         (folder / "summary.json").write_text(json.dumps(relabelled))
-    assert main([str(tmp_path / "deep"), "--out", str(tmp_path / "h.md")]) == 2
+    assert main([str(tmp_path / "deep"), "--out", str(tmp_path / "h.md")]) == 3  # left out: nothing to pool
     assert "6.00 mm into a wall" in capsys.readouterr().err and not (tmp_path / "h.md").exists()
     assert main([str(tmp_path / "earlier_bound"), "--out", str(tmp_path / "h.md")]) == 0
     assert (tmp_path / "h.md").is_file()
@@ -390,3 +390,180 @@ def test_three_per_call_interrupted_and_resumed_is_the_same_run(one_per_call, tm
     assert [r.split(",")[0] for r in rows[1:]] == ["1", "1", "2", "2"]  # two repeats a generation
     run_experiment(cfg, tmp_path, resume=True, progress=False)  # a call of 2 of 3, the last one skipped
     assert_same(results(tmp_path), one_per_call)
+
+
+def test_sigterm_mid_evolution_acts_as_ctrl_c(smoke, tmp_path, monkeypatch):
+    """SIGTERM after generation 1: the generation in hand finishes, a checkpoint at the stop, one line with the
+    command that resumes, exit 143 (128 + SIGTERM), the folder's lock released."""
+    import shlex
+    import signal
+
+    from mjx_khepera.cli.run import main as run_main
+    from mjx_khepera.experiment.progress import Progress
+
+    shown = Progress.generation
+
+    def generation_then_sigterm(self, done, rows, **kwargs):
+        shown(self, done, rows, **kwargs)
+        if done == 1:
+            signal.raise_signal(signal.SIGTERM)
+
+    monkeypatch.setattr(Progress, "generation", generation_then_sigterm)
+    out = tmp_path / "run"
+    argv = ["--config", str(SMOKE), "--out", str(out), "--no-cache"]
+    code, err = run_capturing(run_main, argv)
+    command = f"python -m mjx_khepera.run {shlex.join(argv)} --resume"
+    assert code == 143 and "Traceback" not in err, err
+    assert "SIGTERM: finishing this generation, then writing a checkpoint" in err
+    assert (
+        err.splitlines()[-1]
+        == f"stopped by SIGTERM after generation 1 of 4 (checkpoint written): continue with: {command}"
+    )
+    with np.load(out / "checkpoint.npz") as f:
+        assert f["generation"].max() == 1  # the stop's own checkpoint (checkpoint_every is 2)
+    assert not (out / ".mjx_khepera.lock").exists() and not (out / "summary.json").exists()
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL, "the command gives the process its handlers back"
+
+
+def _swallowing(call):
+    """`call` with a Ctrl-C inside it that something swallows (as a callback from compiled code can)."""
+    import signal
+
+    def wrapped(*args, **kwargs):
+        try:
+            signal.raise_signal(signal.SIGINT)
+        except KeyboardInterrupt:
+            pass
+        return call(*args, **kwargs)
+
+    return wrapped
+
+
+def test_a_ctrl_c_swallowed_while_writing_still_stops_the_run_and_a_rerun_offers_resume(smoke, tmp_path, monkeypatch):
+    from mjx_khepera.cli.run import main as run_main
+    from mjx_khepera.reporting import report
+
+    monkeypatch.setattr(report, "write_report", _swallowing(report.write_report))
+    out = tmp_path / "run"
+    argv = ["--config", str(SMOKE), "--out", str(out), "--no-cache", "--quiet"]
+    code, err = run_capturing(run_main, argv)
+    assert code == 130 and "Traceback" not in err and (out / "report.md").is_file(), err
+    assert err.splitlines()[-1].startswith("interrupted after generation 4 of 4 (checkpoint written): continue with")
+    assert not (out / "summary.json").exists(), "summary.json is written last: the folder holds no finished run"
+    monkeypatch.undo()
+    code, err = run_capturing(run_main, argv)
+    assert code == 2 and "holds an interrupted run (checkpoint at generation 4)" in err and "--resume" in err
+
+
+def _invalid_copy(out: Path, folder: Path, summary: dict, seeds: str = "selection") -> Path:
+    """A copy of the smoke run whose recorded checks the validity rule rejects (a robot 6 mm into a wall)."""
+    import shutil
+
+    shutil.copytree(out, folder)
+    broken = {**summary, "checks": {**summary["checks"], "max_penetration_m": 6.0e-3},
+              "protocol": {**summary["protocol"], "seeds": seeds}}  # fmt: skip
+    (folder / "summary.json").write_text(json.dumps(broken))
+    return folder
+
+
+@pytest.mark.parametrize("command", ["compare", "ablation", "heldout"])
+def test_the_tables_leave_out_an_invalid_run_and_say_so(smoke, tmp_path, capsys, command):
+    import importlib
+    import shutil
+
+    _, out, summary = smoke
+    main = importlib.import_module(f"mjx_khepera.cli.{command}").main
+    seeds = "held-out" if command == "heldout" else "selection"
+    bad = _invalid_copy(out, tmp_path / "bad", summary, seeds)
+    good = tmp_path / "good"
+    shutil.copytree(out, good)
+    (good / "summary.json").write_text(json.dumps({**summary, "protocol": {**summary["protocol"], "seeds": seeds}}))
+    table = tmp_path / "t.md"
+    assert main([str(good), str(bad), "--out", str(table)]) == 3
+    err = capsys.readouterr().err
+    assert f"note: {bad}: left out of the table, the run failed its validity checks (a robot went 6.00 mm" in err
+    text, saved = table.read_text(encoding="utf-8"), json.loads(table.with_suffix(".json").read_text())
+    assert f"Left out, having failed their validity checks: `{bad}` (a robot went 6.00 mm" in text
+    assert list(saved["left_out"]) == [str(bad)]
+    if command == "compare":
+        assert [r["run"] for r in saved["rows"]] == [str(good)]
+    table.unlink()
+    assert main([str(bad), "--out", str(table)]) == 3
+    line = [x for x in capsys.readouterr().err.splitlines() if x.startswith("error:")]
+    assert line == [f"error: every run given failed its validity checks, so nothing was written ({bad}: a robot went "
+                    f"6.00 mm into a wall or obstacle (5.63 mm allowed: validity.max_penetration_steps 2 steps' "
+                    "advance))"] and not table.exists()  # fmt: skip
+
+
+@pytest.fixture
+def ascii_locale():
+    """The process's locale as LANG=C sets it (ASCII): a file written without naming its encoding fails."""
+    import locale
+
+    locale.setlocale(locale.LC_CTYPE, "C")
+    try:
+        yield
+    finally:
+        locale.setlocale(locale.LC_CTYPE, "")
+
+
+def test_every_file_is_written_as_utf8_under_an_ascii_locale(smoke, tmp_path, ascii_locale):
+    import shutil
+
+    from mjx_khepera.cli.compare import main as compare_main
+    from mjx_khepera.cli.run import main as run_main
+
+    _, out, _ = smoke
+    copy = tmp_path / "run"
+    shutil.copytree(out, copy)
+    (copy / "report.md").unlink()
+    code, err = run_capturing(run_main, ["--config", str(SMOKE), "--out", str(copy), "--no-cache", "--resume"])
+    assert code == 0, err  # the tests again, every file written again
+    assert "—" in (copy / "report.md").read_text(encoding="utf-8")
+    assert compare_main([str(copy), "--out", str(tmp_path / "c.md")]) == 0
+    assert "±" in (tmp_path / "c.md").read_text(encoding="utf-8")
+
+
+def test_compare_prints_its_table_under_lang_c(smoke, tmp_path):
+    import os
+
+    _, out, _ = smoke
+    env = {**os.environ, "LANG": "C", "LC_ALL": "C", "PYTHONUTF8": "0"}
+    done = subprocess.run(
+        [sys.executable, "-m", "mjx_khepera.compare", str(out), "--out", str(tmp_path / "c.md")],
+        capture_output=True,
+        env=env,
+        timeout=120,
+    )
+    assert done.returncode == 0 and b"Traceback" not in done.stderr, done.stderr[-2000:]
+    assert b"\\xb1" in done.stdout and "±" in (tmp_path / "c.md").read_text(encoding="utf-8")
+
+
+@pytest.mark.slow
+def test_a_whole_run_under_lang_c(tmp_path):
+    import os
+
+    env = {**os.environ, "LANG": "C", "LC_ALL": "C", "PYTHONUTF8": "0"}
+    argv = ["--config", str(SMOKE), "--out", str(tmp_path / "run"), "--quiet", "--set", "optimiser.generations=2"]
+    done = subprocess.run([sys.executable, "-m", "mjx_khepera.run", *argv], capture_output=True, env=env, timeout=900)
+    assert done.returncode == 0 and b"Traceback" not in done.stderr, done.stderr[-2000:]
+    assert "—" in (tmp_path / "run" / "report.md").read_text(encoding="utf-8")
+
+
+@pytest.mark.slow
+def test_a_library_caller_that_stops_a_run_and_exits_exits_cleanly(tmp_path):
+    """run_experiment(stop_after=1), the interrupt caught, then the interpreter exits while the tests' programs
+    may still compile in their thread: exit code 0, no abort."""
+    script = (
+        "import sys\n"
+        "from mjx_khepera.experiment import load_experiment\n"
+        "from mjx_khepera.experiment.interrupt import Interrupted\n"
+        "from mjx_khepera.experiment.pipeline import run_experiment\n"
+        f"cfg = load_experiment({str(SMOKE)!r}, ['optimiser.generations=2'])\n"
+        "try:\n"
+        f"    run_experiment(cfg, {str(tmp_path / 'run')!r}, stop_after=1, progress=False)\n"
+        "except Interrupted as stop:\n"
+        "    print('stopped', stop.generation)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0 and done.stdout.strip() == "stopped 1", done.stderr[-2000:]
