@@ -8,9 +8,10 @@ since a run's episodes are not independent), the success of the other tested set
 robustness averages, the global front's hidden units and the evolution's time.
 
 `decide` applies the rule declared before the runs (results/ablation_notes.md) to those rows: a setting departs
-from its default only if its variant's mean success is higher than the base's in both behaviours and its 95 %
-interval lies above the base's mean in at least one. A variant that exists for one behaviour only (RF's success
-test) is a definition, not a model choice, and is reported, never adopted.
+from its default only if its variant's mean success is higher than the base's in every behaviour it was run in
+(both, for a setting both read; phototaxis alone for its lamp) and its 95 % interval lies above the base's mean in
+at least one. What counts as success (the success radius, the stay) is a definition, not a model choice: its rows
+are reported, never adopted.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from mjx_khepera.reporting.tables import (
 )
 
 FAMILIES = ("start_positions", "obstacles", "moving_source")
+DEFINITIONS = ("env.task.success_radius", "evaluation.stay_s")  # what counts as success: reported, never adopted
 
 
 def _flat(data: dict, prefix: str = "") -> dict:
@@ -142,15 +144,16 @@ def _decision(choice: dict, by: dict[str, dict], base: dict[str, dict]) -> dict:
     mean = {b: r["success_rate"]["mean"] for b, r in by.items()}
     base_mean = {b: base[b]["success_rate"]["mean"] for b in by}
     low = {b: (r["success_interval_95"] or (None, None))[0] for b, r in by.items()}
-    comparable = set(by) == set(base) and None not in (*mean.values(), *base_mean.values())
+    comparable = None not in (*mean.values(), *base_mean.values())
     higher = comparable and all(mean[b] > base_mean[b] for b in by)
     clear = comparable and any(low[b] is not None and low[b] > base_mean[b] for b in by)
+    definition = any(key.startswith(DEFINITIONS) for key in choice)
     return {
         "choice": choice,
         "behaviours": {
             b: {"mean": mean[b], "interval_95": by[b]["success_interval_95"], "base_mean": base_mean[b]} for b in by
         },
-        "verdict": "reported only" if set(by) != set(base) else "adopt" if higher and clear else "keep the default",
+        "verdict": "reported only" if definition else "adopt" if higher and clear else "keep the default",
         "score": sum(mean.values()) if comparable else None,
         "flags": [f"--set {k}={json.dumps(v)}" for k, v in choice.items()],
     }
