@@ -126,8 +126,8 @@ def _step(campaign, step: Step, state: dict, out: Path, cache: Path, device: str
 def _status(step: Step, rc: int, stop: Stop) -> str:
     if rc == 0:
         return "done"
-    if rc == 3 and step.kind in ("run", "paper"):
-        return "invalid"  # finished; its validity section says why
+    if rc == 3:  # finished: a run its validity checks reject, or a table that left such runs out (and says so)
+        return "invalid" if step.kind in ("run", "paper") else "done"
     return "interrupted" if stop.reason is not None or rc == 130 else "failed"
 
 

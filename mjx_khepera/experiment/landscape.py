@@ -37,7 +37,7 @@ from mjx_khepera.experiment.assess import reading_masks
 from mjx_khepera.sim.arena import make_world, mjx_model
 from mjx_khepera.tasks import success_radius
 
-RHO_MIN, FITTEST_WITHIN = 0.5, 10.0  # the verdict's two thresholds (rank correlation; points of success)
+RHO_MIN, WITHIN_POINTS = 0.5, 10.0  # the verdict's two thresholds (rank correlation; points of success)
 EPISODES = 24  # per controller: a success rate to about +-10 points
 MEMBERS = ("fittest", "paper")  # which evolved members of a run join the panel: its fittest, or step 3.2's set
 
@@ -53,7 +53,8 @@ def hand_wired(env: EnvConfig) -> list[Controller]:
     """The task's hand-wired vehicles over a grid, and the two exploiters, built for this config's network."""
     panel = []
     if env.task.behaviour == "phototaxis":
-        grid = [(c, g, t) for c in (0.6, 0.9) for g in (10.0, 20.0) for t in (6.0, 12.0)] + [(0.95, 20.0, 12.0)]
+        grid = [(c, g, t) for c in (0.6, 0.9) for g in (10.0, 20.0) for t in (6.0, 12.0)]
+        grid += [(0.95, 20.0, 12.0), (0.99, 20.0, 12.0)]
         for cruise, gain, turn in grid:
             genome = braitenberg.light_seeker(env, gain, turn, (cruise, cruise))
             panel.append(
@@ -174,16 +175,22 @@ def variant_result(overrides: dict, panel: list[Controller], radii, stats, wide)
     ]
     rho = spearman(fitness, success)
     fittest = int(np.nanargmax(fitness))
-    points = rho >= RHO_MIN and success[fittest] >= success.max() - FITTEST_WITHIN
+    quarter = max(1, len(panel) // 4)
+    fittest_quarter = float(np.mean(success[np.argsort(-np.nan_to_num(fitness, nan=-np.inf))[:quarter]]))
+    best_quarter = float(np.mean(np.sort(success)[::-1][:quarter]))
+    kinds = np.array([c.kind for c in panel])
+    evolved = kinds == "evolved"
     return {
         "overrides": dict(overrides),
         "success_radius_m": radii[0],
         "saturation_radius_m": radii[1],
         "spearman_rho": rho,
+        "spearman_rho_evolved": spearman(fitness[evolved], success[evolved]) if evolved.sum() > 2 else None,
         "fittest": rows[fittest],
-        "best_success_rate": float(success.max()),
-        "hand_wired_fitness": float(np.nanmax([r["fitness"] for r in rows if r["kind"] == "hand-wired"] or [np.nan])),
-        "points_at_source": bool(points),
+        "fittest_quarter_success_rate": fittest_quarter,
+        "best_quarter_success_rate": best_quarter,
+        "hand_wired_fitness": float(np.nanmax(np.where(kinds == "hand-wired", fitness, np.nan))),
+        "points_at_source": bool(rho >= RHO_MIN and fittest_quarter >= best_quarter - WITHIN_POINTS),
         "rows": rows,
     }
 

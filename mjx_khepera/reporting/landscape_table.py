@@ -23,18 +23,19 @@ def _pct(value) -> str:
 
 def summary_table(results: list[dict]) -> str:
     header = [
-        "setting", "lamp saturates (m)", "rho (fitness, success)", "fittest controller", "its fitness",
-        "its success %", "best success %", "best hand-wired fitness", "points at the source",
+        "setting", "lamp saturates (m)", "rho, panel", "rho, evolved", "fittest quarter's success %",
+        "best quarter's success %", "fittest controller: fitness, success %", "best hand-wired fitness",
+        "points at the source",
     ]  # fmt: skip
     rows = [
         [
             setting_name(r["overrides"]),
             _num(r["saturation_radius_m"], 2),
             _num(r["spearman_rho"], 2),
-            f"{r['fittest']['controller']} ({r['fittest']['kind']})",
-            _num(r["fittest"]["fitness"]),
-            _pct(r["fittest"]["success_rate"]),
-            _pct(r["best_success_rate"]),
+            _num(r["spearman_rho_evolved"], 2),
+            _pct(r["fittest_quarter_success_rate"]),
+            _pct(r["best_quarter_success_rate"]),
+            f"{_num(r['fittest']['fitness'])}, {_pct(r['fittest']['success_rate'])} ({r['fittest']['kind']})",
             _num(r["hand_wired_fitness"]),
             "**yes**" if r["points_at_source"] else "no",
         ]
@@ -72,8 +73,8 @@ def landscape_markdown(results: list[dict], context: dict) -> str:
         "maximises, the mean over the episodes. Success: reaching the source's success radius; the saturation "
         "column counts reaching the distance inside which a sensor facing the lamp reads its brightest (the same "
         "keys, the starts drawn outside that distance). The objective *points at the source* where Spearman's rho "
-        "over the panel is at least 0.5 and the fittest controller's success is within 10 points of the panel's "
-        f"best. {context['panel']}",
+        "over the panel is at least 0.5 and the panel's fittest quarter (by fitness) succeeds within 10 points as "
+        f"often as its most successful quarter. {context['panel']}",
         "",
         summary_table(results),
         "",
