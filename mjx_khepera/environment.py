@@ -77,6 +77,10 @@ class Environment:
         _check_state(state, "step")
         if not _is_array(command) or jnp.shape(command) != (NUM_OUTPUTS,):
             raise ValueError(f"step: command must be the wheel commands, shape ({NUM_OUTPUTS},), got {_shape(command)}")
+        if not jnp.issubdtype(command.dtype, jnp.floating):
+            raise TypeError(f"step: command must be floating point (wheel commands in [-1, 1]), got {command.dtype}")
+        if _concrete(command) and not np.isfinite(np.asarray(command)).all():
+            raise ValueError(f"step: command must be finite (wheel commands in [-1, 1]), got {np.asarray(command)}")
         return self._step(key, self.model, state, command, self.params.world)[0]
 
     def act(self, genome: pde.MaskedNetwork, inputs: jax.Array) -> jax.Array:
@@ -102,7 +106,9 @@ class Environment:
         world = jax.tree.map(jnp.asarray, self.world() if worlds is None else worlds)
         if world.start_pose.shape[:-1] != batch:
             world = jax.tree.map(lambda x: jnp.broadcast_to(x, batch + x.shape), world)
-        return self._evaluate(record_every)(key, self.model, genomes, world, self.params)
+        placed = on_devices_of(genomes, (key, self.model, world, self.params), "evaluate")
+        key, model, world, params = placed
+        return self._evaluate(record_every)(key, model, genomes, world, params)
 
 
 def make(task: str, **overrides: Any) -> Environment:
@@ -160,6 +166,11 @@ def check_genomes(genomes: Any, num_inputs: int, num_hidden: int, where: str) ->
         "b_hidden": (num_hidden,),
         "b_out": (NUM_OUTPUTS,),
     }
+    for name in pde.MaskedNetwork._fields:  # integer weights would be rounded by every variation step
+        value, kind = getattr(genomes, name), (jnp.bool_ if name == "hidden_mask" else jnp.floating)
+        if _is_array(value) and not jnp.issubdtype(value.dtype, kind):
+            words = "booleans" if name == "hidden_mask" else "floating point"
+            raise TypeError(f"{where}: genomes.{name} must be {words} (as env.init_population's), got {value.dtype}")
     leaf = genomes.hidden_mask
     if not _is_array(leaf) or leaf.ndim < 1:
         raise ValueError(f"{where}: genomes.hidden_mask must have shape (..., {num_hidden}), got {_shape(leaf)}")
@@ -173,6 +184,33 @@ def check_genomes(genomes: Any, num_inputs: int, num_hidden: int, where: str) ->
                 f"{num_hidden} hidden units, {NUM_OUTPUTS} outputs), got {_shape(value)}"
             )
     return batch
+
+
+def _concrete(x: Any) -> bool:
+    """Whether x holds values now (not a tracer under jit, vmap or scan)."""
+    return not isinstance(x, jax.core.Tracer)
+
+
+def on_devices_of(genomes: pde.MaskedNetwork, others: tuple, where: str) -> tuple:
+    """`others` replicated onto the devices that hold the genomes, so that every layout JAX allows is served: the
+    default device, another one, a batch sharded over several (the compiled program follows the genomes). Genomes
+    whose arrays lie on different devices are refused in one line; tracers are left as they are."""
+    leaves = jax.tree.leaves(genomes)
+    if not all(isinstance(x, jax.Array) and _concrete(x) for x in leaves):
+        return others
+    sets = {frozenset(x.sharding.device_set) for x in leaves}
+    if len(sets) > 1:
+        raise ValueError(f"{where}: the genomes' arrays lie on different devices ({_devices(sets)}); put them on one "
+                         "device, or shard them all alike (jax.device_put)")  # fmt: skip
+    (devices,) = sets
+    if devices == {jax.devices()[0]}:
+        return others  # where everything is already
+    mesh = jax.sharding.Mesh(np.array(sorted(devices, key=lambda d: d.id)), ("devices",))
+    return jax.device_put(others, jax.sharding.NamedSharding(mesh, jax.sharding.PartitionSpec()))
+
+
+def _devices(sets) -> str:
+    return " / ".join(",".join(str(d.id) for d in sorted(s, key=lambda d: d.id)) for s in sets)
 
 
 def _check_state(state: Any, where: str) -> None:

@@ -107,6 +107,14 @@ def unwritable_ancestor(folder: str | os.PathLike) -> Path | None:
     return None
 
 
+def require_writable(folder: str | os.PathLike) -> None:
+    """A PermissionError naming the nearest ancestor of `folder` in which nothing can be created (a read-only or
+    foreign folder: a file-system fault, said as `describe` says one), else nothing."""
+    blocked = unwritable_ancestor(folder)
+    if blocked is not None:
+        raise PermissionError(errno.EACCES, "nothing can be written here", str(blocked))
+
+
 def write_text(path: str | os.PathLike, text: str) -> Path:
     return atomic(Path(path), lambda tmp: tmp.write_text(text, encoding="utf-8"))
 

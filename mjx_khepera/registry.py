@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 from mjx_khepera.config import ConfigError
@@ -9,11 +10,12 @@ from mjx_khepera.config import ConfigError
 
 class Registry(dict):
     """name -> entry. `kind` and `key` only shape the error: "<key>: 'x' is not a registered <kind>; known: ...";
-    `entry_type`, where given, is the class every entry must be."""
+    `entry_type`, where given, is the class every entry must be; `check(entry)`, where given, raises a TypeError or
+    ValueError naming what is wrong with an entry, so a malformed one is refused when registered, not when run."""
 
-    def __init__(self, kind: str, key: str, entry_type: type | None = None):
+    def __init__(self, kind: str, key: str, entry_type: type | None = None, check: Callable[[Any], None] | None = None):
         super().__init__()
-        self.kind, self.key, self.entry_type = kind, key, entry_type
+        self.kind, self.key, self.entry_type, self.check = kind, key, entry_type, check
 
     def register(self, entry: Any, replace: bool = False) -> Any:
         """Add an entry under its name and return it. A name taken already (a built-in's too) is replaced only
@@ -25,6 +27,8 @@ class Registry(dict):
         name = getattr(entry, "name", None)
         if not isinstance(name, str) or not name:
             raise ValueError(f"register: the {self.kind}'s name must be a non-empty string, got {name!r}")
+        if self.check is not None:
+            self.check(entry)
         if name in self and not replace:
             raise ValueError(
                 f"register: {self.kind} {name!r} is registered already; pass replace=True to replace it, "

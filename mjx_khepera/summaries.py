@@ -33,16 +33,14 @@ def check_outputs(out: str | Path, writer: str) -> None:
     """`out` (Markdown) and the JSON beside it may be written by `writer`."""
     from mjx_khepera.config import ConfigError  # noqa: PLC0415
     from mjx_khepera.experiment.outdir import check_not_owned  # noqa: PLC0415
-    from mjx_khepera.files import unwritable_ancestor  # noqa: PLC0415
+    from mjx_khepera.files import require_writable  # noqa: PLC0415
 
     out = Path(out)
     if out.suffix == ".json":
         raise ConfigError(f"--out {out}: name the Markdown file (the JSON is written beside it, as {out.stem}.json)")
     for path in (out, out.with_suffix(".json")):
         check_not_owned(path, writer)
-    blocked = unwritable_ancestor(out.absolute().parent)
-    if blocked is not None:
-        raise ConfigError(f"--out {out}: nothing can be written in {blocked}; choose another --out")
+    require_writable(out.absolute().parent)
 
 
 def invalid_reasons(summary: dict) -> list[str]:

@@ -34,6 +34,9 @@ def calls(env, genomes):
     key = jax.random.key(1)
     wrong_inputs = genomes._replace(w_in=genomes.w_in[..., :3, :])
     state, two_keys, three, two = env.reset(key), jax.random.split(key, 2), jnp.zeros(3), jnp.zeros(2)
+    int_genomes = genomes._replace(w_in=genomes.w_in.astype(jnp.int32))
+    float_mask = genomes._replace(hidden_mask=genomes.w_out[:, :, 0])
+    nan_command, int_command = jnp.array([jnp.nan, 0.5]), jnp.array([1, 0])
     return [
         (lambda: env.evaluate(key, wrong_inputs), ValueError, ["genomes.w_in", "(4, 9, 15)", "(4, 3, 15)"]),
         (lambda: env.evaluate(key, genomes.w_in), TypeError, ["genomes", "MaskedNetwork"]),
@@ -43,6 +46,14 @@ def calls(env, genomes):
         (lambda: env.evaluate(key, genomes, record_every=-1), ValueError, ["record_every", ">= 0", "-1"]),
         (lambda: env.evaluate(key, genomes, record_every=1.5), TypeError, ["record_every", "integer"]),
         (lambda: env.step(key, state, three), ValueError, ["command", "(2,)", "(3,)"]),
+        (lambda: env.step(key, state, nan_command), ValueError, ["command", "finite", "nan"]),
+        (lambda: env.step(key, state, int_command), TypeError, ["command", "floating point", "int32"]),
+        (lambda: env.evaluate(key, int_genomes), TypeError, ["genomes.w_in", "floating point", "int32"]),
+        (
+            lambda: env.evaluate(key, float_mask),
+            TypeError,
+            ["genomes.hidden_mask", "booleans", "float32"],
+        ),  # fmt: skip
         (lambda: env.step(key, {"state": 1}, two), TypeError, ["state", "EnvState"]),
         (lambda: env.init_population(key, 4, min_hidden=99), ValueError, ["min_hidden", "[0, 15]", "99"]),
         (lambda: env.init_population(key, 0), ValueError, ["size", ">= 1"]),
@@ -83,3 +94,38 @@ def test_registering_a_taken_name_needs_replace(env):
 def test_repr_is_short(env):
     text = repr(env)
     assert len(text) < 200 and "rf_localization" in text and "hidden=15" in text
+
+
+def test_registries_refuse_a_malformed_entry():
+    pde_entry, task = mjx_khepera.ALGORITHMS["pde"], TASKS["phototaxis"]
+    for bad, words in [
+        ({"algorithm": None}, "must be a pde.algorithm.Algorithm"),
+        ({"label": ""}, "label must be a non-empty string"),
+        ({"bounds": {"sigma": "unit"}}, "bounds names ['sigma'], not fields of its params"),
+        ({"bounds": {"crossover_rate": "small"}}, "not among ['non_negative', 'positive', 'unit']"),
+        ({"population_of": "survivors"}, "population_of must be callable"),
+    ]:
+        with pytest.raises((TypeError, ValueError)) as raised:
+            mjx_khepera.register_algorithm(dataclasses.replace(pde_entry, name="mine", **bad))
+        assert words in str(raised.value) and "'mine'" in str(raised.value)
+    for bad, words in [({"num_inputs": 0}, "num_inputs must be an integer >= 1"), ({"score": 3}, "score must be")]:
+        with pytest.raises(TypeError, match=words):
+            mjx_khepera.register_task(dataclasses.replace(task, name="mine", **bad))
+    assert "mine" not in mjx_khepera.ALGORITHMS and "mine" not in TASKS
+
+
+def test_load_experiment_takes_a_list_of_overrides():
+    with pytest.raises(TypeError, match=r"overrides must be a list of 'KEY=VALUE' strings.*got str"):
+        mjx_khepera.load_experiment("configs/smoke.yaml", "optimiser.generations=2")
+    with pytest.raises(TypeError, match="path must be a file name"):
+        mjx_khepera.load_experiment(3)
+    cfg = mjx_khepera.load_experiment("configs/smoke.yaml", ("optimiser.generations=2",))
+    assert cfg.optimiser.generations == 2
+
+
+@pytest.mark.parametrize("stop_after", [0, -1, 1.5, True])
+def test_stop_after_is_a_number_of_generations(stop_after, tmp_path):
+    cfg = mjx_khepera.load_experiment("configs/smoke.yaml")
+    with pytest.raises(ValueError, match="stop_after must be a whole number of generations >= 1"):
+        mjx_khepera.run_experiment(cfg, tmp_path / "run", stop_after=stop_after)
+    assert not (tmp_path / "run").exists()

@@ -277,9 +277,11 @@ def _fix(error: ConfigError, args: argparse.Namespace, argv: list[str]) -> str:
 def _resume_hint(args: argparse.Namespace, argv: list[str]) -> str:
     """What the folder holds after a failure, and the command that goes on from there (never one that loses a
     result: an overwrite's previous results are put back before this is said)."""
+    from pathlib import Path  # noqa: PLC0415
+
     from mjx_khepera.experiment import outdir  # noqa: PLC0415
 
-    if args.out is None:
+    if args.out is None or not Path(args.out).is_dir():
         return "nothing was written"
     waiting = outdir.left_aside(args.out)
     if waiting:

@@ -105,7 +105,31 @@ class AlgorithmEntry:
         return ", ".join(f"{k} {v}" for k, v in self.named(params).items())
 
 
-ALGORITHMS = Registry("algorithm", "optimiser.algorithm", AlgorithmEntry)
+def check_entry(entry: AlgorithmEntry) -> None:
+    """A TypeError or ValueError naming what a malformed entry gets wrong (before it is ever run)."""
+    where = f"register: algorithm {entry.name!r}"
+    algorithm = entry.algorithm
+    if not isinstance(algorithm, Algorithm) or not all(callable(f) for f in algorithm):
+        raise TypeError(f"{where}: algorithm must be a pde.algorithm.Algorithm(init, step, default_params), "
+                        f"got {type(algorithm).__name__}")  # fmt: skip
+    defaults = algorithm.default_params()
+    if not (isinstance(defaults, tuple) and hasattr(defaults, "_fields")):
+        raise TypeError(f"{where}: default_params() must return a NamedTuple, got {type(defaults).__name__}")
+    if not isinstance(entry.label, str) or not entry.label:
+        raise TypeError(f"{where}: label must be a non-empty string, got {entry.label!r}")
+    for what, names in (("bounds", entry.bounds), ("choices", entry.choices)):
+        unknown = sorted(set(names) - set(defaults._fields))
+        if unknown:
+            raise ValueError(f"{where}: {what} names {unknown}, not fields of its params {list(defaults._fields)}")
+    wrong = {k: v for k, v in entry.bounds.items() if v not in BOUNDS}
+    if wrong:
+        raise ValueError(f"{where}: bounds {wrong} not among {sorted(BOUNDS)}")
+    for name in ("check", "population_of"):
+        if not callable(getattr(entry, name)):
+            raise TypeError(f"{where}: {name} must be callable, got {getattr(entry, name)!r}")
+
+
+ALGORITHMS = Registry("algorithm", "optimiser.algorithm", AlgorithmEntry, check_entry)
 register = ALGORITHMS.register  # register(AlgorithmEntry(...)); replace=True to replace a registered one
 get = ALGORITHMS.lookup  # get(name): the entry, or a ConfigError naming the key and the known algorithms
 

@@ -244,7 +244,7 @@ def assess(
     shown = fittest_first(everyone, np.flatnonzero(member_of[ev.test_controllers]))
     robust_shown = fittest_first(everyone, np.flatnonzero(member_of[ev.robustness_controllers]))
     plotted = _plotted(paths, world_index, envs, families, moving, everyone, shown, robust_shown, cfg)
-    rows = _controller_rows(stats, world_index, envs, everyone, member_of, cfg)
+    rows = _controller_rows(stats, world_index, envs, moving, everyone, member_of)
     return Assessment(sections, plotted, rows)
 
 
@@ -345,9 +345,10 @@ def _labels(controllers: Controllers, which: np.ndarray) -> list[str]:
     return [f"run {controllers.run[i] + 1}, {controllers.hidden[i]} hidden" for i in which]
 
 
-def _controller_rows(stats, world_index, envs, everyone: Controllers, member_of: dict, cfg) -> list[dict]:
+def _controller_rows(stats, world_index, envs, moving, everyone: Controllers, member_of: dict) -> list[dict]:
     """One row per final member (controllers.csv): who it is, which readings hold it, and its episodes and
-    successes in each family (runs counted from 1, as in report.md)."""
+    successes in each family (runs counted from 1, as in report.md); the moving source's, as Table 8 counts
+    them, one episode per spot of each 300 s run."""
     reached = np.isfinite(stats.first_reach_s[..., 0]) & ~stats.diverged
     families = [e.family for e in envs]
     rows = []
@@ -363,6 +364,9 @@ def _controller_rows(stats, world_index, envs, everyone: Controllers, member_of:
             columns = np.array([families[j] == family for j in world_index])
             row[f"{family}_episodes"] = int(columns.sum())
             row[f"{family}_successes"] = int(reached[i, columns].sum())
+        if moving is not None:
+            found = np.isfinite(moving[0].first_reach_s[i]) & ~moving[0].diverged[i][:, None]  # (trials, spots)
+            row["moving_source_episodes"], row["moving_source_successes"] = int(found.size), int(found.sum())
         rows.append(row)
     return rows
 

@@ -16,13 +16,22 @@ from mjx_khepera.config import (
     variants,
     with_defaults,
 )
+from mjx_khepera.config.serialise import EXAMPLE
 from mjx_khepera.evolution import algorithms
 from mjx_khepera.tasks import get as get_task
 from mjx_khepera.tasks import success_radius
 
 
 def load_experiment(path: str | Path | None = None, overrides: list[str] | None = None) -> ExperimentConfig:
-    """The experiment from a YAML file (or the embedded default) with `a.b=value` overrides, validated."""
+    """The experiment from a YAML file (or the embedded default) with `a.b=value` overrides (a list of strings),
+    validated."""
+    if path is not None and not isinstance(path, (str, Path)):
+        raise TypeError(f"load_experiment: path must be a file name (str or Path) or None, got {type(path).__name__}")
+    if overrides is not None and not isinstance(overrides, (list, tuple)):
+        raise TypeError(
+            f"load_experiment: overrides must be a list of 'KEY=VALUE' strings, e.g. [{EXAMPLE!r}], got "
+            f"{type(overrides).__name__} {overrides!r}"[:200]
+        )
     data = read_yaml(path) if path is not None else to_dict(DEFAULT)
     return check(with_defaults(apply_overrides(data, overrides or [])))
 

@@ -32,7 +32,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from mjx_khepera.config import ConfigError, ExperimentConfig, to_dict, with_defaults
-from mjx_khepera.files import atomic, clean, process_alive, stale_temporaries, unwritable_ancestor, watching
+from mjx_khepera.files import atomic, clean, process_alive, require_writable, stale_temporaries, watching
 
 MARKER = ".mjx_khepera.json"
 LOCK = ".mjx_khepera.lock"
@@ -312,12 +312,16 @@ def hold(folder: Path, command: str, marker: dict | None) -> Iterator[Claim]:
 
 
 def check_folder(out: Path, command: str) -> dict | None:
-    """The folder can be written (or made), and if it has a marker, it is `command`'s; returns the marker."""
+    """The folder can be written (or made: else a PermissionError), and if it has a marker, it is `command`'s;
+    returns the marker."""
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out {out}: exists and is not a folder")
-    blocked = unwritable_ancestor(out)
-    if blocked is not None:
-        raise ConfigError(f"--out {out}: nothing can be written in {blocked}; choose another --out")
+    if out.is_symlink() and not out.exists():
+        raise ConfigError(
+            f"--out {out}: a symbolic link to {os.readlink(out)}, which does not exist; make that folder, or choose "
+            "another --out"
+        )
+    require_writable(out)
     marker = read_marker(out) if out.is_dir() else None
     if marker is not None and marker["made_by"] != command:
         raise ConfigError(f"--out {out}: is the folder of `{marker['made_by']}`, not of `{command}`; choose another")

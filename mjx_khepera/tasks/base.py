@@ -43,7 +43,18 @@ class Task:
     source_area: Callable[[EnvConfig], float] | None = None
 
 
-TASKS = Registry("task", "env.task.behaviour", Task)
+def check_task(task: Task) -> None:
+    """A TypeError naming what a malformed task gets wrong (before it is ever run)."""
+    if isinstance(task.num_inputs, bool) or not isinstance(task.num_inputs, int) or task.num_inputs < 1:
+        raise TypeError(f"register: task {task.name!r}: num_inputs must be an integer >= 1, got {task.num_inputs!r}")
+    for name in ("observe", "score", "default_success_radius", "default_env"):
+        if not callable(getattr(task, name)):
+            raise TypeError(f"register: task {task.name!r}: {name} must be callable, got {getattr(task, name)!r}")
+    if task.source_area is not None and not callable(task.source_area):
+        raise TypeError(f"register: task {task.name!r}: source_area must be callable or None")
+
+
+TASKS = Registry("task", "env.task.behaviour", Task, check_task)
 register = TASKS.register  # register(Task(...)): add a task under its name (replace=True to replace one)
 get = TASKS.lookup  # get(name): the registered task, or a ConfigError naming the key and the known tasks
 

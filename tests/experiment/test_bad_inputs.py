@@ -249,10 +249,29 @@ def test_an_out_that_is_a_file(tmp_path, capsys):
     assert code == 2 and "not a folder" in error_line(err)
 
 
-def test_an_out_where_nothing_can_be_created(capsys):
+def test_an_out_where_nothing_can_be_created_is_a_file_system_fault(capsys):
     # /proc refuses new folders even to root, for whom os.access says yes
     code, err = run(["--config", SMOKE, "--out", "/proc/mjx_khepera_nope/run"], capsys)
-    assert code == 2 and "nothing can be written in /proc" in error_line(err)
+    line = error_line(err)
+    assert code == 1 and line == "error: /proc: nothing can be written here (no permission: choose another --out); "\
+        "nothing was written", line  # fmt: skip
+
+
+def test_a_dangling_symlink_out_is_named(tmp_path, capsys):
+    (tmp_path / "link").symlink_to(tmp_path / "gone")
+    code, err = run(["--config", SMOKE, "--out", str(tmp_path / "link")], capsys)
+    line = error_line(err)
+    assert code == 2 and f"a symbolic link to {tmp_path / 'gone'}, which does not exist" in line, line
+    assert "run:" not in line and not (tmp_path / "gone").exists()
+
+
+def test_an_unwritable_compilation_cache_is_one_note(monkeypatch, capsys):
+    from mjx_khepera.cli.run import enable_compilation_cache
+
+    monkeypatch.setenv("MJX_KHEPERA_CACHE", "/proc/mjx_khepera_nope/jax")
+    assert enable_compilation_cache() is None
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("note: the compilation cache /proc/mjx_khepera_nope/jax cannot")
 
 
 def _run_folder(out: Path, files: dict[str, bytes]) -> None:

@@ -106,6 +106,17 @@ def test_every_reading_is_a_subset_of_the_same_tested_episodes(smoke):
     assert summary["protocol"] == {"seeds": "selection", "selection_seeds": [0, 999], "run_seeds": [0, 1]}
 
 
+def test_controllers_csv_counts_every_test_family_the_moving_source_too(smoke):
+    cfg, out, summary = smoke
+    with open(out / "controllers.csv", newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    spots = cfg.evaluation.robustness_trials * len(cfg.evaluation.moving_source)  # Table 8: an episode per spot
+    assert all(int(r["moving_source_episodes"]) == spots for r in rows)
+    moving = summary["readings"]["paper"]["robustness"]["moving_source"]
+    mine = [r for r in rows if r["in_paper"] == "1"]
+    assert sum(int(r["moving_source_successes"]) for r in mine) == sum(v["successes"] for v in moving.values())
+
+
 def test_heldout_table_refuses_selection_seeds(smoke, tmp_path):
     from mjx_khepera.cli.heldout import main
 
@@ -288,6 +299,24 @@ def test_a_run_that_tested_too_little_or_diverged_is_invalid(smoke):
     assert "validity.min_test_episodes" in text and "validity.max_diverged_fraction" in text
 
 
+def signal_after_generation_1(monkeypatch, signum):
+    """The signal sent from inside the loop once generation 1 is shown, so the moment is exact; returns the
+    progress line's own method."""
+    import signal
+
+    from mjx_khepera.experiment.progress import Progress
+
+    shown = Progress.generation
+
+    def generation_then_signal(self, done, rows, **kwargs):
+        shown(self, done, rows, **kwargs)
+        if done == 1:
+            signal.raise_signal(signum)
+
+    monkeypatch.setattr(Progress, "generation", generation_then_signal)
+    return shown
+
+
 def test_ctrl_c_finishes_the_generation_checkpoints_and_prints_the_command_that_resumes(smoke, tmp_path, monkeypatch):
     """SIGINT after generation 1 (sent from inside the loop, so the moment is exact): exit 130, one line with the
     resume command, no traceback; that command finishes the run as if it had never stopped."""
@@ -298,14 +327,7 @@ def test_ctrl_c_finishes_the_generation_checkpoints_and_prints_the_command_that_
     from mjx_khepera.experiment.progress import Progress
 
     cfg, _, summary = smoke
-    shown = Progress.generation
-
-    def generation_then_ctrl_c(self, done, rows, **kwargs):
-        shown(self, done, rows, **kwargs)
-        if done == 1:
-            signal.raise_signal(signal.SIGINT)
-
-    monkeypatch.setattr(Progress, "generation", generation_then_ctrl_c)
+    shown = signal_after_generation_1(monkeypatch, signal.SIGINT)
     out = tmp_path / "run"
     argv = ["--config", str(SMOKE), "--out", str(out), "--no-cache"]
     code, err = run_capturing(run_main, argv)
@@ -399,16 +421,8 @@ def test_sigterm_mid_evolution_acts_as_ctrl_c(smoke, tmp_path, monkeypatch):
     import signal
 
     from mjx_khepera.cli.run import main as run_main
-    from mjx_khepera.experiment.progress import Progress
 
-    shown = Progress.generation
-
-    def generation_then_sigterm(self, done, rows, **kwargs):
-        shown(self, done, rows, **kwargs)
-        if done == 1:
-            signal.raise_signal(signal.SIGTERM)
-
-    monkeypatch.setattr(Progress, "generation", generation_then_sigterm)
+    signal_after_generation_1(monkeypatch, signal.SIGTERM)
     out = tmp_path / "run"
     argv = ["--config", str(SMOKE), "--out", str(out), "--no-cache"]
     code, err = run_capturing(run_main, argv)
@@ -423,6 +437,22 @@ def test_sigterm_mid_evolution_acts_as_ctrl_c(smoke, tmp_path, monkeypatch):
         assert f["generation"].max() == 1  # the stop's own checkpoint (checkpoint_every is 2)
     assert not (out / ".mjx_khepera.lock").exists() and not (out / "summary.json").exists()
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL, "the command gives the process its handlers back"
+
+
+@pytest.mark.parametrize("signame, code", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_a_signal_after_the_run_has_finished_says_so(signame, code):
+    """Once the run is done (the atexit hooks of JAX still to come), a signal says that its results are complete."""
+    script = (
+        "import signal\n"
+        "from mjx_khepera.cli import run\n"
+        "run._when_finished('runs/x')\n"
+        f"signal.raise_signal(signal.{signame})\n"
+        "print('not reached')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    name = "Ctrl-C" if signame == "SIGINT" else signame
+    assert done.returncode == code and done.stdout == "", done.stderr
+    assert done.stderr.strip() == f"{name}: the run had finished; runs/x holds its complete results"
 
 
 def _swallowing(call):

@@ -58,3 +58,44 @@ def test_four_fake_devices_give_the_one_device_summary(tmp_path):
     assert report["devices"] == 4
     assert report["shards"] == 4, "the batch was not split across the devices"
     assert all(report["same"].values()), report["same"]
+
+
+LAYOUTS = textwrap.dedent(
+    """
+    import json
+    import jax, numpy as np
+    from jax.sharding import Mesh, NamedSharding, PartitionSpec
+    import mjx_khepera
+
+    env = mjx_khepera.make("rf_localization", sim__episode_s=0.64)
+    genomes = env.init_population(jax.random.key(0), 4)
+    mesh = Mesh(np.array(jax.devices()), ("batch",))
+    layouts = {
+        "default": genomes,
+        "device 1": jax.device_put(genomes, jax.devices()[1]),
+        "sharded": jax.device_put(genomes, NamedSharding(mesh, PartitionSpec("batch"))),
+    }
+    fitness = {name: np.asarray(env.evaluate(jax.random.key(1), g)[0].fitness).tolist() for name, g in layouts.items()}
+    mixed = layouts["default"]._replace(w_in=layouts["device 1"].w_in)
+    try:
+        env.evaluate(jax.random.key(1), mixed)
+        refused = None
+    except ValueError as error:
+        refused = str(error)
+    print(json.dumps({"fitness": fitness, "refused": refused}))
+    """
+)
+
+
+@pytest.mark.slow
+def test_every_device_layout_of_the_genomes_is_served_or_refused_in_one_line():
+    """Genomes on the default device, on another one, or sharded over two give the same episodes; genomes whose
+    arrays lie on different devices are refused in one short line."""
+    env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=2", JAX_PLATFORMS="cpu")
+    result = subprocess.run([sys.executable, "-c", LAYOUTS], env=env, capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr[-3000:]
+    report = json.loads(result.stdout.strip().splitlines()[-1])
+    fitness = report["fitness"]
+    assert fitness["device 1"] == fitness["default"] and fitness["sharded"] == fitness["default"], fitness
+    assert report["refused"].startswith("evaluate: the genomes' arrays lie on different devices (")
+    assert len(report["refused"]) < 200
