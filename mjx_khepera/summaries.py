@@ -5,6 +5,7 @@ refused where another command owns them, and every fault one line (`one_line_fau
 from __future__ import annotations
 
 import json
+import signal
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -103,21 +104,25 @@ def guarded(
 
 def one_line_faults(body: Callable[[], int], interrupted: str, folder: str | Path | None = None) -> int:
     """`body()`'s exit code, every fault one line on stderr: 2 a bad input (ConfigError), 1 a file-system fault,
-    130 interrupted (`interrupted` says what is left). Where a failed overwrite of `folder` could not put its
-    previous results back, the line says where they wait instead."""
+    130 interrupted by Ctrl-C and 143 by SIGTERM, which acts alike (`interrupted` says what is left). Where a failed
+    overwrite of `folder` could not put its previous results back, the line says where they wait instead."""
     from mjx_khepera.config import ConfigError  # noqa: PLC0415
+    from mjx_khepera.experiment.interrupt import stoppable  # noqa: PLC0415
     from mjx_khepera.experiment.outdir import left_aside  # noqa: PLC0415
     from mjx_khepera.files import describe  # noqa: PLC0415
 
     waiting = lambda: left_aside(folder) if folder is not None else None  # noqa: E731
     try:
-        return body()
+        with stoppable():  # SIGTERM too: every `finally` runs (a folder's lock, an overwrite undone)
+            return body()
     except ConfigError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     except OSError as error:
         print(f"error: {describe(error)}{'; ' + waiting() if waiting() else ''}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print(f"interrupted: {waiting() or interrupted}", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as stop:
+        signum = getattr(stop, "signum", None) or signal.SIGINT
+        what = "interrupted" if signum == signal.SIGINT else f"stopped by {signal.Signals(signum).name}"
+        print(f"{what}: {waiting() or interrupted}", file=sys.stderr)
+        return 128 + signum

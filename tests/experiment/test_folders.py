@@ -362,3 +362,20 @@ def test_replay_of_a_run_being_written_names_its_writer(tmp_path, capsys):
     finally:
         holder.kill()
         holder.wait()
+
+
+def test_every_command_stops_on_sigterm_as_on_ctrl_c(tmp_path, capsys):
+    """compare, ablation, heldout, replay and sanity run inside one_line_faults: SIGTERM is one line and 143, the
+    folder's lock released (as Ctrl-C's 130), and the process's handlers come back."""
+    from mjx_khepera.summaries import one_line_faults
+
+    def held_then(signum):
+        with outdir.hold(tmp_path, RUN, None):
+            signal.raise_signal(signum)
+        return 0
+
+    for signum, code, words in ((signal.SIGTERM, 143, "stopped by SIGTERM"), (signal.SIGINT, 130, "interrupted")):
+        assert one_line_faults(lambda signum=signum: held_then(signum), "nothing more was written") == code
+        assert capsys.readouterr().err == f"{words}: nothing more was written\n"
+        assert not (tmp_path / outdir.LOCK).exists()
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
