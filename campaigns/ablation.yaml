@@ -12,6 +12,7 @@ steps:
       - seed=0
       - optimiser.repeats=20
       - "sweep=[{seed: 0}, {env.controller.wheel_drive: forward},
+         {env.sensors.light_attenuation: [0.0, 1.0, 0.0], env.sensors.light_intensity: 0.05},
          {env.sensors.light_attenuation: [0.0, 1.0, 0.0], env.sensors.light_intensity: 0.03},
          {env.sensors.light_intensity: 0.01}]"
   - name: rf_localization_readings
