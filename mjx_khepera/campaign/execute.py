@@ -139,16 +139,16 @@ def _valid(folder: Path) -> bool:
 
 
 def command(step: Step, out: Path, target: Path) -> list[str]:
-    """The step's command line: `python -m mjx_khepera.cli KIND ...`."""
+    """The step's command line: `python -m mjx_khepera.cli KIND ...` (runs show their progress, in the log)."""
     base = [sys.executable, "-m", "mjx_khepera.cli", step.kind]
     sets = [a for s in step.sets for a in ("--set", s)]
     again = target.exists()
     if step.kind == "run":
         resume = ["--resume"] if (target / "config.json").is_file() else []
-        return [*base, "--config", step.target[0], *sets, "--out", str(target), "--quiet", *resume, *step.args]
+        return [*base, "--config", step.target[0], *sets, "--out", str(target), *resume, *step.args]
     if step.kind == "paper":
         overwrite = ["--overwrite"] if again else []  # its runs are started afresh, so its wall time is whole
-        return [*base, "--configs", step.target[0], *sets, "--out", str(target), "--quiet", *overwrite, *step.args]
+        return [*base, "--configs", step.target[0], *sets, "--out", str(target), *overwrite, *step.args]
     if step.kind == "bench":
         overwrite = ["--overwrite"] if again else []
         return [*base, "--out", str(target), "--batches", ",".join(step.target), *overwrite, *step.args]
@@ -172,36 +172,45 @@ def cache_folder(step: Step, out: Path, cache: Path) -> Path:
 
 
 def _execute(argv: list[str], step: Step, out: Path, cache: Path, record: dict, stop: Stop, quiet: bool) -> int:
+    """The step's process, writing straight into its log (so it never depends on this process: killed, this one
+    leaves it a whole log to finish and checkpoint into); the log is echoed here as it grows."""
     folder = cache_folder(step, out, cache)
     if step.cache == "cold":
         shutil.rmtree(folder, ignore_errors=True)
     env = {**os.environ, "MJX_KHEPERA_CACHE": str(folder), "PYTHONUNBUFFERED": "1", "PYTHONIOENCODING": "utf-8"}
     log = out / LOGS / f"{step.name}.log"
     log.parent.mkdir(parents=True, exist_ok=True)
-    with open(log, "ab") as sink:
+    with open(log, "ab") as sink, open(log, "rb") as echo:
         sink.write(f"\n=== {now()} {' '.join(argv[2:])}\n".encode())
         sink.flush()
+        echo.seek(0, os.SEEK_END)
         proc = subprocess.Popen(
-            argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env, start_new_session=True,
-            preexec_fn=_interrupt_on_parent_death,
+            argv, stdout=sink, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env,
+            start_new_session=True, preexec_fn=_interrupt_on_parent_death,
         )  # fmt: skip
         record["pid"], stop.child = proc.pid, proc
         if stop.reason is not None:  # a stop that came while the process was starting
             stop.request(stop.reason)
         try:
-            for chunk in iter(lambda: proc.stdout.read1(4096), b""):
-                sink.write(chunk)
-                sink.flush()
-                if not quiet:
-                    sys.stderr.buffer.write(chunk)
-                    sys.stderr.flush()
-            try:
-                return proc.wait(timeout=GRACE_S)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                return proc.wait()
+            deadline = None
+            while proc.poll() is None:
+                _echo(echo, quiet)
+                if stop.reason is not None:
+                    deadline = deadline or time.monotonic() + GRACE_S
+                    if time.monotonic() > deadline:
+                        proc.kill()
+                time.sleep(0.2)
+            _echo(echo, quiet)
+            return proc.returncode
         finally:
             stop.child = None
+
+
+def _echo(log, quiet: bool) -> None:
+    chunk = log.read()
+    if chunk and not quiet:
+        sys.stderr.buffer.write(chunk)
+        sys.stderr.flush()
 
 
 def _interrupt_on_parent_death() -> None:

@@ -15,9 +15,17 @@ from mjx_khepera.cli.common import notes_missing, table_parser
 
 def build_parser() -> argparse.ArgumentParser:
     runs = "experiment folders on held-out seeds (summary.json, controllers.csv)"
-    return table_parser("python -m mjx_khepera.heldout", __doc__, runs, "a Markdown file to put before the tables")
+    parser = table_parser("mjx-khepera heldout", __doc__, runs, "a Markdown file to put before the tables")
+    parser.add_argument(
+        "--ceiling",
+        action="store_true",
+        help="also run the task's hand-wired vehicles under each behaviour's config and give the best beside the "
+        "evolved figures (about a minute on 2 CPU cores)",
+    )
+    return parser
 
 
+@hooks.command
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     hooks.install()
@@ -32,11 +40,29 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
     def body(kept: list[str], left_out: dict[str, str]) -> int:
-        short = shortfalls(heldout(kept, args.out, args.notes, left_out))
+        ceilings = hand_wired_ceilings(kept) if args.ceiling else None
+        short = shortfalls(heldout(kept, args.out, args.notes, left_out, ceilings))
         print(f"wrote {args.out}; rows short of the paper: {', '.join(short) if short else 'none'}")
         return 0
 
     return guarded(args.runs, args.out, "python -m mjx_khepera.heldout", body, held_out_protocol)
+
+
+def hand_wired_ceilings(folders: list[str]) -> dict[str, dict]:
+    """behaviour -> the hand-wired ceiling under the config of its first run (`landscape.hand_wired_ceiling`)."""
+    import json  # noqa: PLC0415
+    from pathlib import Path  # noqa: PLC0415
+
+    from mjx_khepera.cli.run import enable_compilation_cache  # noqa: PLC0415
+    from mjx_khepera.config.experiment_config import with_defaults  # noqa: PLC0415
+    from mjx_khepera.experiment.landscape import hand_wired_ceiling  # noqa: PLC0415
+
+    enable_compilation_cache()
+    configs: dict[str, dict] = {}
+    for folder in folders:
+        summary = json.loads((Path(folder) / "summary.json").read_text(encoding="utf-8"))
+        configs.setdefault(summary["behaviour"], summary["config"])
+    return {b: c for b, cfg in configs.items() if (c := hand_wired_ceiling(with_defaults(cfg))) is not None}
 
 
 if __name__ == "__main__":

@@ -211,3 +211,16 @@ def _ranks(x: np.ndarray) -> np.ndarray:
         tied = x == value
         ranks[tied] = ranks[tied].mean()
     return ranks
+
+
+def hand_wired_ceiling(cfg: ExperimentConfig, episodes: int = 64, seed: int = 0) -> dict | None:
+    """The best hand-wired vehicle of the task's grid (highest success, then shortest time) on the evolution
+    world's episodes: what a controller that homes in achieves in this model, beside the evolved figures. None for
+    a task without hand-wired vehicles."""
+    one = dataclasses.replace(cfg, sweep=())
+    result = landscape(one, [], episodes=episodes, seed=seed)[0]
+    wired = [r for r in result["rows"] if r["kind"] == "hand-wired"]
+    if not wired:
+        return None
+    best = max(wired, key=lambda r: (r["success_rate"], -(r["time_s"] or math.inf)))
+    return {**best, "episodes": episodes, "seed": seed}

@@ -113,9 +113,11 @@ def _pct(value, digits: int = 1) -> str:
     return "—" if value is None else f"{value:.{digits}f}"
 
 
-def markdown(behaviour: str, runs: list, readings: dict) -> str:
+def markdown(behaviour: str, runs: list, readings: dict, ceiling: dict | None = None) -> str:
     seeds = sorted(s for summary, _ in runs for s in summary["protocol"]["run_seeds"])
     parts = [f"## {behaviour}: {len(seeds)} held-out repeats (seeds {_spans(seeds)})"]
+    if ceiling:
+        parts.append(ceiling_text(ceiling))
     for reading, body in readings.items():
         table = [
             [
@@ -137,6 +139,15 @@ def markdown(behaviour: str, runs: list, readings: dict) -> str:
     return "\n\n".join(parts) + "\n"
 
 
+def ceiling_text(ceiling: dict) -> str:
+    """The hand-wired ceiling beside the evolved figures: what a vehicle that homes in achieves in this model."""
+    return (
+        f"Hand-wired ceiling (the most successful of the task's Braitenberg vehicles, {ceiling['episodes']} episodes "
+        f"of the evolution environment, this model): {ceiling['controller']}, success {_pct(ceiling['success_rate'])} "
+        f"%, time taken {_pct(ceiling['time_s'])} s, fitness {ceiling['fitness']:.3f}."
+    )
+
+
 def _misses_text(m: dict) -> str:
     ranks = ", ".join(f"{k} {_pct(v['success_rate'])} % ({v['controllers']} controllers)"
                       for k, v in m["by_fitness_rank"].items())  # fmt: skip
@@ -156,21 +167,28 @@ def _spans(seeds: list[int]) -> str:
     return ", ".join(spans)
 
 
-def heldout(folders: list[str], out: str, notes: str | None = None, left_out: dict[str, str] | None = None) -> dict:
+def heldout(
+    folders: list[str],
+    out: str,
+    notes: str | None = None,
+    left_out: dict[str, str] | None = None,
+    ceilings: dict[str, dict] | None = None,
+) -> dict:
     """The held-out tables of `folders`, written to `out` (Markdown) and its JSON; returns the JSON's content.
-    `left_out` (folder -> why) names the invalid runs left out."""
-    data = {}
+    `left_out` (folder -> why) names the invalid runs left out; `ceilings` (behaviour -> `landscape.
+    hand_wired_ceiling`) the hand-wired vehicles' figures put beside each behaviour's."""
+    data, ceilings = {}, ceilings or {}
     for behaviour, runs in load_runs(folders).items():
         readings = runs[0][0]["readings"]
         data[behaviour] = {
             reading: {"rows": reading_rows(runs, reading), "misses": misses(runs, reading)} for reading in readings
         }
-        data[behaviour]["_text"] = markdown(behaviour, runs, data[behaviour])
+        data[behaviour]["_text"] = markdown(behaviour, runs, data[behaviour], ceilings.get(behaviour))
     text = "\n".join(d.pop("_text") for d in data.values()) + ("\n" + left_out_note(left_out) if left_out else "")
     if notes:
         text = Path(notes).read_text(encoding="utf-8").rstrip() + "\n\n" + text
     write_text(Path(out), text)
-    write_json(Path(out).with_suffix(".json"), {**data, "left_out": left_out or {}})
+    write_json(Path(out).with_suffix(".json"), {**data, "left_out": left_out or {}, "hand_wired_ceiling": ceilings})
     return data
 
 
