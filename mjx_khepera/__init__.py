@@ -13,16 +13,21 @@ Autonomous Mobile Cognition" (2008). The public API:
 
 The layers, bottom up: config -> sim -> tasks -> control -> episode -> evolution -> reporting -> experiment ->
 the commands (`mjx_khepera.cli`: `mjx-khepera run`, `compare`, `ablation`, `heldout`, `paper`, `sanity`, `replay`,
-`bench`). The configs are imported at once (no JAX); the rest loads on first use, so importing the package (and every
-command's --help) stays fast.
+`bench`, ...). The configs are imported at once (no JAX); the rest loads on first use, so importing the package (and
+every command's --help) stays fast.
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from mjx_khepera import quiet
 from mjx_khepera.config import ConfigError, EnvConfig, ExperimentConfig
 from pde.lazy import attach
+
+quiet.install()  # before MJX is imported: its notice that the optional Warp backend is absent stays off stdout
+
+__version__ = "0.1.0"  # pyproject.toml reads it from here
 
 if TYPE_CHECKING:
     from mjx_khepera.environment import Environment, make
@@ -58,6 +63,7 @@ __all__ = [
     "ExperimentConfig",
     "TASKS",
     "Task",
+    "__version__",
     "load_experiment",
     "make",
     "register_algorithm",

@@ -6,6 +6,7 @@ from collections.abc import Callable
 from typing import Any
 
 from mjx_khepera.config import ConfigError
+from mjx_khepera.config.checks import did_you_mean
 
 
 class Registry(dict):
@@ -39,5 +40,8 @@ class Registry(dict):
 
     def lookup(self, name: str, key: str | None = None) -> Any:
         if not isinstance(name, str) or name not in self:
-            raise ConfigError(f"{key or self.key}: {name!r} is not a registered {self.kind}; known: {sorted(self)}")
+            hint = did_you_mean(name, self)
+            raise ConfigError(
+                f"{key or self.key}: {name!r} is not a registered {self.kind}{hint}; known: {sorted(self)}"
+            )
         return self[name]

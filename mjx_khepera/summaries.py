@@ -60,7 +60,7 @@ def invalid_reasons(summary: dict) -> list[str]:
 
 def guarded(
     runs: list[str],
-    out: str,
+    out: str | None,
     writer: str,
     body: Callable[[list[str], dict[str, str]], int],
     check_row: Callable[[str, dict], object],
@@ -73,7 +73,8 @@ def guarded(
     from mjx_khepera.config import ConfigError  # noqa: PLC0415
 
     def checked() -> int:
-        check_outputs(out, writer)
+        if out is not None:
+            check_outputs(out, writer)
         left_out = {}
         for folder in runs:
             summary = read_summary(folder)

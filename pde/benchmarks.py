@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import os
+import sys
 from collections.abc import Sequence
 
 import numpy as np
@@ -28,7 +29,7 @@ PROBLEM_NAMES = ("zdt1", "zdt2", "zdt3")  # pde.problems.PROBLEMS
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m pde.benchmarks", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="mjx-khepera zdt", description=__doc__.split("\n")[0])
     parser.add_argument("--problem", choices=PROBLEM_NAMES, default="zdt1")
     parser.add_argument(
         "--algorithm",
@@ -84,8 +85,12 @@ def main(argv: Sequence[str] | None = None) -> dict:
     parser = build_parser()
     args = parser.parse_args(argv)
     check_flags(parser, args)
-    from pde.benchmark_run import run  # noqa: PLC0415 (after the flags: importing JAX takes a moment)
+    import jax  # noqa: PLC0415 (after the flags: importing JAX takes a moment)
 
+    from pde.benchmark_run import run  # noqa: PLC0415
+
+    device = jax.devices()[0]
+    print(f"jax {jax.__version__} on {device.device_kind} ({jax.default_backend()} backend)", file=sys.stderr)
     return run(parser, args)
 
 

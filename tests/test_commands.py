@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import importlib
 import subprocess
 import sys
 import tomllib
@@ -11,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from mjx_khepera.cli import COMMANDS, main
+from mjx_khepera.config import ConfigError
 
 ROOT = Path(__file__).parents[1]
 OLD_FORMS = {name: f"mjx_khepera.{name}" for name in COMMANDS} | {
@@ -38,10 +40,49 @@ def test_the_console_script_is_the_dispatcher():
     assert scripts == {"mjx-khepera": "mjx_khepera.cli:console"}
 
 
-def test_importing_the_package_imports_no_jax_and_installs_no_hook():
+def test_importing_the_package_imports_no_jax_and_only_quiets_mjx():
     code = (
         "import sys, mjx_khepera, mjx_khepera.cpu, pde; "
-        "print('jax' in sys.modules, any(type(f).__name__ == '_Quiet' for f in sys.meta_path))"
+        "print('jax' in sys.modules, 'mujoco' in sys.modules, sum(type(f).__name__ == '_Quiet' for f in sys.meta_path))"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
-    assert done.stdout.split() == ["False", "False"], done.stderr[-500:]
+    assert done.stdout.split() == ["False", "False", "1"], done.stderr[-500:]
+
+
+def test_the_library_is_as_quiet_as_the_commands():
+    code = "import mjx_khepera; mjx_khepera.make('phototaxis', sim__episode_s=0.64)"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0 and done.stdout == "" and "warp" not in done.stderr, done.stdout + done.stderr
+
+
+def test_the_dispatcher_lists_the_commands_and_says_its_version():
+    done = subprocess.run([sys.executable, "-m", "mjx_khepera"], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 2 and "python -m mjx_khepera COMMAND" in done.stdout
+    assert all(f"  {name} " in done.stdout for name in COMMANDS)
+    done = subprocess.run([sys.executable, "-m", "mjx_khepera", "--version"], capture_output=True, text=True, cwd=ROOT)
+    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["dynamic"]["version"]
+    assert version == {"attr": "mjx_khepera.__version__"}
+    assert done.returncode == 0 and done.stdout.startswith("mjx-khepera 0.") and "jax " in done.stdout, done.stderr
+
+
+@pytest.mark.parametrize("name", sorted(set(COMMANDS) - {"zdt"}))
+def test_each_commands_usage_names_it_as_mjx_khepera_command(name, capsys):
+    module = importlib.import_module(COMMANDS[name][0])
+    with pytest.raises(SystemExit):
+        module.main(["--help"])
+    assert capsys.readouterr().out.startswith(f"usage: mjx-khepera {name}")
+
+
+def test_a_command_speaks_in_flags_and_the_library_in_arguments(capsys):
+    from mjx_khepera.cli.run import main as run_main
+    from mjx_khepera.experiment.load import load_experiment
+
+    assert run_main(["--config", "configs/smoke.yaml", "--set", "optimiser.generatoins=3"]) == 2
+    assert "(did you mean 'generations'?)" in capsys.readouterr().err
+    with pytest.raises(ConfigError) as error:
+        load_experiment(ROOT / "configs" / "smoke.yaml", ["optimiser"])
+    assert str(error.value).startswith("the override 'optimiser': expected KEY=VALUE"), error.value
+    with pytest.raises(ConfigError) as error:
+        load_experiment(ROOT / "configs" / "smoke.yml")
+    assert f"did you mean {ROOT / 'configs' / 'smoke.yaml'}?" in str(error.value)
+    assert "the configs in" in str(error.value) and "rf_localization.yaml, smoke.yaml" in str(error.value)

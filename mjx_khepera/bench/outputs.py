@@ -60,6 +60,22 @@ def _fmt(value: float) -> str:
     return f"{value / 1e3:.3g} k" if value >= 999.5 else f"{value:.3g}"
 
 
+def log_ticks(values: list[float]) -> list[float]:
+    """Labelled ticks for a log axis over `values`: 1, 2, 5 a decade (decades alone over a wide range; 1, 1.5, 2, 3,
+    5, 7 over a narrow one), from the tick at or below the least value to the one at or above the greatest, so
+    every point lies between two labels."""
+    lo, hi = min(values), max(values)
+    decades = range(math.floor(math.log10(lo)) - 1, math.ceil(math.log10(hi)) + 1)
+    ticks: list[float] = []
+    for steps in ((1, 1.5, 2, 3, 5, 7), (1, 2, 5), (1,)):
+        grid = [m * 10.0**e for e in decades for m in steps]
+        below, above = max(t for t in grid if t <= lo), min(t for t in grid if t >= hi)
+        ticks = [t for t in grid if below <= t <= above]
+        if len(ticks) <= 8:
+            return ticks
+    return ticks
+
+
 def _count(value: float) -> str:
     """A whole number with thin spaces between thousands: 30 000."""
     return f"{int(round(value)):,}".replace(",", " ")
@@ -289,12 +305,12 @@ def plot(result: dict, path: Path) -> None:
         right.plot(*zip(*points), marker + line, color="C1" if b == "xla_cpu" else "C2", label=f"MJX / {NAMES[b]}")
     right.axhline(1.0, color="0.5", linewidth=0.8)
     right.set(xscale="log", yscale="log", xlabel="batch (episodes at once)", ylabel="MJX's rate / the CPU row's")
-    right.yaxis.set_major_locator(FixedLocator([m * 10.0**e for e in range(-3, 5) for m in (1, 2, 5)]))
     right.set_title(crossover_sentence(result["crossover"]).replace(": ", ":\n", 1), fontsize=9, wrap=True)
     if result["ratios"]:
         right.legend(fontsize=8)
     batches = sorted({r["batch"] for r in result["rows"]})
     for ax in (left, right):
+        _label_log_y(ax)
         ax.xaxis.set_major_locator(FixedLocator(batches))
         ax.xaxis.set_minor_locator(NullLocator())
         ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: _count(x)))
@@ -303,3 +319,16 @@ def plot(result: dict, path: Path) -> None:
         ax.yaxis.set_minor_formatter(FuncFormatter(lambda y, _: ""))
         ax.grid(True, which="both", alpha=0.3)
     write_png(path, fig)
+
+
+def _label_log_y(ax) -> None:
+    """Enough labelled ticks on a log y axis to read every plotted point (matplotlib's labels only decades, which a
+    narrow range may hold one of, or none), the limits just outside the outer ticks."""
+    from matplotlib.ticker import FixedLocator  # noqa: PLC0415
+
+    values = [y for line in ax.get_lines() for y in line.get_ydata() if y > 0]
+    if not values:
+        return
+    ticks = log_ticks(values)
+    ax.yaxis.set_major_locator(FixedLocator(ticks))
+    ax.set_ylim(ticks[0] / 1.08, ticks[-1] * 1.08)

@@ -1,5 +1,5 @@
-"""The commands, one module each. `mjx-khepera COMMAND ...` (the console script) runs one; so does the old form
-`python -m mjx_khepera.COMMAND ...`, whose module is a thin alias of the one here.
+"""The commands, one module each. `mjx-khepera COMMAND ...` (the console script, or `python -m mjx_khepera COMMAND
+...`) runs one; so does the old form `python -m mjx_khepera.COMMAND ...`, whose module is a thin alias of the one here.
 
 Every command's `main(argv) -> int` installs the process-wide hooks (`hooks.install`) itself, after parsing its
 flags, so `--help` stays fast and importing the library changes nothing in the process.
@@ -33,9 +33,20 @@ def usage() -> str:
     width = max(map(len, COMMANDS))
     lines = [f"  {name:<{width}}  {words}" for name, (_, words) in COMMANDS.items()]
     return (
-        "usage: mjx-khepera COMMAND [ARGS...]  (mjx-khepera COMMAND --help for its flags)\n\ncommands:\n"
-        + "\n".join(lines)
+        "usage: mjx-khepera COMMAND [ARGS...]   (or: python -m mjx_khepera COMMAND [ARGS...])\n"
+        "       mjx-khepera COMMAND --help      (the command's flags)\n"
+        "       mjx-khepera --version\n\ncommands:\n" + "\n".join(lines)
     )
+
+
+def version() -> str:
+    """The package's version and those it computes with (JAX's import is the only slow part: about a second)."""
+    import jax  # noqa: PLC0415
+    import mujoco  # noqa: PLC0415
+
+    import mjx_khepera  # noqa: PLC0415
+
+    return f"mjx-khepera {mjx_khepera.__version__} (jax {jax.__version__}, mujoco {mujoco.__version__})"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -44,6 +55,9 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or argv[0] in ("-h", "--help"):
         print(usage())
         return 0 if argv else 2
+    if argv[0] in ("-V", "--version"):
+        print(version())
+        return 0
     name, rest = argv[0], argv[1:]
     if name not in COMMANDS:
         print(f"error: {name!r} is not a command\n{usage()}", file=sys.stderr)

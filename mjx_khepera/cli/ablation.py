@@ -1,4 +1,4 @@
-"""python -m mjx_khepera.ablation: the model choices side by side, from experiment folders: one row per sweep
+"""mjx-khepera ablation: the model choices side by side, from experiment folders: one row per sweep
 variant or single run, test success with a 95 % interval (mjx_khepera.reporting.ablation_table). A run that failed its
 validity checks is left out, and named. Exit codes: 0 done, 1 a file-system fault, 2 a bad input (a missing or corrupt
 summary.json, an --out another command owns), 3 a run left out as invalid."""
@@ -16,9 +16,10 @@ from mjx_khepera.cli.common import notes_missing, table_parser
 def build_parser() -> argparse.ArgumentParser:
     runs = "experiment folders (sweeps first, each with summary.json)"
     notes = "a Markdown file to put before the tables (what was decided, and why)"
-    return table_parser("python -m mjx_khepera.ablation", __doc__, runs, notes)
+    return table_parser("mjx-khepera ablation", __doc__, runs, notes)
 
 
+@hooks.command
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     hooks.install()

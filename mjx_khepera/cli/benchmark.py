@@ -1,4 +1,4 @@
-"""python -m mjx_khepera.bench: robot-steps per second of the same episodes on three backends, batch by batch.
+"""mjx-khepera bench: robot-steps per second of the same episodes on three backends, batch by batch.
 
 - MJX: the JAX rollout (episode.rollout) on JAX's default device (a GPU where there is one);
 - XLA:CPU: the same JAX program on the host's CPU, its batch split over one XLA:CPU device per core;
@@ -11,7 +11,8 @@ over each CPU row and over the best of them, and where MJX overtakes the best CP
 generation of the paper's experiment on MJX and with the C twin's rollout, the wall time of a whole experiment
 from it, and parity (the same episodes on MJX and the C twin, noise off and on).
 
-Writes FILE.json, a Markdown table beside it (FILE.md) and a plot (FILE.png); prints one line per measurement.
+Prints one line per measurement, then the table; with --out FILE.json also writes FILE.json, the table beside it
+(FILE.md) and a plot (FILE.png).
 The defaults are the paper's settings (Table 1) in the robustness arena; --quick is a tiny run for CI (about a
 minute on 2 CPU cores). Without a GPU, the full run takes hours: use --quick or smaller --batches.
 """
@@ -37,9 +38,11 @@ class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m mjx_khepera.bench", description=__doc__, formatter_class=_HelpFormatter)
+    p = argparse.ArgumentParser(prog="mjx-khepera bench", description=__doc__, formatter_class=_HelpFormatter)
     cores = available_cores()
-    p.add_argument("--out", required=True, type=Path, help="the JSON file to write; FILE.md and FILE.png go beside it")
+    p.add_argument(
+        "--out", type=Path, help="the JSON file to write; FILE.md and FILE.png go beside it (none: print the table)"
+    )
     p.add_argument("--overwrite", action="store_true", help="replace FILE (and FILE.md, FILE.png) if it exists")
     p.add_argument("--quick", action="store_true", help="tiny sizes for CI: about a minute on 2 CPU cores")
     rows = p.add_argument_group("batches and episodes")
@@ -121,6 +124,21 @@ def check_flags(parser: argparse.ArgumentParser, args: argparse.Namespace) -> No
             parser.error(f"--{flag.replace('_', '-')}: must be >= 1, got {getattr(args, flag)}")
     if not (args.episode_s > 0 and args.parity_episode_s > 0 and args.cpu_max_steps > 0):
         parser.error("--episode-s, --parity-episode-s and --cpu-max-steps must be positive")
+    if args.out is not None:
+        check_out(parser, args)
+    from mjx_khepera.bench.setup import env_config  # noqa: PLC0415 (after --help: JAX takes a moment)
+    from mjx_khepera.config import ConfigError  # noqa: PLC0415
+    from mjx_khepera.tasks import get  # noqa: PLC0415
+
+    try:
+        get(args.behaviour, "--behaviour")
+        env_config(args)
+    except ConfigError as error:
+        parser.error(str(error))
+
+
+def check_out(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """--out, and the files beside it, can be written by this command."""
     from mjx_khepera.files import unwritable_ancestor  # noqa: PLC0415
 
     blocked = unwritable_ancestor(args.out.absolute().parent)
@@ -136,14 +154,6 @@ def check_flags(parser: argparse.ArgumentParser, args: argparse.Namespace) -> No
         parser.error(str(error))
     if args.out.exists() and not args.overwrite:
         parser.error(f"--out {args.out}: exists; pass --overwrite to replace it")
-    from mjx_khepera.bench.setup import env_config  # noqa: PLC0415 (after --help: JAX takes a moment)
-    from mjx_khepera.tasks import get  # noqa: PLC0415
-
-    try:
-        get(args.behaviour, "--behaviour")
-        env_config(args)
-    except ConfigError as error:
-        parser.error(str(error))
 
 
 def host_devices(count: int) -> None:
@@ -155,6 +165,7 @@ def host_devices(count: int) -> None:
         os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {flag}={count}".strip()
 
 
+@hooks.command
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -166,12 +177,16 @@ def main(argv: list[str] | None = None) -> int:
         args.xla_cpu_batches = None if args.skip_xla_cpu else args.xla_cpu_batches
     if args.xla_cpu_batches:
         host_devices(args.xla_cpu_devices)
-    from mjx_khepera.bench.measure import cpu_only_notice, run, write  # noqa: PLC0415 (JAX takes a moment)
+    from mjx_khepera.bench.measure import cpu_only_notice, markdown, run, write  # noqa: PLC0415 (JAX: a moment)
 
+    hooks.say_device()
     notice = cpu_only_notice(args)
     if notice:
         print(notice, file=sys.stderr, flush=True)
     result = run(args)
+    if args.out is None:
+        print(markdown(result))
+        return 0
     write(result, args.out)
     print(f"wrote {args.out}, {args.out.with_suffix('.md')}, {args.out.with_suffix('.png')}")
     return 0

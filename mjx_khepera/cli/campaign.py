@@ -36,6 +36,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@hooks.command
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     hooks.install()

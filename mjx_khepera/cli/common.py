@@ -8,11 +8,15 @@ import sys
 from pathlib import Path
 
 
-def table_parser(prog: str, description: str, runs: str, notes: str | None = None) -> argparse.ArgumentParser:
-    """RUNS... --out FILE.md [--notes FILE.md]; `runs` and `notes` are the help of those (no --notes: None)."""
+def table_parser(
+    prog: str, description: str, runs: str, notes: str | None = None, printed: bool = False
+) -> argparse.ArgumentParser:
+    """RUNS... --out FILE.md [--notes FILE.md]; `runs` and `notes` are the help of those (no --notes: None);
+    `printed`: --out may be left out, and the table is only printed."""
     parser = argparse.ArgumentParser(prog=prog, description=description)
     parser.add_argument("runs", nargs="+", help=runs)
-    parser.add_argument("--out", required=True, help="Markdown file to write (JSON beside it)")
+    where = "; none: print the table, write nothing" if printed else ""
+    parser.add_argument("--out", required=not printed, help=f"Markdown file to write (JSON beside it){where}")
     if notes is not None:
         parser.add_argument("--notes", help=notes)
     return parser

@@ -1,7 +1,8 @@
-"""python -m mjx_khepera.compare: PDE-EMO against the baselines, from experiments' summary.json files: one row per
+"""mjx-khepera compare: PDE-EMO against the baselines, from experiments' summary.json files: one row per
 (behaviour, algorithm) with the spread over repeats (mjx_khepera.reporting.comparison). A run that failed its
-validity checks is left out, and named. Exit codes: 0 done, 1 a file-system fault, 2 a bad input (a missing or
-corrupt summary.json, an --out another command owns), 3 a run left out as invalid."""
+validity checks is left out, and named. Without --out the table is printed and nothing written. Exit codes: 0 done,
+1 a file-system fault, 2 a bad input (a missing or corrupt summary.json, an --out another command owns), 3 a run left
+out as invalid."""
 
 from __future__ import annotations
 
@@ -13,9 +14,11 @@ from mjx_khepera.cli.common import table_parser
 
 
 def build_parser() -> argparse.ArgumentParser:
-    return table_parser("python -m mjx_khepera.compare", __doc__, "experiment output folders (each with summary.json)")
+    runs = "experiment output folders (each with summary.json)"
+    return table_parser("mjx-khepera compare", __doc__, runs, printed=True)
 
 
+@hooks.command
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     hooks.install()

@@ -1,8 +1,7 @@
 """The process-wide hooks every command installs before it imports MJX (`install`), never done on `import`:
 
-- MJX prints "Failed to import warp" to stdout whenever its optional Warp backend is not installed, which breaks
-  the JSON that commands print. The import of `mujoco.mjx.warp` runs with stdout captured; any other line it prints
-  is passed on to stderr, so nothing but that notice is hidden.
+- MJX's notice that its optional Warp backend is absent stays off stdout (`mjx_khepera.quiet`, which `import
+  mjx_khepera` installs too);
 - MuJoCo's warnings go to stderr, not to a MUJOCO_LOG.TXT in the working directory.
 - Under a locale that cannot spell every character the reports use (LANG=C: ASCII), stdout and stderr write what
   they cannot spell as escapes (\u2014) instead of failing: files are always UTF-8 (`mjx_khepera.files`), the
@@ -11,38 +10,12 @@
 
 from __future__ import annotations
 
-import contextlib
-import importlib.abc
-import importlib.util
-import io
+import functools
 import sys
+from collections.abc import Callable
 
-NOTICES = ("Failed to import warp", "Failed to import mujoco_warp")
-MODULE = "mujoco.mjx.warp"
-
-
-class _Quiet(importlib.abc.MetaPathFinder):
-    def find_spec(self, name, path, target=None):
-        if name != MODULE:
-            return None
-        sys.meta_path.remove(self)  # find the real spec, then wrap its loader
-        try:
-            spec = importlib.util.find_spec(name)
-        finally:
-            sys.meta_path.insert(0, self)
-        if spec is None or spec.loader is None:
-            return spec
-        run = spec.loader.exec_module
-
-        def exec_module(module):
-            with contextlib.redirect_stdout(io.StringIO()) as captured:
-                run(module)
-            kept = [line for line in captured.getvalue().splitlines() if not line.startswith(NOTICES)]
-            if kept:
-                print("\n".join(kept), file=sys.stderr)
-
-        spec.loader.exec_module = exec_module
-        return spec
+from mjx_khepera import quiet
+from mjx_khepera.config.checks import COMMAND_WORDS
 
 
 def mujoco_warning(message: str) -> None:
@@ -60,8 +33,33 @@ def spell_anything() -> None:
 def install() -> None:
     """The hooks, once per process (a second call changes nothing). Importing `mujoco` itself prints nothing."""
     spell_anything()
-    if not any(isinstance(finder, _Quiet) for finder in sys.meta_path):
-        sys.meta_path.insert(0, _Quiet())
+    quiet.install()
     import mujoco  # noqa: PLC0415 (the C library alone: a few milliseconds, no JAX)
 
     mujoco.set_mju_user_warning(mujoco_warning)
+
+
+def command(main: Callable[..., int]) -> Callable[..., int]:
+    """A command's `main`: while it runs, a ConfigError reads in the command line's words (--set, --overwrite),
+    not in the Python API's (overrides, overwrite=True), which it reads in everywhere else."""
+
+    @functools.wraps(main)
+    def in_command_words(argv: list[str] | None = None) -> int:
+        token = COMMAND_WORDS.set(True)
+        try:
+            return main(argv)
+        finally:
+            COMMAND_WORDS.reset(token)
+
+    return in_command_words
+
+
+def say_device() -> None:
+    """One line on stderr, before the command computes: the JAX version, its backend and the devices it found
+    (a GPU only where JAX's CUDA build is installed)."""
+    import jax  # noqa: PLC0415
+
+    devices = jax.devices()
+    count = f"{len(devices)} device{'s' if len(devices) > 1 else ''}"
+    print(f"jax {jax.__version__} on {devices[0].device_kind} ({jax.default_backend()} backend, {count})",
+          file=sys.stderr, flush=True)  # fmt: skip

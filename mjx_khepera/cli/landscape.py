@@ -30,6 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@hooks.command
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
@@ -63,6 +64,7 @@ def _landscape(args: argparse.Namespace, argv: list[str]) -> int:
     if args.out:
         check_outputs(args.out, "landscape")
     cfg = load_experiment(args.config, args.set)
+    hooks.say_device()
     enable_compilation_cache()
     results = landscape(cfg, runs, args.members, args.episodes, args.seed)
     panel = f"Evolved members: each run's {args.members} of {', '.join(map(str, runs))}." if runs else ""

@@ -41,7 +41,7 @@ COMMAND_BUFFERS = {
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m mjx_khepera.bench.levers", description=__doc__,
+    p = argparse.ArgumentParser(prog="mjx-khepera levers", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     p.add_argument("--out", required=True, type=Path, help="the JSON file to write")
     p.add_argument(
@@ -171,6 +171,7 @@ def child(args, flags: str, ks: list[int], baseline: np.ndarray, left_s: float) 
     return [{**r, "xla_flags": env["XLA_FLAGS"]} for r in json.loads(out.read_text(encoding="utf-8"))["variants"]]
 
 
+@hooks.command
 def main(argv: list[str] | None = None) -> int:
     start, parser = time.perf_counter(), build_parser()
     args = parser.parse_args(argv)

@@ -1,4 +1,4 @@
-"""python -m mjx_khepera.paper: the whole paper in one command. Both experiments at the paper's settings
+"""mjx-khepera paper: the whole paper in one command. Both experiments at the paper's settings
 (configs/phototaxis.yaml, configs/rf_localization.yaml), each as `python -m mjx_khepera.run` runs it, into
 OUT/phototaxis and OUT/rf_localization; then one report beside the paper's Tables 2-8, OUT/paper/report.md, with
 OUT/paper/summary.json (the whole command's wall time, each experiment's headline). Exit codes as the run
@@ -25,7 +25,7 @@ FLAGS = {  # passed on to each run
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="python -m mjx_khepera.paper", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+        prog="mjx-khepera paper", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument(
         "--out",
@@ -39,6 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@hooks.command
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     hooks.install()

@@ -1,4 +1,4 @@
-"""python -m mjx_khepera.replay RUN_DIR: a finished run's controllers reloaded from its genomes.npz and tested
+"""mjx-khepera replay RUN_DIR: a finished run's controllers reloaded from its genomes.npz and tested
 again as the pipeline tested them (the same key, so the same episodes), their paths drawn, and with --gif the
 fittest controller's first test episode animated. Writes into --out (default RUN_DIR/replay): replay.json (the
 tests' sections), the paths' PNGs, and fittest.gif; --overwrite replaces an earlier replay there (only the files it
@@ -18,7 +18,7 @@ REPLAY = "python -m mjx_khepera.replay"
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="python -m mjx_khepera.replay", description=__doc__, formatter_class=argparse.ArgumentDefaultsHelpFormatter
+        prog="mjx-khepera replay", description=__doc__, formatter_class=argparse.ArgumentDefaultsHelpFormatter
     )
     parser.add_argument("run", type=Path, help="a run's folder (config.json, summary.json, genomes.npz)")
     parser.add_argument("--out", type=Path, help="where to write (none: RUN_DIR/replay)")
@@ -26,11 +26,16 @@ def build_parser() -> argparse.ArgumentParser:
         "--overwrite", action="store_true", help="replace an earlier replay in --out (only the files it wrote)"
     )
     parser.add_argument("--gif", action="store_true", help="animate the fittest controller's first test episode")
-    parser.add_argument("--frames", type=int, default=40, help="frames of the GIF")
+    parser.add_argument(
+        "--frames", type=int, default=40,
+        help="the GIF's frames at most, evenly spaced over the episode's recorded poses (one every "
+        "output.record_every control steps: a 6.4 s episode holds 13, a 60 s one 118)",
+    )  # fmt: skip
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
     return parser
 
 
+@hooks.command
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     hooks.install()
@@ -41,6 +46,7 @@ def main(argv: list[str] | None = None) -> int:
     from mjx_khepera.summaries import one_line_faults  # noqa: PLC0415 (after --help: JAX takes a moment)
 
     def body() -> int:
+        hooks.say_device()
         replayed = _guarded(args, out)
         print(f"replayed into {out}: {', '.join(sorted(p.name for p in replayed))}")
         return 0
@@ -118,9 +124,11 @@ def _replay(run: Path, out: Path, gif: bool, frames: int, progress) -> list[Path
     write_json(out / "replay.json", again.sections.to_json())
     write_plots(out, summary, again.paths, cfg)
     if gif:  # the paths come fittest first, as `tested` is sorted
-        progress.phase(f"animating the fittest controller ({frames} frames)")
         period = cfg.output.record_every * cfg.env.sim.control_period
         path = again.paths.tests.paths[0]
+        shown = min(frames, len(path))
+        why = f": its episode recorded {len(path)} poses" if shown < frames else ""
+        progress.phase(f"animating the fittest controller ({shown} frames{why})")
         title = f"fittest: run {tested.run[0] + 1}, {tested.hidden[0]} hidden units"
         retest.animate(cfg.env, again.paths.tests.world, path, out / "fittest.gif", period, frames=frames, title=title)
     return [p for p in out.iterdir() if not p.name.startswith(".")]

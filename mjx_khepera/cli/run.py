@@ -1,4 +1,4 @@
-"""python -m mjx_khepera.run: one experiment of the paper from a YAML config, results in a folder.
+"""mjx-khepera run: one experiment of the paper from a YAML config, results in a folder.
 
 With no arguments it runs the embedded default, RF-localization at the paper's settings (Table 1: 10 repeats x 100
 generations x 30 members x 60 s, crossover 0.7, mutation 0.01, 15 hidden units, noise on), then the tests and
@@ -26,7 +26,7 @@ from mjx_khepera.config import ConfigError
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="python -m mjx_khepera.run",
+        prog="mjx-khepera run",
         description="Evolve Khepera controllers with PDE-EMO (Chin & Teo 2008), test them, and write summary.json, "
         "generations.csv, genomes.npz, report.md and plots into a folder.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
@@ -157,6 +157,7 @@ def cache_folder() -> str:
     return os.environ.get("MJX_KHEPERA_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "mjx_khepera", "jax")
 
 
+@hooks.command
 def main(argv: list[str] | None = None) -> int:
     owned = argv is None  # the process's own command line: its signals are this command's until it exits
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -228,6 +229,9 @@ def _run(args: argparse.Namespace, argv: list[str]) -> int:
         if args.resume:
             raise ConfigError("--resume: name the run's folder with --out")
         args.out = _default_out(cfg.name)
+    hooks.say_device()
+    if args.config is None:
+        print(f"note: no --config: {PAPER_RUN}", file=sys.stderr)
     print(f"{cfg.name}: writing to {args.out}", file=sys.stderr)
     from mjx_khepera.experiment.pipeline import run_experiment
 
@@ -237,7 +241,7 @@ def _run(args: argparse.Namespace, argv: list[str]) -> int:
     print(
         f"done: {args.out}/summary.json, report.md; test success "
         f"{'n/a' if rate is None else f'{rate:.1f}%'}, global front hidden units "
-        f"{[g['hidden'] for g in summary['evolution']['global_front']]}"
+        f"{[g['hidden'] for g in summary['evolution']['global_front']]}{_short_run(cfg.optimiser.generations)}"
     )
     if not summary["validity"]["valid"]:
         print("INVALID RUN: " + "; ".join(summary["validity"]["reasons"]), file=sys.stderr)
@@ -246,6 +250,19 @@ def _run(args: argparse.Namespace, argv: list[str]) -> int:
 
 
 RUNS = "runs"  # where runs go without --out
+PAPER_RUN = (  # measured: README's first screen
+    "the paper's RF-localization experiment at its full settings, about 15 min on 2 CPU cores and 1.5 min on one "
+    "GPU; --config configs/smoke.yaml tries the whole pipeline in about a minute"
+)
+
+
+def _short_run(generations: int) -> str:
+    """A caveat for a run too short to evolve the behaviour (a smoke run): its success rate means nothing."""
+    from mjx_khepera.reporting.report import SHORT_RUN  # noqa: PLC0415
+
+    if generations >= SHORT_RUN:
+        return ""
+    return f" ({generations} generations check the pipeline, not the science: the paper runs 100)"
 
 
 def _default_out(name: str) -> str:

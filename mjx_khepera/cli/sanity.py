@@ -18,7 +18,7 @@ SANITY = "python -m mjx_khepera.sanity"
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="python -m mjx_khepera.sanity", description=__doc__, formatter_class=argparse.ArgumentDefaultsHelpFormatter
+        prog="mjx-khepera sanity", description=__doc__, formatter_class=argparse.ArgumentDefaultsHelpFormatter
     )
     parser.add_argument("--config", help="experiment YAML (none: the embedded RF-localization experiment)")
     parser.add_argument("--episodes", type=int, default=10_000, help="random-genome episodes")
@@ -29,6 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@hooks.command
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -50,6 +51,7 @@ def main(argv: list[str] | None = None) -> int:
             blocked = unwritable_ancestor(Path(args.out).absolute().parent)
             if blocked is not None:
                 raise ConfigError(f"--out {args.out}: nothing can be written in {blocked}")
+        hooks.say_device()
         result = sanity_check(args.config, args.episodes, args.episode_s, args.seed, Progress(0, not args.quiet))
         print(json.dumps(result, indent=1))
         if args.out:

@@ -2,12 +2,55 @@
 
 from __future__ import annotations
 
+import contextvars
+import difflib
 import math
+import re
+from collections.abc import Iterable
 from typing import Any
+
+# Whether a command is running (`cli.hooks.command`): a ConfigError is written in the command line's words and,
+# outside a command, read in the Python API's.
+COMMAND_WORDS = contextvars.ContextVar("mjx_khepera_command_words", default=False)
+PYTHON_WORDS = (  # (command-line words, what a Python caller passed instead), in order
+    (r"leave --config out", "pass no path"),
+    (r"--config and --set", "path and overrides"),
+    (r"--config ", ""),
+    (r"--set ", "the override "),
+    (r"--devices / config\.devices", "config.devices"),
+    (r"--resume and --overwrite", "resume=True and overwrite=True"),
+    (r"--resume\b", "resume=True"),
+    (r"--overwrite\b", "overwrite=True"),
+    (r"another --out\b", "another folder"),
+    (r"(^|\()--out ", r"\1"),
+)
 
 
 class ConfigError(ValueError):
-    """A configuration value is wrong; the message names the key."""
+    """A configuration value is wrong; the message names the key. Messages are written as a command says them
+    (--set, --overwrite); outside a command they read as the Python API says them (overrides, overwrite=True)."""
+
+    def __str__(self) -> str:
+        text = super().__str__()
+        return text if COMMAND_WORDS.get() else python_words(text)
+
+
+def python_words(text: str) -> str:
+    for pattern, words in PYTHON_WORDS:
+        text = re.sub(pattern, words, text)
+    return text
+
+
+def closest(name: Any, known: Iterable[Any]) -> str | None:
+    """The known name closest to a mistyped one, if any is close."""
+    close = difflib.get_close_matches(str(name), [str(k) for k in known], n=1, cutoff=0.75)
+    return close[0] if close else None
+
+
+def did_you_mean(name: Any, known: Iterable[Any]) -> str:
+    """The words " (did you mean 'x'?)" for the known name closest to a mistyped one, else nothing."""
+    close = closest(name, known)
+    return f" (did you mean {close!r}?)" if close else ""
 
 
 def finite(value: Any) -> bool:

@@ -12,7 +12,7 @@ from typing import Any
 
 import yaml
 
-from mjx_khepera.config.checks import ConfigError
+from mjx_khepera.config.checks import ConfigError, closest, did_you_mean
 
 
 def from_dict(cls: type, data: Any, path: str) -> Any:
@@ -22,7 +22,8 @@ def from_dict(cls: type, data: Any, path: str) -> Any:
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(data) - set(fields), key=str)
     if unknown:
-        raise ConfigError(f"{path}: unknown key(s) {unknown}; known: {sorted(fields)}")
+        hint = did_you_mean(unknown[0], fields)
+        raise ConfigError(f"{path}: unknown key(s) {unknown}{hint}; known: {sorted(fields)}")
     hints = typing.get_type_hints(cls)
     values = {name: _coerce(hints[name], value, f"{path}.{name}") for name, value in data.items()}
     return cls(**values)
@@ -204,7 +205,7 @@ def read_yaml(path: str | Path) -> dict:
     if path.is_dir():
         raise ConfigError(f"--config {path}: is a folder; name a YAML file (configs/*.yaml)")
     if not path.is_file():
-        raise ConfigError(f"config file not found: {path}")
+        raise ConfigError(f"config file not found: {path}{_configs_near(path)}")
     try:
         size = path.stat().st_size
         if size > MAX_BYTES:  # by its size, before a byte is parsed
@@ -220,6 +221,17 @@ def read_yaml(path: str | Path) -> dict:
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: the top level must be a mapping of sections (env:, optimiser:, ...)")
     return data
+
+
+def _configs_near(path: Path) -> str:
+    """The closest config's name and the configs that exist, beside a missing one (else in ./configs)."""
+    folder = path.parent if path.parent.is_dir() else Path("configs")
+    names = sorted(p.name for p in folder.glob("*.y*ml")) if folder.is_dir() else []
+    if not names:
+        return ""
+    close = closest(path.name, names)
+    hint = f" (did you mean {folder / close}?)" if close else ""
+    return f"{hint}; the configs in {folder}/: {', '.join(names)}"
 
 
 def _first_line(error: Exception) -> str:

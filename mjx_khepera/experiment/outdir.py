@@ -165,6 +165,7 @@ class Claim:
     lock: Lock
     resume: bool = False
     notes: list[str] = dataclasses.field(default_factory=list)
+    finished: bool = False  # asked to resume a run that had finished: nothing to do
 
     def record(self, path: Path) -> None:
         """Called before each write into the folder: the file joins the manifest first, so a kill leaves no
@@ -364,9 +365,21 @@ def claim(out: Path, cfg: ExperimentConfig, resume: bool, overwrite: bool) -> It
             print(f"note: {out}: {note}", file=sys.stderr)
         held.notes = []
         held.resume = _mode(out, held, cfg, resume, overwrite)
+        foreign = [] if resume else foreign_files(out, held.marker)
+        if foreign:
+            shown = ", ".join(foreign[:5]) + (f" and {len(foreign) - 5} more" if len(foreign) > 5 else "")
+            held.notes.append(f"holds files this toolkit did not write ({shown}); they stay, beside the run's")
         for note in held.notes:
             print(f"note: {out}: {note}", file=sys.stderr)
         yield held
+
+
+def foreign_files(folder: Path, marker: dict) -> list[str]:
+    """The names in `folder` that no command of this toolkit wrote (the user's notes, say): never touched."""
+    ours = {name.split("/")[0] for name in marker["files"]} | {MARKER, LOCK}
+    return sorted(
+        p.name for p in folder.iterdir() if p.name not in ours and not p.name.startswith((PREVIOUS, COMMITTED))
+    )
 
 
 def _adopt(out: Path, resume: bool) -> dict | None:
@@ -394,6 +407,10 @@ def _mode(out: Path, held: Claim, cfg: ExperimentConfig, resume: bool, overwrite
     if resume:
         if (out / CHECKPOINT).is_file():
             _check_resume(out, cfg)
+            if "summary.json" in results:  # written last: the run had finished
+                held.finished = True
+                held.notes.append("already finished: nothing to resume")
+                return False
             _check_checkpoint(out / CHECKPOINT, cfg, held.notes)
             return True
         if results:

@@ -8,6 +8,7 @@ result of an uninterrupted one (each generation is the same compiled function of
 
 from __future__ import annotations
 
+import json
 import threading
 import time
 from pathlib import Path
@@ -95,13 +96,15 @@ def run_experiment(
     is written to only with `resume` (continue its checkpoint) or `overwrite` (the old results are set aside and
     deleted once this run has finished, put back if it fails): outdir.claim. Ctrl-C or SIGTERM (or `stop_after`
     generations, >= 1) stops after a checkpoint with `interrupt.Interrupted`; outside the evolution they stop at
-    once (`interrupt`)."""
+    once (`interrupt`). Resuming a run that had finished rewrites nothing and returns its summary."""
     whole = isinstance(stop_after, (int, np.integer)) and not isinstance(stop_after, bool)
     if stop_after is not None and not (whole and stop_after >= 1):
         raise ValueError(f"run_experiment: stop_after must be a whole number of generations >= 1, got {stop_after!r}")
     out = Path(out)
     budget.check_budget(cfg)
     with stoppable(), outdir.claim(out, cfg, resume, overwrite) as held:
+        if held.finished:  # resumed after it had finished: its results as they are, nothing rewritten
+            return json.loads((out / "summary.json").read_text(encoding="utf-8"))
         return _experiment(cfg, out, held.resume, stop_after, Progress(cfg.optimiser.generations, progress))
 
 
@@ -112,6 +115,7 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
     compiled_before = compiles.snapshot()
     model, settings = mjx_model(cfg.env), run_settings(cfg)  # computed once, passed to each phase
     warming = precompile_tests(cfg, model, settings)
+    bar.warming = warming.is_alive  # the estimate knows the generations share the machine with this compile
     evolution, log_rows, timing = evolve_all(cfg, settings, out, resume, stop_after, bar)
     population, objectives = algorithm_of(cfg).population_of(evolution.state, evolution.evaluated, evolution.objectives)
     final = (population, np.asarray(objectives))  # the run's population: NSGA-II's survivors, not its offspring

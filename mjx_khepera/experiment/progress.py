@@ -1,13 +1,14 @@
 """What a run is doing, as it does it: its phases named on stderr, and a tqdm bar over the generations (a widget in
 Jupyter, one line in a terminal) whose rate starts after the first generation, which compiles. After a few timed
 generations (ESTIMATE_AFTER, and ESTIMATE_SECONDS of them) one line gives the measured time per generation and when
-the evolution will end. Nothing at all when
-disabled (--quiet)."""
+the evolution will end; where the tests were still compiling beside it, a second line times the generations after.
+Nothing at all when disabled (--quiet)."""
 
 from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
 
 import numpy as np
 from tqdm.auto import tqdm
@@ -19,10 +20,16 @@ BEST_NOTE = "best = the highest fitness this generation, every member re-scored 
 
 
 class Progress:
-    def __init__(self, total: int, enabled: bool = True):
+    def __init__(self, total: int, enabled: bool = True, warming: Callable[[], bool] = lambda: False):
         self.total, self.enabled, self.bar, self.t0 = total, enabled, None, time.perf_counter()
         self.ticks: list[tuple[float, int]] = []  # (when, generations done) at the end of each device call
-        self.estimated, self.estimate_seconds = False, ESTIMATE_SECONDS
+        self.estimate_seconds = ESTIMATE_SECONDS
+        # Whether the tests still compile beside the evolution (pipeline.precompile_tests): until they are
+        # compiled a generation takes longer (up to twice on 2 cores), so an estimate then is an upper bound, and
+        # a second one follows from the generations timed after.
+        self.warming = warming
+        self.estimates: list[bool] = []  # each estimate given: whether the tests were compiling when it was
+        self.since: int | None = None  # the tick a second estimate times from
 
     def phase(self, name: str) -> None:
         """A named phase starts: building, compiling, evolving, testing, writing."""
@@ -48,29 +55,44 @@ class Progress:
         self._estimate(done)
 
     def _estimate(self, done: int) -> None:
-        """Once, after ESTIMATE_AFTER timed generations and ESTIMATE_SECONDS: the measured median of the later
-        half and the evolution's end."""
-        if not self.ticks:
+        """After ESTIMATE_AFTER timed generations and ESTIMATE_SECONDS: the measured time a generation and the
+        evolution's end. Given while the tests compile beside it, it says so, and once they are compiled a second
+        estimate times the generations from then on."""
+        warming = self.warming()
+        if self.estimates and (not self.estimates[-1] or warming):
+            return  # a final estimate given, or the provisional one still stands
+        if self.estimates and self.since is None:
+            self.since = len(self.ticks) - 1  # the compile has just ended: time from here
+        per = _per_generation(self.ticks[self.since or 0 :], self.estimate_seconds)
+        if per is None or done >= self.total:
             return
-        timed, generations = self.ticks[-1][0] - self.ticks[0][0], self.ticks[-1][1] - self.ticks[0][1]
-        if self.estimated or generations < ESTIMATE_AFTER or timed < self.estimate_seconds or done >= self.total:
-            return
-        self.estimated = True
-        when, count = np.array(self.ticks).T
-        steps = np.diff(when) / np.diff(count)  # seconds a generation, call by call
-        per = float(np.median(steps[len(steps) // 2 :]))
         left = per * (self.total - done)
         end = time.strftime("%H:%M", time.localtime(time.time() + left))
-        tqdm.write(
-            f"estimate: {per:.2f} s a generation, so about {_duration(left)} more for the evolution (until about "
-            f"{end}), then the tests",
-            file=sys.stderr,
-        )
+        if warming:
+            words = f"{per:.2f} s a generation while the tests compile beside it, so at most about {_duration(left)}"
+        else:
+            now = ", now that the tests are compiled" if self.estimates else ""
+            words = f"{per:.2f} s a generation{now}, so about {_duration(left)}"
+        tqdm.write(f"estimate: {words} more for the evolution (until about {end}), then the tests", file=sys.stderr)
+        self.estimates.append(warming)
 
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
             self.bar = None
+
+
+def _per_generation(ticks: list[tuple[float, int]], seconds: float) -> float | None:
+    """The median seconds a generation over the later half of the calls timed by `ticks`, once they hold
+    ESTIMATE_AFTER generations and `seconds`; else None."""
+    if len(ticks) < 2:
+        return None
+    (t0, g0), (t1, g1) = ticks[0], ticks[-1]
+    if g1 - g0 < ESTIMATE_AFTER or t1 - t0 < seconds:
+        return None
+    when, count = np.array(ticks).T
+    steps = np.diff(when) / np.diff(count)  # seconds a generation, call by call
+    return float(np.median(steps[len(steps) // 2 :]))
 
 
 def _duration(seconds: float) -> str:

@@ -181,9 +181,9 @@ def _num(value) -> str:
     return "—" if value is None else f"{value:.1f}"
 
 
-def compare(runs: list[str], out: str, left_out: dict[str, str] | None = None) -> int:
-    """The comparison table of the experiment folders `runs`, written to `out` (Markdown) and its JSON; `left_out`
-    (folder -> why) names the invalid runs left out."""
+def compare(runs: list[str], out: str | None, left_out: dict[str, str] | None = None) -> int:
+    """The comparison table of the experiment folders `runs`, printed, and written to `out` (Markdown) and its JSON
+    unless `out` is None; `left_out` (folder -> why) names the invalid runs left out."""
     rows = []
     for folder in runs:
         path = Path(folder) / "summary.json"
@@ -193,8 +193,9 @@ def compare(runs: list[str], out: str, left_out: dict[str, str] | None = None) -
         summary = json.loads(path.read_text(encoding="utf-8"))
         rows.append({"run": str(folder), **row(summary), "hypervolume_at": hypervolume_at(folder)})
     rows.sort(key=lambda r: (r["behaviour"], r["algorithm"] != "pde", r["algorithm"]))
-    out, text = Path(out), markdown(rows) + left_out_note(left_out)
-    write_text(out, text)
-    write_json(out.with_suffix(".json"), {"rows": rows, "left_out": left_out or {}})
+    text = markdown(rows) + left_out_note(left_out)
+    if out is not None:
+        write_text(out, text)
+        write_json(Path(out).with_suffix(".json"), {"rows": rows, "left_out": left_out or {}})
     print(text)
     return 0

@@ -258,24 +258,37 @@ def plot_hypervolume(
 
 
 def plot_sensor_traces(
-    time_s: ArrayLike, traces: Mapping[str, ArrayLike], axes: Sequence[Axes] | None = None
+    time_s: ArrayLike,
+    traces: Mapping[str, ArrayLike],
+    axes: Sequence[Axes] | None = None,
+    channels: Mapping[str, Sequence[str]] | None = None,
 ) -> list[Axes]:
-    """One panel per named trace, (T,) or (T, channels), against time (s) on a shared x axis; channels are
-    labelled by sensor where there are eight (SENSOR_NAMES: the Khepera's 0-7, left to right, then the rear)."""
+    """One panel per named trace, (T,) or (T, channels), against time (s) on a shared x axis. `channels` names a
+    trace's channels (e.g. {"wheel command": ("left", "right")}); else eight are labelled by sensor (SENSOR_NAMES:
+    the Khepera's 0-7, left to right, then the rear) and any other count by number."""
     if axes is None:
         fig = Figure(figsize=(7.0, 1.8 * len(traces) + 0.4), layout="constrained")
         axes = list(fig.subplots(len(traces), 1, sharex=True, squeeze=False)[:, 0])
     time_s = np.asarray(time_s)
     for ax, (name, values) in zip(axes, traces.items()):
         values = np.asarray(values).reshape(len(time_s), -1)
-        names = SENSOR_NAMES if values.shape[1] == len(SENSOR_NAMES) else [str(c) for c in range(values.shape[1])]
+        names, title = _channel_names(values.shape[1], (channels or {}).get(name))
         for c in range(values.shape[1]):
             ax.plot(time_s, values[:, c], linewidth=0.9, label=names[c] if values.shape[1] > 1 else None)
         ax.set_ylabel(name)
         if values.shape[1] > 1:
-            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="sensor", title_fontsize=7)
+            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), title=title, title_fontsize=7)
     axes[-1].set_xlabel("time (s)")
     return list(axes)
+
+
+def _channel_names(count: int, given: Sequence[str] | None) -> tuple[list[str], str | None]:
+    """A trace's channel labels and its legend's title."""
+    if given is not None:
+        return list(given), None
+    if count == len(SENSOR_NAMES):
+        return list(SENSOR_NAMES), "sensor"
+    return [str(c) for c in range(count)], "channel"
 
 
 def save(fig: Figure, path: str | os.PathLike, dpi: int = 120) -> Path:

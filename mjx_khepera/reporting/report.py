@@ -241,8 +241,11 @@ def header_section(summary: dict, cfg: ExperimentConfig) -> str:
     )
 
 
+SHORT_RUN = 50  # generations below which a run checks the pipeline, not the science (the paper runs 100)
+
+
 def _short_run_note(generations: int) -> list[str]:
-    if generations >= 50:
+    if generations >= SHORT_RUN:
         return []
     return [f"*{generations} generations is far too few to evolve the behaviour (the paper runs 100): success rates "
             "near 0 % are expected here; this run checks the pipeline, not the science.*"]  # fmt: skip

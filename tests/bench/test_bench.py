@@ -12,7 +12,7 @@ import json
 import pytest
 
 from mjx_khepera.bench.measure import cpu_only_notice
-from mjx_khepera.bench.outputs import crossover_sentence, markdown
+from mjx_khepera.bench.outputs import crossover_sentence, log_ticks, markdown
 from mjx_khepera.bench.throughput import crossover, ratios
 from mjx_khepera.cli.benchmark import build_parser, main
 
@@ -127,3 +127,14 @@ def test_an_existing_result_is_kept_unless_overwrite_is_asked_for(tmp_path, caps
     with pytest.raises(SystemExit) as stop:
         main(["--quick", "--out", str(out)])
     assert stop.value.code == 2 and "--overwrite" in capsys.readouterr().err and out.read_text() == "{}"
+
+
+@pytest.mark.parametrize("values", [(1.0, 4.38), (0.9, 1.3), (2.1e5, 3.5e5), (1e3, 2.3e8)])
+def test_a_log_axis_labels_enough_ticks_to_read_every_point(values):
+    ticks = log_ticks(list(values))
+    assert ticks[0] <= min(values) and ticks[-1] >= max(values)  # every point between two labels
+    assert 2 <= len(ticks) <= 8 and (len(ticks) >= 3 or max(values) / min(values) < 1.6), ticks
+
+
+def test_bench_without_out_prints_its_table():
+    assert build_parser().parse_args(["--quick"]).out is None

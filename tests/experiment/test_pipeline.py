@@ -194,15 +194,32 @@ def test_genomes_reload(smoke):
     assert int(genome.hidden_mask.sum()) == best["hidden"]
 
 
-def test_resume_gives_the_uninterrupted_result(smoke, tmp_path):
+def test_resume_gives_the_uninterrupted_result(smoke, tmp_path, capsys):
     cfg, _, summary = smoke
+    (tmp_path / "notes.txt").write_text("mine")
     with pytest.raises(KeyboardInterrupt):
         run_experiment(cfg, tmp_path, stop_after=2, progress=False)
+    assert "holds files this toolkit did not write (notes.txt); they stay" in capsys.readouterr().err
     assert not (tmp_path / "summary.json").exists()
-    with pytest.raises(ConfigError, match="--resume"):
+    with pytest.raises(ConfigError, match=r"continue it with resume=True, or replace it with overwrite=True") as error:
         run_experiment(cfg, tmp_path, progress=False)
+    assert "--" not in str(error.value)  # the API's words, not the command line's
     resumed = run_experiment(cfg, tmp_path, resume=True, progress=False)
     assert without_timing(resumed) == without_timing(summary)
+    assert (tmp_path / "notes.txt").read_text() == "mine"
+
+
+def test_resuming_a_finished_run_rewrites_nothing(smoke):
+    from mjx_khepera.cli.run import main as run_main
+
+    cfg, out, summary = smoke
+    before = {p.name: p.stat().st_mtime_ns for p in out.iterdir() if not p.name.startswith(".")}
+    assert run_experiment(cfg, out, resume=True, progress=False) == summary
+    code, err = run_capturing(run_main, ["--config", str(SMOKE), "--out", str(out), "--no-cache", "--resume"])
+    assert code == 0 and "already finished: nothing to resume" in err, err
+    assert {p.name: p.stat().st_mtime_ns for p in out.iterdir() if not p.name.startswith(".")} == before
+    with pytest.raises(ConfigError, match="replace them with overwrite=True, or choose another folder"):
+        run_experiment(cfg, out, progress=False)
 
 
 def test_bad_config_fails_before_compiling(tmp_path):
@@ -239,6 +256,15 @@ def test_compare_table_reads_the_summary(smoke, tmp_path):
         last = [float(r["hypervolume"]) for r in csv.DictReader(f) if r["generation"] == "4"]
     assert list(volumes) == ["1", "2", "4"] and volumes["4"] == pytest.approx(sum(last) / 2)
     assert "PDE-EMO" in (tmp_path / "cmp.md").read_text()
+
+
+def test_compare_without_out_prints_the_table_and_writes_nothing(smoke, tmp_path, capsys, monkeypatch):
+    from mjx_khepera.cli.compare import main
+
+    _, out, _ = smoke
+    monkeypatch.chdir(tmp_path)
+    assert main([str(out)]) == 0
+    assert "PDE-EMO" in capsys.readouterr().out and not any(tmp_path.iterdir())
 
 
 def test_ablation_table_reads_the_summary(smoke, tmp_path):

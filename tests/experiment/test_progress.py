@@ -47,3 +47,19 @@ def test_quiet_is_silent(capsys):
     for done in range(1, 10):
         bar.generation(done, ROWS)
     assert capsys.readouterr().err == ""
+
+
+def test_an_estimate_made_while_the_tests_compile_is_an_upper_bound_and_a_second_follows(capsys):
+    compiling = [True]
+    bar = Progress(1000, warming=lambda: compiling[0])
+    bar.estimate_seconds = 0.02
+    for done in range(1, 4 * ESTIMATE_AFTER):
+        if done == 2 * ESTIMATE_AFTER:
+            compiling[0] = False  # the tests' programs are compiled: generations are quicker from here
+        bar.generation(done, ROWS)
+        time.sleep(0.02 if compiling[0] else 0.005)
+    bar.close()
+    lines = [line for line in capsys.readouterr().err.splitlines() if "estimate:" in line]
+    assert len(lines) == 2, lines
+    assert "while the tests compile beside it, so at most about" in lines[0], lines
+    assert "now that the tests are compiled" in lines[1] and float(lines[1].split()[1]) < float(lines[0].split()[1])
