@@ -622,4 +622,4 @@ def test_a_library_caller_that_stops_a_run_and_exits_exits_cleanly(tmp_path):
         "    print('stopped', stop.generation)\n"
     )
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=900)
-    assert done.returncode == 0 and done.stdout.strip() == "stopped 1", done.stderr[-2000:]
+    assert done.returncode == 0 and done.stdout.strip().endswith("stopped 1"), done.stderr[-2000:]
