@@ -40,6 +40,7 @@ from mjx_khepera.tasks import success_radius
 RHO_MIN, WITHIN_POINTS = 0.5, 10.0  # the verdict's two thresholds (rank correlation; points of success)
 EPISODES = 24  # per controller: a success rate to about +-10 points
 MEMBERS = ("fittest", "paper")  # which evolved members of a run join the panel: its fittest, or step 3.2's set
+LAMP_TASKS = ("phototaxis",)  # tasks whose source is a lamp: success within its saturation radius is reported too
 
 
 @dataclasses.dataclass(frozen=True)
@@ -109,7 +110,7 @@ def saturation_radius(env: EnvConfig) -> float:
 def panel_size(cfg: ExperimentConfig, args: tuple[str, ...] = ()) -> int:
     """Episodes of one landscape call (for a campaign's estimate): variants x controllers x episodes x radii."""
     count = len(hand_wired(cfg.env)) + 40 * ("--runs" in args)
-    return len(variants(cfg)) * count * EPISODES * 2
+    return len(variants(cfg)) * count * EPISODES * (2 if cfg.behaviour in LAMP_TASKS else 1)
 
 
 def landscape(
@@ -120,15 +121,15 @@ def landscape(
     panels = [hand_wired(v.env) + evolved(runs, members) for v in versions]
     stack = lambda trees: jax.tree.map(lambda *x: jnp.stack(x), *trees)  # noqa: E731
     genomes = stack([stack([c.genome for c in panel]) for panel in panels])
-    radii = [(success_radius(v.env), saturation_radius(v.env)) for v in versions]
+    lamp = cfg.behaviour in LAMP_TASKS
+    radii = [(success_radius(v.env), saturation_radius(v.env) if lamp else None) for v in versions]
     scored = []
-    for which in (0, 1):  # the success radius, then the lamp's saturation radius
+    for which in (0, 1) if lamp else (0,):  # the success radius, then the lamp's saturation radius
         envs = [_with_radius(v.env, r[which]) for v, r in zip(versions, radii)]
         scored.append(_score(cfg.env, envs, genomes, episodes, seed))
     pick = lambda tree, i: jax.tree.map(lambda x: x[i], tree)  # noqa: E731
     return [
-        variant_result(entries[i], panels[i], radii[i], pick(scored[0], i), pick(scored[1], i))
-        for i in range(len(versions))
+        variant_result(entries[i], panels[i], radii[i], *(pick(s, i) for s in scored)) for i in range(len(versions))
     ]
 
 
@@ -155,12 +156,13 @@ def _evaluator(cfg: EnvConfig):
     return jax.jit(functools.partial(evaluate_with_keys, cfg=cfg))
 
 
-def variant_result(overrides: dict, panel: list[Controller], radii, stats, wide) -> dict:
-    """One setting's rows (per controller) and its summary: rank correlation, the fittest's success, verdict."""
+def variant_result(overrides: dict, panel: list[Controller], radii, stats, wide=None) -> dict:
+    """One setting's rows (per controller) and its summary: rank correlation, the fittest's success, verdict.
+    `wide`: the same episodes scored at the lamp's saturation radius (None without a lamp)."""
     reached = np.isfinite(stats.first_reach_s[..., 0])
     fitness = np.nanmean(np.where(stats.diverged, np.nan, stats.fitness), axis=-1)
     success = 100.0 * reached.mean(axis=-1)
-    wide_success = 100.0 * np.isfinite(wide.first_reach_s[..., 0]).mean(axis=-1)
+    wide_success = 100.0 * np.isfinite(wide.first_reach_s[..., 0]).mean(axis=-1) if wide is not None else None
     times = np.where(reached, stats.first_reach_s[..., 0], np.nan)
     rows = [
         {
@@ -168,7 +170,7 @@ def variant_result(overrides: dict, panel: list[Controller], radii, stats, wide)
             "kind": c.kind,
             "fitness": float(fitness[i]),
             "success_rate": float(success[i]),
-            "success_rate_saturation": float(wide_success[i]),
+            "success_rate_saturation": float(wide_success[i]) if wide is not None else None,
             "time_s": float(np.nanmean(times[i])) if reached[i].any() else None,
         }
         for i, c in enumerate(panel)

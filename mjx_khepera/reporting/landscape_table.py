@@ -30,7 +30,7 @@ def summary_table(results: list[dict]) -> str:
     rows = [
         [
             setting_name(r["overrides"]),
-            _num(r["saturation_radius_m"], 2),
+            "—" if r["saturation_radius_m"] is None else _num(r["saturation_radius_m"], 2),
             _num(r["spearman_rho"], 2),
             _num(r["spearman_rho_evolved"], 2),
             _pct(r["fittest_quarter_success_rate"]),
@@ -45,20 +45,26 @@ def summary_table(results: list[dict]) -> str:
 
 
 def panel_table(result: dict, radius: float) -> str:
-    """The hand-wired and exploiter rows, then the evolved members summed up by fitness quartile."""
-    header = ["controller", "fitness", f"success % ({radius:g} m)", "success % (saturation)", "time taken s"]
-    fixed = [r for r in result["rows"] if r["kind"] != "evolved"]
-    rows = [[r["controller"], _num(r["fitness"]), _pct(r["success_rate"]), _pct(r["success_rate_saturation"]),
-             _num(r["time_s"], 1)] for r in fixed]  # fmt: skip
+    """The hand-wired and exploiter rows, then the evolved members summed up by fitness quartile (the saturation
+    column only where the source is a lamp)."""
+    lamp = result["saturation_radius_m"] is not None
+    keys = ["fitness", "success_rate", *(["success_rate_saturation"] if lamp else []), "time_s"]
+    header = ["controller", "fitness", f"success % ({radius:g} m)", *(["success % (saturation)"] if lamp else []),
+              "time taken s"]  # fmt: skip
+    shown = {"fitness": _num, "success_rate": _pct, "success_rate_saturation": _pct, "time_s": lambda v: _num(v, 1)}
+    line = lambda name, row: [name, *(shown[k](row[k]) for k in keys)]  # noqa: E731
+    rows = [line(r["controller"], r) for r in result["rows"] if r["kind"] != "evolved"]
     evolved = sorted((r for r in result["rows"] if r["kind"] == "evolved"), key=lambda r: -r["fitness"])
     for i, quarter in enumerate(np.array_split(np.arange(len(evolved)), 4) if len(evolved) >= 4 else []):
         members = [evolved[j] for j in quarter]
-        mean = lambda key: float(np.mean([m[key] for m in members]))  # noqa: E731
-        times = [m["time_s"] for m in members if m["time_s"] is not None]
-        name = f"evolved members, fitness quartile {i + 1} of 4 ({len(members)})"
-        rows.append([name, _num(mean("fitness")), _pct(mean("success_rate")), _pct(mean("success_rate_saturation")),
-                     _num(float(np.mean(times)) if times else None, 1)])  # fmt: skip
+        mean = {k: _mean([m[k] for m in members]) for k in keys}
+        rows.append(line(f"evolved members, fitness quartile {i + 1} of 4 ({len(members)})", mean))
     return markdown_table(header, rows)
+
+
+def _mean(values: list) -> float | None:
+    present = [v for v in values if v is not None]
+    return float(np.mean(present)) if present else None
 
 
 def landscape_markdown(results: list[dict], context: dict) -> str:
