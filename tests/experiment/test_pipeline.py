@@ -572,9 +572,10 @@ def test_every_file_is_written_as_utf8_under_an_ascii_locale(smoke, tmp_path, as
     _, out, _ = smoke
     copy = tmp_path / "run"
     shutil.copytree(out, copy)
-    (copy / "report.md").unlink()
+    for name in ("report.md", "summary.json"):  # as a run stopped while writing leaves it
+        (copy / name).unlink()
     code, err = run_capturing(run_main, ["--config", str(SMOKE), "--out", str(copy), "--no-cache", "--resume"])
-    assert code == 0, err  # the tests again, every file written again
+    assert code == 0 and (copy / "summary.json").is_file(), err  # the tests again, every file written again
     assert "—" in (copy / "report.md").read_text(encoding="utf-8")
     assert compare_main([str(copy), "--out", str(tmp_path / "c.md")]) == 0
     assert "±" in (tmp_path / "c.md").read_text(encoding="utf-8")
