@@ -35,6 +35,7 @@ if TYPE_CHECKING:
     from mjx_khepera.evolution.algorithms import register as register_algorithm
     from mjx_khepera.experiment.load import load_experiment
     from mjx_khepera.experiment.pipeline import run_experiment
+    from mjx_khepera.provenance import about
     from mjx_khepera.tasks import TASKS, Task
     from mjx_khepera.tasks import register as register_task
 
@@ -51,6 +52,7 @@ __getattr__, __dir__ = attach(
         "ALGORITHMS": "mjx_khepera.evolution.algorithms",
         "AlgorithmEntry": "mjx_khepera.evolution.algorithms",
         "register_algorithm": "mjx_khepera.evolution.algorithms:register",
+        "about": "mjx_khepera.provenance",
     },
 )
 
@@ -64,6 +66,7 @@ __all__ = [
     "TASKS",
     "Task",
     "__version__",
+    "about",
     "load_experiment",
     "make",
     "register_algorithm",

@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+import ast
 import functools
+import hashlib
 import importlib.metadata
 import subprocess
 from pathlib import Path
 
 PACKAGES = ("mjx_khepera", "jax", "jaxlib", "mujoco", "mujoco-mjx", "numpy", "optax")
+# The code that decides what an episode or an evolution computes: the world, the tasks, the networks, the episode,
+# the optimisers. Its files' I/O and benchmarks aside.
+MODEL = ("mjx_khepera/config", "mjx_khepera/sim", "mjx_khepera/tasks", "mjx_khepera/control", "mjx_khepera/episode",
+         "mjx_khepera/evolution", "pde")  # fmt: skip
+NOT_MODEL = ("mjx_khepera/evolution/checkpoint.py", "pde/benchmarks.py", "pde/benchmark_run.py",
+             "pde/benchmark_pymoo.py")  # fmt: skip
 
 
 def versions() -> dict:
@@ -40,3 +48,45 @@ def git_commit() -> str | None:
 
 def provenance() -> dict:
     return {"versions": versions(), "git_commit": git_commit()}
+
+
+@functools.cache
+def model_code() -> str:
+    """A short fingerprint of the model's code (MODEL), its comments, docstrings and layout aside: results stored
+    under another fingerprint (a notebook's outputs, say) may differ from what the code computes now."""
+    root = Path(__file__).resolve().parent.parent
+    files = sorted(p for folder in MODEL for p in (root / folder).rglob("*.py"))
+    digest = hashlib.sha256()
+    for path in files:
+        name = path.relative_to(root).as_posix()
+        if name not in NOT_MODEL:
+            digest.update(f"{name}\n{_code(path)}\n".encode())
+    return digest.hexdigest()[:12]
+
+
+def _code(path: Path) -> str:
+    """A module's syntax tree without its docstrings: what it does, not how it is written or explained."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if isinstance(body, list) and body and _is_docstring(body[0]):
+            node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree)
+
+
+def _is_docstring(statement: ast.stmt) -> bool:
+    return (
+        isinstance(statement, ast.Expr)
+        and isinstance(statement.value, ast.Constant)
+        and isinstance(statement.value.value, str)
+    )
+
+
+def about() -> str:
+    """One line naming what computes here: this package's version and model code, JAX's version and device."""
+    import jax  # noqa: PLC0415 (a moment: only when asked)
+
+    from mjx_khepera import __version__  # noqa: PLC0415
+
+    device = jax.devices()[0].device_kind
+    return f"mjx_khepera {__version__} (model code {model_code()}), jax {jax.__version__} on {device}"

@@ -86,3 +86,14 @@ def test_a_command_speaks_in_flags_and_the_library_in_arguments(capsys):
         load_experiment(ROOT / "configs" / "smoke.yml")
     assert f"did you mean {ROOT / 'configs' / 'smoke.yaml'}?" in str(error.value)
     assert "the configs in" in str(error.value) and "rf_localization.yaml, smoke.yaml" in str(error.value)
+
+
+def test_the_citation_names_this_version_and_the_paper():
+    import yaml
+
+    import mjx_khepera
+
+    citation = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    assert citation["version"] == mjx_khepera.__version__
+    assert any("Autonomous Mobile Cognition" in r["title"] for r in citation["references"])
+    assert f"## {mjx_khepera.__version__}" in (ROOT / "CHANGELOG.md").read_text()
