@@ -250,9 +250,9 @@ def _run(args: argparse.Namespace, argv: list[str]) -> int:
 
 
 RUNS = "runs"  # where runs go without --out
-PAPER_RUN = (  # measured: README's first screen
-    "the paper's RF-localization experiment at its full settings, about 15 min on 2 CPU cores and 1.5 min on one "
-    "GPU; --config configs/smoke.yaml tries the whole pipeline in about a minute"
+PAPER_RUN = (  # as measured (README's first screen)
+    "the paper's RF-localization experiment at its full settings: about 13 min on 2 CPU cores, under 2 min on one "
+    "H100; --config configs/smoke.yaml tries the whole pipeline in about a minute"
 )
 
 

@@ -205,10 +205,32 @@ def robustness_section(summary: dict) -> str:
                   "diverged", "paper success %", "paper time s"]  # fmt: skip
         note = "" if robust_in_paper else "The paper ran its robustness tests for RF-localization only. "
         words = f"{note}Tested: the `{reading}` reading. {protocol_words(summary)}"
+        if family == "moving_source":
+            words += _spots_at_the_start(summary["config"])
         parts.append(
             f"## {titles[family]}\n\n{words}\n\n{markdown_table(header, rows)}\n\n![{family}](paths_{family}.png)"
         )
     return "\n\n".join(parts)
+
+
+def _spots_at_the_start(config: dict) -> str:
+    """A caveat for each spot of the moving source within the success radius of the robot's start: a robot still
+    near its start when the source arrives there succeeds at once, whatever its controller."""
+    from mjx_khepera.config import with_defaults  # noqa: PLC0415
+
+    env = with_defaults(config).env
+    arena, radius = env.arena, success_radius(env)
+    if arena.start not in arena.start_poses:
+        return ""  # a random start
+    x, y, _ = arena.start_poses[arena.start]
+    near = [s for s in dict.fromkeys(config["evaluation"]["moving_source"])
+            if np.hypot(arena.source_spots[s][0] - x, arena.source_spots[s][1] - y) <= radius]  # fmt: skip
+    if not near:
+        return ""
+    return (
+        f" The source's spot {', '.join(near)} lies within the success radius ({radius:g} m) of the robot's start "
+        f"({arena.start}): a robot still near its start when the source arrives there succeeds at once."
+    )
 
 
 def _settings(algorithm, params) -> str:

@@ -209,6 +209,11 @@ def test_resume_gives_the_uninterrupted_result(smoke, tmp_path, capsys):
     assert (tmp_path / "notes.txt").read_text() == "mine"
 
 
+def test_the_moving_source_table_says_when_a_spot_is_at_the_robots_start(smoke):
+    _, out, _ = smoke  # smoke.yaml: the robot starts at CO, and the source moves to CO
+    assert "spot CO lies within the success radius (0.3 m) of the robot's start (CO)" in (out / "report.md").read_text()
+
+
 def test_resuming_a_finished_run_rewrites_nothing(smoke):
     from mjx_khepera.cli.run import main as run_main
 
