@@ -241,11 +241,19 @@ def _stopping(stop: Stop, time_limit: float | None) -> Iterator[None]:
 def _wait_for(record: dict) -> None:
     """A step left running by a campaign process that was killed: wait for its process to checkpoint and stop."""
     pid = record.get("pid")
-    if pid and process_alive(pid):
+    if pid and process_alive(pid) and _is_step_process(pid):
         print(f"waiting for process {pid} (this step, from the last call) to stop", file=sys.stderr, flush=True)
         deadline = time.monotonic() + GRACE_S
         while process_alive(pid) and time.monotonic() < deadline:
             time.sleep(0.5)
+
+
+def _is_step_process(pid: int) -> bool:
+    """Whether `pid` is still one of this toolkit's commands (a recycled process id is not waited for)."""
+    try:
+        return b"mjx_khepera" in Path(f"/proc/{pid}/cmdline").read_bytes()
+    except OSError:
+        return True  # no /proc to ask: assume it is
 
 
 @contextlib.contextmanager
