@@ -9,7 +9,8 @@ Autonomous Mobile Cognition" (2008). The public API:
   repeat, test, write summary.json, report.md, plots);
 - `tasks` (`Task`, `register_task`, `TASKS`) and `algorithms` (`register_algorithm`, `ALGORITHMS`): the
   registries a new behaviour or optimiser is added to, one file and one registration each;
-- `EnvConfig`, `ExperimentConfig`: the typed configs (`mjx_khepera.config`).
+- `EnvConfig`, `ExperimentConfig`: the typed configs (`mjx_khepera.config`);
+- `about()`: one line naming the version, the model code's fingerprint, JAX and its device.
 
 The layers, bottom up: config -> sim -> tasks -> control -> episode -> evolution -> reporting -> experiment ->
 the commands (`mjx_khepera.cli`: `mjx-khepera run`, `compare`, `ablation`, `heldout`, `paper`, `sanity`, `replay`,
