@@ -1,5 +1,6 @@
-"""The interface every optimiser meets (evosax's shape): pure functions of fixed shapes and a NamedTuple of
-tunables with their defaults, written for one run and vmapped over repeats (leading axis) by the caller:
+"""The interface every optimiser meets: pure functions of fixed shapes and a NamedTuple of tunables with their
+defaults (as evosax's strategies have, though evosax splits a step into ask and tell), written for one run and
+vmapped over repeats (leading axis) by the caller:
 
     state, population = algorithm.init(key, population, params)
     state, population, info = algorithm.step(key, state, population, objectives, params)

@@ -15,10 +15,7 @@ from mjx_khepera.cli import COMMANDS, main
 from mjx_khepera.config import ConfigError
 
 ROOT = Path(__file__).parents[1]
-OLD_FORMS = {name: f"mjx_khepera.{name}" for name in COMMANDS} | {
-    "levers": "mjx_khepera.bench.levers",
-    "zdt": "pde.benchmarks",
-}
+OLD_FORMS = {name: f"mjx_khepera.{name}" for name in COMMANDS} | {"zdt": "pde.benchmarks"}
 
 
 @pytest.mark.parametrize("name", sorted(COMMANDS))

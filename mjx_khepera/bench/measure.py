@@ -14,7 +14,17 @@ from mujoco import mjx
 
 from mjx_khepera import cpu
 from mjx_khepera.bench.generation_rows import bench_generation_cpu, bench_generation_mjx, paper_experiment
-from mjx_khepera.bench.outputs import cpu_name, generation_line, markdown, plot, row_line, settings, versions
+from mjx_khepera.bench.outputs import (
+    cpu_name,
+    crossover,
+    generation_line,
+    markdown,
+    plot,
+    ratios,
+    row_line,
+    settings,
+    versions,
+)
 from mjx_khepera.bench.parity_rows import measure_parity, noisy_parity, parity_setup
 from mjx_khepera.bench.setup import (
     _log,
@@ -31,8 +41,6 @@ from mjx_khepera.bench.throughput import (
     bench_mjx,
     bench_variants,
     choose_cpu_sim,
-    crossover,
-    ratios,
     variant_settings,
 )
 from mjx_khepera.config import EnvConfig

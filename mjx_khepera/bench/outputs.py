@@ -178,11 +178,53 @@ def markdown(result: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+CPU_BACKENDS = ("xla_cpu", "cpu")  # the rows MJX is measured against
+
+
+def _rates(rows: list[dict]) -> dict[str, dict[int, float]]:
+    """backend -> batch -> robot-steps/s of the main rows (variants left out)."""
+    rates: dict[str, dict[int, float]] = {}
+    for r in (r for r in rows if "variant" not in r):
+        rates.setdefault(r["backend"], {})[r["batch"]] = r["steps_per_s"]
+    return rates
+
+
+def ratios(rows: list[dict]) -> list[dict]:
+    """At each batch where MJX and a CPU row both ran: MJX's rate over each CPU row's and over the best one's."""
+    rates = _rates(rows)
+    mjx_rate, out = rates.get("mjx", {}), []
+    for batch in sorted(mjx_rate):
+        cpu_rates = {b: rates[b][batch] for b in CPU_BACKENDS if batch in rates.get(b, {})}
+        if not cpu_rates:
+            continue
+        best = max(cpu_rates, key=cpu_rates.get)
+        row = {"batch": batch, "best_cpu": best, "mjx_over_best_cpu": mjx_rate[batch] / cpu_rates[best]}
+        out.append(row | {f"mjx_over_{b}": mjx_rate[batch] / rate for b, rate in cpu_rates.items()})
+    return out
+
+
+def crossover(rows: list[dict]) -> dict:
+    """Where MJX's rate first equals the best CPU row's: {"batch": the batch, log-log interpolated between the
+    measured batches that bracket it, or None; "verdict": "crossed", "mjx_faster_throughout",
+    "cpu_faster_throughout", "mixed" or "not_measured"; "batches": the batches compared}."""
+    compared = ratios(rows)
+    batches = [r["batch"] for r in compared]
+    logs = [math.log(r["mjx_over_best_cpu"]) for r in compared]
+    out = {"batch": None, "batches": batches}
+    if not compared:
+        return out | {"verdict": "not_measured"}
+    for (b0, r0), (b1, r1) in zip(zip(batches, logs), zip(batches[1:], logs[1:])):
+        if r0 < 0 <= r1:
+            batch = math.exp(math.log(b0) + (math.log(b1) - math.log(b0)) * -r0 / (r1 - r0))
+            return out | {"batch": float(batch), "verdict": "crossed"}
+    if min(logs) >= 0 or max(logs) < 0:
+        return out | {"verdict": "mjx_faster_throughout" if min(logs) >= 0 else "cpu_faster_throughout"}
+    return out | {"verdict": "mixed"}  # MJX ahead at small batches and behind at large ones
+
+
 def _ratio_lines(result: dict) -> list[str]:
     """MJX's rate over each CPU row and over the best, batch by batch, and the crossover in words (from the
     rows, so that files of older versions read the same)."""
-    from mjx_khepera.bench.throughput import crossover, ratios  # noqa: PLC0415 (it imports this module)
-
     result = result | {"ratios": ratios(result["rows"]), "crossover": crossover(result["rows"])}
     present = [b for b in ("xla_cpu", "cpu") if any(f"mjx_over_{b}" in r for r in result["ratios"])]
     lines = ["| batch | " + " | ".join(f"MJX / {NAMES[b]}" for b in present) + " | best CPU row | MJX / best CPU |"]

@@ -1,4 +1,4 @@
-"""mjx-khepera levers (python -m mjx_khepera.bench.levers): the evolution's steady-state generation under the
+"""mjx-khepera levers (python -m mjx_khepera.levers): the evolution's steady-state generation under the
 host-round-trip levers.
 
 On a GPU, a generation at the paper's batch (10 repeats x 30 members x 5 episodes of 60 s) takes far longer than
@@ -140,7 +140,7 @@ def child(args, flags: str, ks: list[int], baseline: np.ndarray, left_s: float) 
     command = [
         sys.executable,
         "-m",
-        "mjx_khepera.bench.levers",
+        "mjx_khepera.levers",
         "--out",
         str(out),
         "--config",

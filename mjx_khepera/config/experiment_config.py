@@ -453,10 +453,10 @@ SWEEPABLE_OPTIMISER = ("min_hidden", "episodes_per_evaluation", "start_sampling"
 SWEEPABLE_PARAMS = "optimiser.params."  # any field of the algorithm's params: all traced
 
 
-def sweepable_keys(params: tuple[str, ...] = ()) -> list[str]:
-    """Every key a sweep entry may set: the seed, the optimiser's tunables (`params`: the fields of the algorithm's
-    params, `evolution.algorithms.sweepable_keys` names them) and every traced env setting."""
-    keys = ["seed"] + [f"optimiser.{name}" for name in SWEEPABLE_OPTIMISER] + [SWEEPABLE_PARAMS + p for p in params]
+def sweepable_keys() -> list[str]:
+    """Every key a sweep entry may set beside the algorithm's params (`SWEEPABLE_PARAMS`): the seed, the optimiser's
+    tunables and every traced env setting."""
+    keys = ["seed"] + [f"optimiser.{name}" for name in SWEEPABLE_OPTIMISER]
     for name, section in typing.get_type_hints(EnvConfig).items():
         keys += [f"env.{name}.{f.name}" for f in dataclasses.fields(section) if is_traced(f)]
     return keys

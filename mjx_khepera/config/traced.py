@@ -1,7 +1,7 @@
 """Static and traced settings: which config fields are inputs of the compiled programs, not part of them.
 
-A field declared with `traced(...)` reaches the jitted rollout as a number in `sim.params.ModelParams`; the
-compiled programs depend on a config's `static_part` only (shapes, geometry, episode length). So changing a
+A field declared with `traced(...)` reaches the jitted rollout as a number in `episode.model_params.ModelParams`;
+the compiled programs depend on a config's `static_part` only (shapes, geometry, episode length). So changing a
 traced value never recompiles, and a sweep can batch its values in one program.
 """
 

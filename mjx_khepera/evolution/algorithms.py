@@ -16,7 +16,6 @@ from typing import Any, NamedTuple
 
 import pde
 from mjx_khepera.config import ConfigError, ExperimentConfig, OptimiserConfig
-from mjx_khepera.config import sweepable_keys as config_sweepable
 from mjx_khepera.registry import Registry
 from pde import baselines
 from pde.algorithm import PDE, Algorithm
@@ -136,11 +135,6 @@ get = ALGORITHMS.lookup  # get(name): the entry, or a ConfigError naming the key
 
 def algorithm_of(cfg: ExperimentConfig) -> AlgorithmEntry:
     return get(cfg.optimiser.algorithm)
-
-
-def sweepable_keys(cfg: ExperimentConfig) -> list[str]:
-    """Every key a sweep entry of `cfg` may set: the config's, and the fields of its algorithm's params."""
-    return config_sweepable(algorithm_of(cfg).fields())
 
 
 def _even_population(optimiser: OptimiserConfig, params: Any, path: str) -> None:

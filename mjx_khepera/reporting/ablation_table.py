@@ -1,4 +1,4 @@
-"""python -m mjx_khepera.ablation: the model choices side by side, from experiment folders (results/ablation.md).
+"""mjx-khepera ablation: the model choices side by side, from experiment folders (results/ablation_earlier.md).
 
 Each folder is one `python -m mjx_khepera.run` output: a sweep (one compiled program, one row per variant: the
 choice it changes and its value) or a single run (one row: the settings in which its config differs from the

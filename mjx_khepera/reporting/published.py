@@ -66,4 +66,3 @@ ROBUSTNESS_BEHAVIOURS = ("rf_localization",)
 # 1/81 or 1/27 (74.07 = 60/81, 97.53 = 79/81, 87.65 = 71/81), i.e. 27 or 9 controllers tested 3 times a run;
 # Table 5's of 1/30 (86.67 = 26/30, 43.33 = 13/30), 10 controllers 3 times; Table 6's of 1/90 (42.22 = 38/90).
 TEST_DENOMINATORS = {"phototaxis": (81, 27), "rf_localization": (30,)}
-ROBUSTNESS_DENOMINATOR = 90  # Section VIII: the robustness tests were run for RF only

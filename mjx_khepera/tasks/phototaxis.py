@@ -41,7 +41,7 @@ def default_success_radius(sensors: SensorConfig) -> float:
     return SUCCESS_RADIUS
 
 
-PHOTOTAXIS = register(
+register(
     Task(
         name="phototaxis",
         num_inputs=8,

@@ -38,7 +38,7 @@ def default_success_radius(sensors: SensorConfig) -> float:
     return sensors.rf_range
 
 
-RF_LOCALIZATION = register(
+register(
     Task(
         name="rf_localization",
         num_inputs=9,

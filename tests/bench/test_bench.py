@@ -12,8 +12,7 @@ import json
 import pytest
 
 from mjx_khepera.bench.measure import cpu_only_notice
-from mjx_khepera.bench.outputs import crossover_sentence, log_ticks, markdown
-from mjx_khepera.bench.throughput import crossover, ratios
+from mjx_khepera.bench.outputs import crossover, crossover_sentence, log_ticks, markdown, ratios
 from mjx_khepera.cli.benchmark import build_parser, main
 
 

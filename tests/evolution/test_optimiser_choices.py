@@ -11,7 +11,7 @@ import pytest
 from mjx_khepera.config import ConfigError
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.evolution import generation as evolve
-from mjx_khepera.evolution.algorithms import get, sweepable_keys
+from mjx_khepera.evolution.algorithms import get
 from mjx_khepera.evolution.settings import run_settings
 from mjx_khepera.experiment import load_experiment
 from pde.baselines import nsga2
@@ -78,9 +78,8 @@ def test_params_are_the_defaults_with_the_configs_fields_by_keyword() -> None:
     params = get("nsga2").params(cfg.optimiser)
     assert params == nsga2.NSGA2Params()._replace(crossover_eta=30.0, tournament=1, min_hidden=1)
     assert isinstance(params.crossover_eta, float)  # an integer in YAML: the default's type
-    assert "optimiser.params.crossover_eta" in sweepable_keys(
-        cfg
-    ) and "optimiser.params.min_hidden" not in sweepable_keys(cfg)
+    swept = load_experiment("configs/smoke.yaml", NSGA2 + ["sweep=[{optimiser.params.crossover_eta: 30}]"])
+    assert swept.sweep == ({"optimiser.params.crossover_eta": 30},)  # any field of the algorithm's params
 
 
 def test_nsga2_settings_reach_its_params_and_sweep() -> None:
