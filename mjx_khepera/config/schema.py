@@ -21,7 +21,7 @@ from mjx_khepera.config.checks import (
     positive,
     table_rows,
 )
-from mjx_khepera.config.traced import traced
+from mjx_khepera.config.traced import equals, traced
 
 Pose = tuple[float, float, float]  # x (m), y (m), heading (degrees, 0 = +x, counter-clockwise)
 SensorPose = tuple[float, float, float]  # x forward (m), y left (m), facing (degrees, + = left)
@@ -318,16 +318,16 @@ class ControllerConfig:
     compiled program) but multiplied by zero."""
 
     num_hidden: int = 15  # paper Table 1: at most 15 hidden neurons
-    hidden_activation: str = traced("sigmoid")  # "sigmoid" (logistic) or "tanh"
+    hidden_activation: str = traced("sigmoid", encode=equals("tanh"))  # "sigmoid" (logistic) or "tanh"
     # "sigmoid": output o in (0, 1) drives its wheel at (2 o - 1) x the maximum speed; "tanh": at tanh x maximum
     # (under the "signed" wheel drive below).
-    output_activation: str = traced("sigmoid")
+    output_activation: str = traced("sigmoid", encode=equals("tanh"))
     # How an output sets its wheel: "signed", forwards or backwards (the output's range onto [-1, 1] x the maximum
     # speed), or "forward" only (onto [0, 1]: the robot cannot reverse). The paper's robots "did not ... directly
     # rotate backwards" (Section VIII, three times) and its RF robots "did not learn to navigate with matching
     # wheel speeds, thus ... performed circular movements"; the paper says no more. Choice: see
     # results/ablation_notes.md.
-    wheel_drive: str = traced("signed")
+    wheel_drive: str = traced("signed", encode=equals("forward"))
     # Fig. 1's chromosome has none; choice: on, which lifts RF's robustness tables from 25-98 % to 62-99 % per start
     # pose and phototaxis' test success (results/ablation_earlier.md). Off is the paper's literal chromosome.
     biases: bool = traced(True)
@@ -350,11 +350,11 @@ class TaskConfig:
     success_radius: float | None = traced(None)
     # Formula (1)'s L, "the value of the proximity sensor with the highest activity", over these light sensors
     # (choice: all eight, as the paper says "the" sensor with the highest activity; see results/ablation_earlier.md).
-    light_sensors: tuple[int, ...] = traced(ALL_SENSORS)
+    light_sensors: tuple[int, ...] = traced(ALL_SENSORS, encode=lambda on: [i in on for i in ALL_SENSORS])  # a mask
     # V, DV, W_L, W_R of formulas (1) and (2) from "command" (the speeds the controller set) or "encoders" (the
     # wheels' actual speeds after the acceleration ramp and slip noise; 0 while a wall blocks the robot, as the
     # Webots manual says of kinematic encoders). Choice: see results/ablation_earlier.md.
-    speed_reading: str = traced("command")
+    speed_reading: str = traced("command", encode=equals("encoders"))
 
     def validate(self, path: str) -> None:
         if not isinstance(self.behaviour, str) or not self.behaviour:

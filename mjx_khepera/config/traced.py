@@ -8,6 +8,7 @@ traced value never recompiles, and a sweep can batch its values in one program.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from typing import Any
 
 
@@ -18,14 +19,32 @@ class Traced:
     shape: tuple[int, ...]
 
 
-def traced(default: Any = dataclasses.MISSING, **kwargs: Any) -> Any:
+def traced(default: Any = dataclasses.MISSING, encode: Callable[[Any], Any] | None = None, **kwargs: Any) -> Any:
     """A config field whose value is a traced input of the compiled programs (`ModelParams`), not part
-    of their static configuration: changing it never recompiles, and a sweep can batch its values in one program."""
-    return dataclasses.field(default=default, metadata={"traced": True}, **kwargs)
+    of their static configuration: changing it never recompiles, and a sweep can batch its values in one program.
+    encode: the value as numbers, where it is not one already (a name as a bool, a list of sensors as a mask)."""
+    return dataclasses.field(default=default, metadata={"traced": True, "encode": encode}, **kwargs)
 
 
 def is_traced(field: dataclasses.Field) -> bool:
     return bool(field.metadata.get("traced"))
+
+
+def traced_names(section: type) -> list[str]:
+    """The traced fields of a config section, in its order."""
+    return [f.name for f in dataclasses.fields(section) if is_traced(f)]
+
+
+def encoded(section: Any, name: str) -> Any:
+    """A traced field's value as numbers (its `encode`, else the value itself)."""
+    encode = next(f for f in dataclasses.fields(section) if f.name == name).metadata["encode"]
+    value = getattr(section, name)
+    return value if encode is None else encode(value)
+
+
+def equals(name: str) -> Callable[[str], bool]:
+    """An `encode` for a choice between two names: whether the value is `name` (traced as a bool)."""
+    return lambda value: value == name
 
 
 def static_part(config: Any) -> Any:

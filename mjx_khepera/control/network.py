@@ -11,33 +11,25 @@ maps onto [0, 1] x the maximum (o itself for a logistic output): the robot canno
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
-
-import numpy as np
+from typing import Any
 
 from mjx_khepera.config import ControllerConfig
+from mjx_khepera.sim.world_params import traced_params
 from pde.genome import MaskedNetwork
 
 NUM_OUTPUTS = 2  # the left and right wheel (Section II)
 
 
-class ControllerParams(NamedTuple):
-    """The network family, traced (`ControllerConfig`'s traced fields as numbers; add leading axes for a batch)."""
+class ControllerParams(traced_params("ControllerParams", ControllerConfig)):
+    """The network family, one field per traced field of `ControllerConfig` (add leading axes for a batch), each
+    () bool: hidden_activation and output_activation tanh (else logistic), wheel_drive "forward" (outputs onto
+    [0, 1], else "signed": onto [-1, 1]), biases on."""
 
-    hidden_tanh: Any  # () bool: tanh hidden units, else logistic
-    output_tanh: Any  # () bool: tanh outputs, else logistic
-    biases: Any  # () bool: biases on
-    forward_only: Any  # () bool: the "forward" wheel drive (outputs onto [0, 1]), else "signed" ([-1, 1])
+    __slots__ = ()
 
     @classmethod
     def from_config(cls, controller: ControllerConfig) -> ControllerParams:
-        tanh = lambda activation: np.asarray(activation == "tanh")  # noqa: E731
-        return cls(
-            tanh(controller.hidden_activation),
-            tanh(controller.output_activation),
-            np.asarray(controller.biases),
-            np.asarray(controller.wheel_drive == "forward"),
-        )
+        return cls.of(controller)
 
 
 def sigmoid(xp: Any, x: Any) -> Any:
@@ -59,21 +51,21 @@ def hidden_layer(xp: Any, genome: MaskedNetwork, inputs: Any, params: Controller
     """Masked hidden activations (..., num_hidden) for inputs (..., num_inputs); switched-off units are exactly 0.
     Leading axes of inputs, genome and params broadcast (numpy batches worlds; JAX vmaps one network)."""
     pre = _layer(xp, inputs, genome.w_in, genome.b_hidden, params)
-    return _activation(xp, pre, params.hidden_tanh) * genome.hidden_mask.astype(pre.dtype)
+    return _activation(xp, pre, params.hidden_activation) * genome.hidden_mask.astype(pre.dtype)
 
 
 def network_outputs(xp: Any, genome: MaskedNetwork, inputs: Any, params: ControllerParams) -> Any:
     """The two outputs (left, right wheel): in (0, 1) for logistic outputs, (-1, 1) for tanh."""
     hidden = hidden_layer(xp, genome, inputs, params)
-    return _activation(xp, _layer(xp, hidden, genome.w_out, genome.b_out, params), params.output_tanh)
+    return _activation(xp, _layer(xp, hidden, genome.w_out, genome.b_out, params), params.output_activation)
 
 
 def wheel_command(xp: Any, outputs: Any, params: ControllerParams) -> Any:
     """Normalised wheel speeds from the outputs: the output's range onto [-1, 1] ("signed" drive) or onto [0, 1]
     ("forward": no reversing)."""
-    tanh = xp.asarray(params.output_tanh)[..., None]
+    tanh = xp.asarray(params.output_activation)[..., None]
     signed = xp.where(tanh, outputs, 2.0 * outputs - 1.0)
-    return xp.where(xp.asarray(params.forward_only)[..., None], 0.5 * (signed + 1.0), signed)
+    return xp.where(xp.asarray(params.wheel_drive)[..., None], 0.5 * (signed + 1.0), signed)
 
 
 def control(xp: Any, genome: MaskedNetwork, inputs: Any, params: ControllerParams) -> Any:

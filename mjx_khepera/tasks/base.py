@@ -10,14 +10,12 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
-from typing import Any, NamedTuple
+from typing import Any
 
-import numpy as np
-
-from mjx_khepera.config import EnvConfig, SensorConfig
+from mjx_khepera.config import EnvConfig, SensorConfig, TaskConfig
 from mjx_khepera.registry import Registry
 from mjx_khepera.sim.env import Readings
-from mjx_khepera.sim.world_params import WorldParams
+from mjx_khepera.sim.world_params import WorldParams, traced_params
 from mjx_khepera.tasks.terms import StepTerms
 
 
@@ -75,19 +73,14 @@ def source_area(cfg: EnvConfig) -> float:
     return success_radius(cfg) if area is None else area(cfg)
 
 
-class TaskParams(NamedTuple):
-    """The task's traced settings (`TaskConfig`'s, as numbers; add leading axes for a batch)."""
+class TaskParams(traced_params("TaskParams", TaskConfig)):
+    """The task's traced settings, one field per traced field of `TaskConfig` (add leading axes for a batch):
+    success_radius () m; light_sensors (8,) bool, the sensors formula (1)'s L reads; speed_reading () bool, V, DV,
+    W_L, W_R from the encoders (else from the command)."""
 
-    success_radius: Any  # () m: the config's, else the task's default
-    light_sensor_mask: Any  # (8,) bool, the sensors formula (1)'s L reads
-    speed_from_encoders: Any  # () bool: V, DV, W_L, W_R from the encoders, else from the command
+    __slots__ = ()
 
     @classmethod
     def from_config(cls, cfg: EnvConfig) -> TaskParams:
-        """float32 / bool numpy arrays; the success radius needs the registry (the task's default)."""
-        task = cfg.task
-        return cls(
-            success_radius=np.asarray(success_radius(cfg), np.float32),
-            light_sensor_mask=np.isin(np.arange(8), task.light_sensors),
-            speed_from_encoders=np.asarray(task.speed_reading == "encoders"),
-        )
+        """The success radius resolved first: where the config leaves it unset, the task's default (the registry's)."""
+        return cls.of(dataclasses.replace(cfg.task, success_radius=success_radius(cfg)))

@@ -9,7 +9,7 @@ the mean of the per-step value over its control steps (choice: steps, not second
 exceed the per-step bound of its own formulas, so absolute scores cannot be compared with it, success rates and
 times can). Readings of the terms (choices, the paper gives only their ranges):
 - w_L, w_R in [-1, 1]: each wheel's speed as a fraction of the maximum, as commanded or as the encoders measured
-  it (`task.speed_reading`, traced: `TaskParams.speed_from_encoders`);
+  it (`task.speed_reading`, traced: `TaskParams.speed_reading`);
 - W_L, W_R in [0, 1]: their forward part, clip(w, 0, 1);
 - V in [0, 1]: the mean of W_L and W_R (standing still or reversing scores 0);
 - DV in [0, 1]: |w_L - w_R| / 2, the algebraic difference of the signed speeds, normalised (clipped at 1);
@@ -48,11 +48,11 @@ def step_terms(
 ) -> StepTerms:
     """Terms from the wheel command and the encoders' speeds (..., 2) in [-1, 1], IR (..., 8), light (..., 8) and
     RF strength (...), under the world's tables and the task's settings (`base.TaskParams`)."""
-    speeds = xp.where(xp.asarray(task.speed_from_encoders)[..., None], encoders, command)
+    speeds = xp.where(xp.asarray(task.speed_reading)[..., None], encoders, command)
     forward = xp.clip(speeds, 0.0, 1.0)
     ir_max = xp.max(world.ir_table[..., 1], axis=-1)
     dark = world.light_table[..., 0, 1]
-    brightest = xp.min(xp.where(task.light_sensor_mask, light, np.inf), axis=-1)
+    brightest = xp.min(xp.where(task.light_sensors, light, np.inf), axis=-1)
     return StepTerms(
         speed=xp.mean(forward, axis=-1),
         wheel_difference=xp.clip(xp.abs(speeds[..., 0] - speeds[..., 1]) / 2.0, 0.0, 1.0),

@@ -123,7 +123,7 @@ def test_variants_and_traced_settings_never_recompile(model, episodes):
         light_intensity=PARAMS.world.light_intensity * 3, slip_noise=PARAMS.world.slip_noise * 0
     )
     other = PARAMS._replace(
-        world=world, controller=PARAMS.controller._replace(hidden_tanh=~PARAMS.controller.hidden_tanh)
+        world=world, controller=PARAMS.controller._replace(hidden_activation=~PARAMS.controller.hidden_activation)
     )
     changed, _ = EVALUATE(jax.random.key(1), model, genomes, worlds, other)
     assert TRACES["count"] == before == 1
