@@ -1,9 +1,12 @@
 """`make(task, **overrides)`: one task's world, ready to reset, step and evaluate, as a researcher meets it.
 
     env = mjx_khepera.make("phototaxis", sim__episode_s=6.4)   # "__" stands for "." in a config key
-    state = env.reset(jax.random.key(0))
-    state = env.step(jax.random.key(1), state, jnp.array([1.0, 0.5]))
+    state = env.reset(jax.random.key(0))                        # a State: physics, obs, reward, done, metrics
+    state = env.step(jax.random.key(1), state, env.act(genome, state.obs))
     stats, paths = env.evaluate(jax.random.key(2), genomes, record_every=8)   # any batch shape, one jitted call
+
+`reset` and `step` are mujoco_playground's shape; they are the functions the batched rollout runs every control
+step (`episode.step`), so a robot stepped by hand scores as its episode in `evaluate` does.
 
 Everything is pure: an `Environment` holds the config, the compiled model and the traced settings, and its
 functions were jitted when it was made (for the config's static part, so environments that differ only in traced
@@ -28,9 +31,10 @@ import pde
 from mjx_khepera.config import EnvConfig, apply_overrides, from_dict, static_part, to_dict
 from mjx_khepera.config.serialise import yaml_text
 from mjx_khepera.control.network import NUM_OUTPUTS, control
+from mjx_khepera.episode import rollout
 from mjx_khepera.episode.model_params import ModelParams, model_params
 from mjx_khepera.episode.rollout import EpisodeStats, make_evaluator
-from mjx_khepera.sim import env as sim_env
+from mjx_khepera.episode.step import State
 from mjx_khepera.sim.arena import World, make_world, mjx_model
 from mjx_khepera.tasks import Task, get
 
@@ -43,6 +47,7 @@ class Environment:
     task: Task
     model: mjx.Model
     params: ModelParams
+    _reset: Callable = dataclasses.field(repr=False)
     _step: Callable = dataclasses.field(repr=False)
     _evaluate: Callable = dataclasses.field(repr=False)
 
@@ -57,22 +62,16 @@ class Environment:
         """A world variant (arena.make_world): a named start or "random", obstacles placed or parked, ..."""
         return make_world(self.cfg, start=start, obstacles=obstacles, **kwargs)
 
-    def reset(self, key: jax.Array, world: World | None = None) -> sim_env.EnvState:
-        """The robot at rest at the world's start (default: the task's evolution world)."""
+    def reset(self, key: jax.Array, world: World | None = None) -> State:
+        """The robot at rest at the world's start (default: the task's evolution world), sensing it: a `State`
+        whose `obs` are the network's inputs (jitted)."""
         check_key(key, "reset")
         world = jax.tree.map(jnp.asarray, self.world() if world is None else world)
-        return sim_env.reset(key, self.model, world, jnp.asarray(self.params.task.success_radius), self.cfg)
+        return self._reset(*jax.random.split(key), self.model, world, self.params)
 
-    def observe(self, key: jax.Array, state: sim_env.EnvState, world: World | None = None) -> jax.Array:
-        """The network's inputs now (sensor noise drawn from key)."""
-        check_key(key, "observe")
-        _check_state(state, "observe")
-        world = jax.tree.map(jnp.asarray, self.world() if world is None else world)
-        readings = sim_env.sense(key, state, world, self.params.world, self.cfg)
-        return self.task.observe(jnp, readings, self.params.world)
-
-    def step(self, key: jax.Array, state: sim_env.EnvState, command: jax.Array) -> sim_env.EnvState:
-        """One control period with wheel commands (2,) in [-1, 1] (jitted)."""
+    def step(self, key: jax.Array, state: State, command: jax.Array) -> State:
+        """One control period with wheel commands (2,) in [-1, 1]: the next `State`, with the step's `reward` (the
+        task's score), `done` and `metrics` (fitness terms, encoders, whether it ended at the source) (jitted)."""
         check_key(key, "step")
         _check_state(state, "step")
         if not _is_array(command) or jnp.shape(command) != (NUM_OUTPUTS,):
@@ -81,7 +80,7 @@ class Environment:
             raise TypeError(f"step: command must be floating point (wheel commands in [-1, 1]), got {command.dtype}")
         if _concrete(command) and not np.isfinite(np.asarray(command)).all():
             raise ValueError(f"step: command must be finite (wheel commands in [-1, 1]), got {np.asarray(command)}")
-        return self._step(key, self.model, state, command, self.params.world)[0]
+        return self._step(*jax.random.split(key), self.model, state, command, self.params)
 
     def act(self, genome: pde.MaskedNetwork, inputs: jax.Array) -> jax.Array:
         """A network's wheel commands for inputs (the config's network family)."""
@@ -122,8 +121,8 @@ def make(task: str, **overrides: Any) -> Environment:
     cfg = from_dict(EnvConfig, data, "env").validate()
     get(cfg.task.behaviour)
     evaluator = functools.lru_cache(maxsize=4)(lambda every: make_evaluator(cfg, every))
-    step = jax.jit(functools.partial(sim_env.step, cfg=static_part(cfg)))
-    return Environment(cfg, get(cfg.task.behaviour), mjx_model(cfg), model_params(cfg), step, evaluator)
+    reset, step = (jax.jit(functools.partial(f, cfg=static_part(cfg))) for f in (rollout.reset, rollout.transition))
+    return Environment(cfg, get(cfg.task.behaviour), mjx_model(cfg), model_params(cfg), reset, step, evaluator)
 
 
 def _text(value: Any) -> str:
@@ -214,8 +213,8 @@ def _devices(sets) -> str:
 
 
 def _check_state(state: Any, where: str) -> None:
-    if not isinstance(state, sim_env.EnvState):
-        raise TypeError(f"{where}: state must be an EnvState (from env.reset or env.step), got {_shape(state)}")
+    if not isinstance(state, State):
+        raise TypeError(f"{where}: state must be a State (from env.reset or env.step), got {_shape(state)}")
 
 
 def _check_int(value: Any, what: str, low: int, high: int | None) -> None:

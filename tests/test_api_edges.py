@@ -54,7 +54,7 @@ def calls(env, genomes):
             TypeError,
             ["genomes.hidden_mask", "booleans", "float32"],
         ),  # fmt: skip
-        (lambda: env.step(key, {"state": 1}, two), TypeError, ["state", "EnvState"]),
+        (lambda: env.step(key, {"state": 1}, two), TypeError, ["state", "a State"]),
         (lambda: env.init_population(key, 4, min_hidden=99), ValueError, ["min_hidden", "[0, 15]", "99"]),
         (lambda: env.init_population(key, 0), ValueError, ["size", ">= 1"]),
         (lambda: env.init_population(7, 4), TypeError, ["init_population: key"]),

@@ -1,8 +1,8 @@
 """`rollout.evaluate` for numpy on the CPU: the same episodes, batched over worlds, with MuJoCo C physics.
 
-The same batch of (genome, world) pairs, the same sensor models, noise distributions, controller and fitness sums
-(the very functions the JAX path uses, called with `xp=numpy` on a whole batch at once), in the order of
-`rollout.control_step`, returning the same `EpisodeStats` (numpy arrays inside). Physics: cpu/c_sim.py.
+The same batch of (genome, world) pairs through the same control step (`episode.step`: readings, controller,
+terms, score and sums, the very functions the JAX path runs, called with `xp=numpy` on a whole batch at once),
+returning the same `EpisodeStats` (numpy arrays inside). Only the physics (cpu/c_sim.py) and the noise are its own.
 
 Noise comes from numpy's Generator: other draws than JAX, the same distributions. Float64 throughout (MuJoCo C's
 precision) but for the float32 clock; MJX runs in float32, so paths agree to float32 round-off, not bit for bit.
@@ -10,6 +10,7 @@ precision) but for the float32 clock; MJX runs in float32, so paths agree to flo
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import NamedTuple
 
@@ -20,11 +21,11 @@ import numpy as np
 from mjx_khepera.config import EnvConfig
 from mjx_khepera.control.network import control
 from mjx_khepera.cpu.c_sim import CpuSim, Stepper, physics_step, resolve, worker_resources
+from mjx_khepera.episode import step
 from mjx_khepera.episode.model_params import ModelParams, broadcast_params
-from mjx_khepera.episode.rollout import EpisodeStats
-from mjx_khepera.sim import env, kinematics, sensors
-from mjx_khepera.sim.arena import World, arena_boxes, schedule_index, source_at
-from mjx_khepera.tasks import StepTerms, step_terms, task_of
+from mjx_khepera.episode.step import EpisodeStats
+from mjx_khepera.sim import env, kinematics
+from mjx_khepera.sim.arena import World, arena_boxes, source_at
 from pde.genome import MaskedNetwork
 
 
@@ -44,13 +45,11 @@ class _Physics(NamedTuple):
     wheel_speed: np.ndarray  # (B, 2) rad/s, actual (after the ramp, before slip)
     warmstart: np.ndarray  # (B, 3) qacc of the last physics step
     diverged: np.ndarray  # (B,) bool, sticky
+    step: int  # control steps taken (one clock for the batch)
 
-
-class _Sums(NamedTuple):
-    fitness: np.ndarray  # (B,)
-    terms: StepTerms  # each (B,)
-    first_reach_s: np.ndarray  # (B, S) float32, NaN until reached
-    time_in_source_s: np.ndarray  # (B,)
+    @property
+    def pose(self) -> np.ndarray:
+        return self.qpos
 
 
 def _flatten(
@@ -94,22 +93,17 @@ def _reset(rng: np.random.Generator, batch: _Batch, cfg: EnvConfig) -> _Physics:
     first = np.argmax(allowed, -1)
     random = np.concatenate([xy, heading], -1)[np.arange(size), first]
     qpos = np.where(batch.world.random_start[:, None], random, batch.world.start_pose)
-    return _Physics(qpos, np.zeros((size, 2)), np.zeros((size, 3)), np.zeros(size, bool))
+    return _Physics(qpos, np.zeros((size, 2)), np.zeros((size, 3)), np.zeros(size, bool), 0)
 
 
-def _sense(rng: np.random.Generator, qpos: np.ndarray, time: np.float32, batch: _Batch, cfg: EnvConfig) -> env.Readings:
-    """env.sense for the whole batch: the same sensor functions, numpy's normals."""
-    size = qpos.shape[0]
+def _sense(rng: np.random.Generator, batch: _Batch, cfg: EnvConfig, physics: _Physics) -> env.Readings:
+    """env.sense for the whole batch: the same readings (`env.readings`), numpy's normals."""
+    size = physics.qpos.shape[0]
     noise = (lambda: rng.standard_normal((size, 8))) if cfg.sim.noise else (lambda: np.zeros((size, 8)))
+    time = step.time_s(np, physics.step, cfg)
     source = source_at(batch.world.source_xy, time, cfg.arena.source_period_s, np).astype(np.float64)
-    received, strength = sensors.rf_signal(np, qpos, source, batch.params.world)
-    return env.Readings(
-        ir=sensors.ir_readings(np, qpos, batch.boxes, noise(), cfg.robot, batch.params.world),
-        light=sensors.light_readings(np, qpos, source, noise(), cfg.robot, batch.params.world),
-        rf_received=received,
-        rf_strength=strength,
-        source=source,
-    )
+    ir_noise = noise()  # drawn before the light's, as ever
+    return env.readings(np, physics.qpos, source, batch.boxes, ir_noise, noise(), batch.params.world, cfg)
 
 
 def _drive(rng: np.random.Generator, stepper: Stepper, batch: _Batch, physics: _Physics, command, cfg: EnvConfig):
@@ -118,7 +112,7 @@ def _drive(rng: np.random.Generator, stepper: Stepper, batch: _Batch, physics: _
     env.escaped's divergence test. Returns the physics and the encoders' mean speeds (B, 2) as in env.step. A
     world with a non-finite command is flagged and held still, so no NaN reaches MuJoCo (which would silently
     reset that world)."""
-    qpos, actual, warmstart, diverged = physics
+    qpos, actual, warmstart, diverged, steps = physics
     qvel, dt, encoders = np.zeros_like(qpos), cfg.sim.timestep, []
     for _ in range(cfg.sim.substeps):
         actual = kinematics.ramp(np, actual, command, batch.params.world, dt)
@@ -148,63 +142,25 @@ def _drive(rng: np.random.Generator, stepper: Stepper, batch: _Batch, physics: _
     finite = np.all(np.isfinite(qpos), -1) & np.all(np.isfinite(qvel), -1)
     outside = np.any(np.abs(qpos[:, :2]) > cfg.arena.half, -1)
     measured = np.mean(encoders, axis=0) / batch.params.world.max_wheel_speed[:, None]
-    return _Physics(qpos, actual, warmstart, diverged | ~finite | outside), measured
-
-
-def _accumulate(sums: _Sums, score, terms, inside, live, segment: int, time_after: np.float32, cfg: EnvConfig) -> _Sums:
-    """rollout.control_step's bookkeeping: sums over live steps, first reach per schedule segment."""
-    first = sums.first_reach_s.copy()
-    first[:, segment] = np.where(inside & np.isnan(first[:, segment]), time_after, first[:, segment])
-    return _Sums(
-        fitness=sums.fitness + np.where(live, score, 0.0),
-        terms=StepTerms(*(s + np.where(live, t, 0.0) for s, t in zip(sums.terms, terms))),
-        first_reach_s=first,
-        time_in_source_s=sums.time_in_source_s + np.where(inside, cfg.sim.control_period, 0.0),
-    )
-
-
-def _control_step(rng, stepper: Stepper, batch: _Batch, physics: _Physics, sums: _Sums, step: int, cfg: EnvConfig):
-    """One control period, in rollout.control_step's order: sense at the pre-step state and time, network,
-    drive, terms; then the success test with the post-step pose against the pre-step source."""
-    period = np.float32(cfg.sim.control_period)  # float32 clock, as env.time_s: the same segment boundaries
-    time, time_after = np.float32(step) * period, np.float32(step + 1) * period
-    readings = _sense(rng, physics.qpos, time, batch, cfg)
-    task = task_of(cfg)
-    command = control(np, batch.genome, task.observe(np, readings, batch.params.world), batch.params.controller)
-    physics, encoders = _drive(rng, stepper, batch, physics, command, cfg)
-    terms = step_terms(np, command, encoders, readings.ir, readings.light, readings.rf_strength, *batch.params[:2])
-    score = task.score(np, terms)
-    live = ~physics.diverged
-    inside = (np.sum((physics.qpos[:, :2] - readings.source) ** 2, -1) <= batch.params.task.success_radius**2) & live
-    segment = int(schedule_index(time, np.float32(cfg.arena.source_period_s), batch.world.source_xy.shape[1], np))
-    return physics, _accumulate(sums, score, terms, inside, live, segment, time_after, cfg)
+    return _Physics(qpos, actual, warmstart, diverged | ~finite | outside, steps + 1), measured
 
 
 def _episodes(rng, stepper: Stepper, batch: _Batch, cfg: EnvConfig, record_every: int):
-    """Run one chunk's episodes; returns flat EpisodeStats and the (B, T, 3) trajectory or None."""
-    size, num_segments = batch.world.source_xy.shape[:2]
+    """Run one chunk's episodes through the one control step (`episode.step`), MuJoCo C's physics and numpy's
+    noise; returns flat EpisodeStats and the (B, T, 3) trajectory or None."""
+    sense = functools.partial(_sense, rng, batch, cfg)
+    drive = lambda physics, command: _drive(rng, stepper, batch, physics, command, cfg)  # noqa: E731
     physics = _reset(rng, batch, cfg)
-    zeros = np.zeros(size)
-    sums = _Sums(zeros, StepTerms(*([zeros] * 7)), np.full((size, num_segments), np.nan, np.float32), zeros)
-    num_steps, poses = cfg.sim.num_control_steps, [physics.qpos]
-    for step in range(num_steps):
-        physics, sums = _control_step(rng, stepper, batch, physics, sums, step, cfg)
-        if record_every > 0 and (step + 1) % record_every == 0:
-            poses.append(physics.qpos)
-    return _finish(physics, sums, batch.genome, num_steps), np.stack(poses, 1) if record_every > 0 else None
-
-
-def _finish(physics: _Physics, sums: _Sums, genome: MaskedNetwork, num_steps: int) -> EpisodeStats:
-    """rollout._finish: means over the episode's control steps, NaN fitness where the world diverged."""
-    return EpisodeStats(
-        fitness=np.where(physics.diverged, np.nan, sums.fitness / num_steps),
-        terms=StepTerms(*(s / num_steps for s in sums.terms)),
-        first_reach_s=sums.first_reach_s,
-        time_in_source_s=sums.time_in_source_s,
-        diverged=physics.diverged,
-        final_pose=physics.qpos,
-        hidden_units=np.sum(genome.hidden_mask, -1),
-    )
+    state = step.observed(np, physics, batch.world, sense(physics), batch.params, cfg)
+    sums, poses = step.no_sums(np, state), [physics.qpos]
+    for _ in range(cfg.sim.num_control_steps):
+        command = control(np, batch.genome, state.obs, batch.params.controller)
+        after = step.transition(np, drive, sense, state, command, batch.params, cfg)
+        sums, state = step.accumulate(np, sums, state, after, cfg), after
+        if record_every > 0 and state.physics.step % record_every == 0:
+            poses.append(state.physics.qpos)
+    stats = step.finish(np, sums, state, batch.genome, cfg.sim.num_control_steps)
+    return stats, np.stack(poses, 1) if record_every > 0 else None
 
 
 def num_chunks(sim: CpuSim, size: int) -> int:
@@ -254,12 +210,6 @@ def evaluate(
         raise ValueError("this CpuSim was made for another arena or timestep: make_sim(cfg) with this cfg")
     batch, batch_shape = _flatten(genomes, worlds, params, sim.model, cfg)
     results = _run_chunks(sim, batch, seed, cfg, record_every)
-    join = lambda *parts: np.concatenate(parts).reshape(batch_shape + parts[0].shape[1:])
-    stats = EpisodeStats(*(_join_field(join, [r[0][i] for r in results]) for i in range(len(EpisodeStats._fields))))
+    join = lambda *parts: np.concatenate(parts).reshape(batch_shape + parts[0].shape[1:])  # noqa: E731
+    stats = jax.tree.map(join, *[r[0] for r in results])
     return stats, join(*[r[1] for r in results]) if record_every > 0 else None
-
-
-def _join_field(join, parts: list):
-    if isinstance(parts[0], StepTerms):
-        return StepTerms(*(join(*column) for column in zip(*parts)))
-    return join(*parts)

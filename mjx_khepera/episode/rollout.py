@@ -1,10 +1,12 @@
-"""Episodes: a fixed-length `lax.scan` of sense -> network -> drive, vmapped over any batch of (genome, world).
+"""Episodes on MJX: a fixed-length `lax.scan` of network -> `step.transition` (drive, score, sense), vmapped over
+any batch of (genome, world).
 
 `rollout` runs one genome in one world under one `ModelParams`; `evaluate` runs a whole batch (population x
 repeats x trials x worlds, any leading shape, each episode with its own params) in one jitted call, compiled
-for the config's static part only. The scan carries sums, not histories: the episode's fitness terms, the
-first time the robot reached the source in each period of the source schedule, the time spent there, and a
-sticky divergence flag. A trajectory is recorded only when asked, every `record_every` control steps.
+for the config's static part only. The scan carries sums, not histories (`step.Sums`: the episode's fitness
+terms, the first time the robot reached the source in each period of the source schedule, the time spent there),
+and the State, whose divergence flag is sticky. A trajectory is recorded only when asked, every `record_every`
+control steps.
 """
 
 from __future__ import annotations
@@ -22,32 +24,19 @@ from mujoco import mjx
 
 from mjx_khepera.config import EnvConfig, is_static_part, static_part
 from mjx_khepera.control.network import control
+from mjx_khepera.episode import step
 from mjx_khepera.episode.model_params import ModelParams, broadcast_params, model_params
+from mjx_khepera.episode.step import EpisodeStats, State, Sums
 from mjx_khepera.sim import env
-from mjx_khepera.sim.arena import World, schedule_index
-from mjx_khepera.tasks import StepTerms, step_terms, task_of
-from pde.genome import MaskedNetwork, hidden_units_used
-
-
-class EpisodeStats(NamedTuple):
-    """Per-episode results. Fitness is NaN where the world diverged: it can never be averaged in silently."""
-
-    fitness: jax.Array  # () mean per-step score of the configured behaviour (formula 1 or 2)
-    terms: StepTerms  # episode means of each term
-    first_reach_s: jax.Array  # (num_segments,) first time (s) within success radius of each period's source; NaN
-    time_in_source_s: jax.Array  # () seconds spent within the success radius
-    diverged: jax.Array  # () bool
-    final_pose: jax.Array  # (3,)
-    hidden_units: jax.Array  # () int, formula (3)
+from mjx_khepera.sim.arena import World
+from pde.genome import MaskedNetwork
 
 
 class _Carry(NamedTuple):
-    state: env.EnvState
-    key: jax.Array
-    fitness_sum: jax.Array
-    terms_sum: StepTerms
-    first_reach_s: jax.Array
-    time_in_source_s: jax.Array
+    state: State
+    key: jax.Array  # the episode's key chain
+    drive_key: jax.Array  # the coming step's slip noise (split with the sense key of `state`)
+    sums: Sums
 
 
 class StepRecord(NamedTuple):
@@ -61,42 +50,41 @@ class StepRecord(NamedTuple):
     encoders: jax.Array  # (2,) the wheels' measured speeds over the period, fraction of the maximum
 
 
+def reset(k_reset: jax.Array, k_sense: jax.Array, model: mjx.Model, world: World, params: ModelParams, cfg: EnvConfig):
+    """The `State` at the world's start, sensed with `k_sense`'s noise."""
+    physics = env.reset(k_reset, model, world, params.task.success_radius, cfg)
+    return step.observed(jnp, physics, world, env.sense(k_sense, physics, world, params.world, cfg), params, cfg)
+
+
+def transition(
+    k_drive: jax.Array, k_sense: jax.Array, model: mjx.Model, state: State, action, params: ModelParams, cfg: EnvConfig
+) -> State:
+    """`step.transition` on MJX: the drive's slip noise from `k_drive`, the new readings' noise from `k_sense`."""
+    drive = lambda physics, command: env.step(k_drive, model, physics, command, params.world, cfg)  # noqa: E731
+    sense = lambda physics: env.sense(k_sense, physics, state.world, params.world, cfg)  # noqa: E731
+    return step.transition(jnp, drive, sense, state, action, params, cfg)
+
+
 def control_step(
-    carry: _Carry, genome: MaskedNetwork, world: World, params: ModelParams, model: mjx.Model, cfg: EnvConfig
+    carry: _Carry, genome: MaskedNetwork, params: ModelParams, model: mjx.Model, cfg: EnvConfig
 ) -> tuple[_Carry, StepRecord]:
-    """Sense, decide, drive for one control period, then score it: the task's score (formula (1) or (2)'s
-    summand) from the readings taken before the move and the wheel speeds during it (commanded or measured)."""
-    task = task_of(cfg)
-    key, k_sense, k_step = jax.random.split(carry.key, 3)
-    readings = env.sense(k_sense, carry.state, world, params.world, cfg)
-    observation = task.observe(jnp, readings, params.world)
-    command = control(jnp, genome, observation, params.controller)
-    state, encoders = env.step(k_step, model, carry.state, command, params.world, cfg)
-    terms = step_terms(jnp, command, encoders, readings.ir, readings.light, readings.rf_strength, *params[:2])
-    score = task.score(jnp, terms)
-    live = ~state.diverged
-    inside = (jnp.sum((env.pose(state)[:2] - readings.source) ** 2) <= params.task.success_radius**2) & live
-    segment = schedule_index(env.time_s(carry.state, cfg), cfg.arena.source_period_s, world.source_xy.shape[0], jnp)
-    first = carry.first_reach_s[segment]
-    first = jnp.where(inside & jnp.isnan(first), env.time_s(state, cfg), first)
-    record = StepRecord(env.time_s(carry.state, cfg), env.pose(carry.state), readings, observation, command, encoders)
-    return _Carry(
-        state=state,
-        key=key,
-        fitness_sum=carry.fitness_sum + jnp.where(live, score, 0.0),
-        terms_sum=jax.tree.map(lambda s, t: s + jnp.where(live, t, 0.0), carry.terms_sum, terms),
-        first_reach_s=carry.first_reach_s.at[segment].set(first),
-        time_in_source_s=carry.time_in_source_s + jnp.where(inside, cfg.sim.control_period, 0.0),
-    ), record
+    """Decide from what the robot senses, drive for one control period, score it (`transition`)."""
+    key, k_sense, k_drive = jax.random.split(carry.key, 3)
+    before = carry.state
+    command = control(jnp, genome, before.obs, params.controller)
+    after = transition(carry.drive_key, k_sense, model, before, command, params, cfg)
+    time = step.time_s(jnp, before.physics.step, cfg)
+    record = StepRecord(time, before.physics.pose, before.readings, before.obs, command, after.metrics.encoders)
+    return _Carry(after, key, k_drive, step.accumulate(jnp, carry.sums, before, after, cfg)), record
 
 
 def start(key: jax.Array, model: mjx.Model, world: World, params: ModelParams, cfg: EnvConfig) -> _Carry:
-    """An episode's first carry: the reset state and empty sums."""
+    """An episode's first carry: the reset state and empty sums. Its keys: the reset's, then a chain split three
+    ways a step (the next link, the sensing after the step, the slip noise of the step after)."""
     k_reset, k_run = jax.random.split(key)
-    state = env.reset(k_reset, model, world, params.task.success_radius, cfg)
-    zeros = StepTerms(*([jnp.float32(0.0)] * len(StepTerms._fields)))
-    nan = jnp.full(world.source_xy.shape[0], jnp.nan, jnp.float32)
-    return _Carry(state, k_run, jnp.float32(0.0), zeros, nan, jnp.float32(0.0))
+    key, k_sense, k_drive = jax.random.split(k_run, 3)
+    state = reset(k_reset, k_sense, model, world, params, cfg)
+    return _Carry(state, key, k_drive, step.no_sums(jnp, state))
 
 
 def rollout(
@@ -112,32 +100,18 @@ def rollout(
     the pose after every record_every control steps, (1 + num_steps // record_every, 3) (else None)."""
     world, params = jax.tree.map(jnp.asarray, (world, params))
     first = start(key, model, world, params, cfg)
-    body = functools.partial(control_step, genome=genome, world=world, params=params, model=model, cfg=cfg)
+    body = functools.partial(control_step, genome=genome, params=params, model=model, cfg=cfg)
     num_steps, unroll = cfg.sim.num_control_steps, cfg.sim.scan_unroll
 
     def one_step(c: _Carry, _) -> tuple[_Carry, jax.Array | None]:
         c, _ = body(c)
-        return c, (env.pose(c.state) if record_every > 0 else None)
+        return c, (c.state.physics.pose if record_every > 0 else None)
 
     # One copy of the step body: when recording, emit every pose and keep every record_every-th.
     carry, poses = jax.lax.scan(one_step, first, None, length=num_steps, unroll=unroll)
-    begin = env.pose(first.state)[None]
+    begin = first.state.physics.pose[None]
     trajectory = jnp.concatenate([begin, poses[record_every - 1 :: record_every]]) if record_every > 0 else None
-    return _finish(carry, genome, num_steps), trajectory
-
-
-def _finish(carry: _Carry, genome: MaskedNetwork, num_steps: int) -> EpisodeStats:
-    diverged = carry.state.diverged
-    mean = carry.fitness_sum / num_steps
-    return EpisodeStats(
-        fitness=jnp.where(diverged, jnp.nan, mean),
-        terms=jax.tree.map(lambda s: s / num_steps, carry.terms_sum),
-        first_reach_s=carry.first_reach_s,
-        time_in_source_s=carry.time_in_source_s,
-        diverged=diverged,
-        final_pose=env.pose(carry.state),
-        hidden_units=hidden_units_used(genome),
-    )
+    return step.finish(jnp, carry.sums, carry.state, genome, num_steps), trajectory
 
 
 def evaluate(

@@ -24,7 +24,7 @@ def trace(
 ) -> StepRecord:
     """The episode `rollout.rollout(key, model, genome, world, params, cfg)` runs, every step's record stacked."""
     world, params = jax.tree.map(jnp.asarray, (world, params))
-    body = functools.partial(control_step, genome=genome, world=world, params=params, model=model, cfg=cfg)
+    body = functools.partial(control_step, genome=genome, params=params, model=model, cfg=cfg)
     first = start(key, model, world, params, cfg)
     return jax.lax.scan(lambda c, _: body(c), first, None, length=cfg.sim.num_control_steps)[1]
 

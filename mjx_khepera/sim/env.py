@@ -37,6 +37,11 @@ class EnvState(NamedTuple):
     step: jax.Array  # control steps taken, int32
     diverged: jax.Array  # bool: non-finite state or escaped the arena, sticky
 
+    @property
+    def pose(self) -> jax.Array:
+        """(x, y, heading) of the robot, m and rad."""
+        return self.data.qpos[:3]
+
 
 class Readings(NamedTuple):
     ir: jax.Array  # (8,) 0 .. 1023
@@ -48,7 +53,7 @@ class Readings(NamedTuple):
 
 def pose(state: EnvState) -> jax.Array:
     """(x, y, heading) of the robot, m and rad."""
-    return state.data.qpos[:3]
+    return state.pose
 
 
 def time_s(state: EnvState, cfg: EnvConfig) -> jax.Array:
@@ -98,13 +103,18 @@ def sense(key: jax.Array, state: EnvState, world: World, params: WorldParams, cf
     """All sensor readings now, with Webots' lookup-table noise when cfg.sim.noise."""
     k_ir, k_light = jax.random.split(key)
     noise = (lambda k: jax.random.normal(k, (8,))) if cfg.sim.noise else (lambda k: jnp.zeros(8))
-    p = pose(state)
     source = source_at(world.source_xy, time_s(state, cfg), cfg.arena.source_period_s, jnp)
     boxes = arena_boxes(jnp, cfg.arena, world.obstacle_xy)
-    received, strength = sensors.rf_signal(jnp, p, source, params)
+    return readings(jnp, pose(state), source, boxes, noise(k_ir), noise(k_light), params, cfg)
+
+
+def readings(xp, pose, source, boxes, ir_noise, light_noise, params: WorldParams, cfg: EnvConfig) -> Readings:
+    """Every sensor at `pose` (..., 3), the source at `source` (..., 2), the IR rays against `boxes`, for numpy and
+    JAX: the one place a reading is made (the CPU version draws its noise, (..., 8) normals each, its own way)."""
+    received, strength = sensors.rf_signal(xp, pose, source, params)
     return Readings(
-        ir=sensors.ir_readings(jnp, p, boxes, noise(k_ir), cfg.robot, params),
-        light=sensors.light_readings(jnp, p, source, noise(k_light), cfg.robot, params),
+        ir=sensors.ir_readings(xp, pose, boxes, ir_noise, cfg.robot, params),
+        light=sensors.light_readings(xp, pose, source, light_noise, cfg.robot, params),
         rf_received=received,
         rf_strength=strength,
         source=source,
