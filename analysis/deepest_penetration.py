@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mjx_khepera.evolution.settings import run_settings
+from mjx_khepera.evolution.settings import run_plan, run_settings
 from mjx_khepera.experiment import assess, load_experiment
 from mjx_khepera.experiment.retest import load_final
 from mjx_khepera.sim.arena import arena_boxes, box_distances, mjx_model, stack_worlds
@@ -33,9 +33,11 @@ def main(argv: list[str] | None = None) -> int:
     cfg = load_experiment(args.run / "config.json", episode)
     population, objectives = load_final(args.run / "genomes.npz")
     everyone = assess.pick(population, objectives, np.ones(objectives.shape[:2], bool))
-    envs, _, paths, world_index = assess.static_trials(
-        assess.tests_key(cfg), mjx_model(cfg.env), everyone, run_settings(cfg), cfg
+    plan = run_plan(cfg)
+    trials = assess.static_trials(
+        assess.tests_key(plan), mjx_model(cfg.env), everyone, run_settings(plan), assess.test_plan(plan)
     )
+    envs, paths, world_index = trials.worlds, trials.paths, trials.world_index
     obstacles = np.asarray(stack_worlds([e.world for e in envs]).obstacle_xy)[world_index]
     depth = _depths(np.asarray(paths)[..., :2], arena_boxes(np, cfg.env.arena, obstacles), cfg.env.robot.body_radius)
     deepest = depth.max(-1).max(-1)  # (K, N)

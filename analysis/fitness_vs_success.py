@@ -12,12 +12,12 @@ an episode.
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from mjx_khepera.reporting.result_files import read_controllers
 from mjx_khepera.reporting.tables import bootstrap_interval, markdown_table
 
 
@@ -37,19 +37,17 @@ def spearman(x: np.ndarray, y: np.ndarray) -> float:
 
 def load_members(folders: list[Path]) -> dict[str, np.ndarray]:
     """Every final member of every run: run (unique across folders), fitness, start-pose and obstacle success."""
-    rows = []
-    for i, folder in enumerate(folders):
-        with open(folder / "controllers.csv", newline="", encoding="utf-8") as f:
-            rows += [dict(r, run=f"{i}:{r['run']}") for r in csv.DictReader(f)]
-    column = lambda k: np.array([float(r[k]) for r in rows])  # noqa: E731
-    rate = lambda family: column(f"{family}_successes") / np.maximum(column(f"{family}_episodes"), 1)  # noqa: E731
+    rows = [(f"{i}:{r.run}", r) for i, f in enumerate(folders) for r in read_controllers(f / "controllers.csv")]
+    episodes = lambda family: np.array([float(r.episodes[family]) for _, r in rows])  # noqa: E731
+    successes = lambda family: np.array([float(r.successes[family]) for _, r in rows])  # noqa: E731
+    rate = lambda family: successes(family) / np.maximum(episodes(family), 1)  # noqa: E731
+    both = successes("start_positions") + successes("obstacles")
     return {
-        "run": np.array([r["run"] for r in rows]),
-        "fitness": column("fitness"),
+        "run": np.array([run for run, _ in rows]),
+        "fitness": np.array([np.nan if r.fitness is None else r.fitness for _, r in rows]),
         "start": rate("start_positions"),
         "obstacles": rate("obstacles"),
-        "both": (column("start_positions_successes") + column("obstacles_successes"))
-        / np.maximum(column("start_positions_episodes") + column("obstacles_episodes"), 1),
+        "both": both / np.maximum(episodes("start_positions") + episodes("obstacles"), 1),
     }
 
 

@@ -11,7 +11,9 @@ manifest of the files it owns (mjx_khepera.experiment.outdir). A write that fail
 from __future__ import annotations
 
 import contextlib
+import csv
 import errno
+import io
 import json
 import math
 import os
@@ -134,6 +136,16 @@ def clean(value):
     if isinstance(value, np.bool_):
         return bool(value)
     return value
+
+
+def write_csv(path: str | os.PathLike, rows: list[dict]) -> Path:
+    """Rows of one set of keys as CSV (a header, then a line a row; None as an empty cell)."""
+    buffer = io.StringIO()
+    if rows:
+        writer = csv.DictWriter(buffer, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows([{k: ("" if v is None else v) for k, v in r.items()} for r in rows])
+    return write_text(path, buffer.getvalue())
 
 
 def write_json(path: str | os.PathLike, data) -> Path:

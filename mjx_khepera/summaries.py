@@ -4,30 +4,21 @@ refused where another command owns them, and every fault one line (`one_line_fau
 
 from __future__ import annotations
 
-import json
 import signal
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
 
-def read_summary(folder: str | Path) -> dict:
-    """A run folder's summary.json, or a ConfigError naming the file and what is wrong with it."""
-    from mjx_khepera.config import ConfigError  # noqa: PLC0415
+def read_summary(folder: str | Path):
+    """A run folder's summary (`reporting.results.Summary`), the folder settled first (a killed command's leftovers
+    put back), or a ConfigError naming the file and what is wrong with it."""
     from mjx_khepera.experiment.outdir import settle  # noqa: PLC0415
+    from mjx_khepera.reporting import result_files  # noqa: PLC0415
 
     for note in settle(Path(folder)):
         print(f"note: {folder}: {note}", file=sys.stderr)
-    path = Path(folder) / "summary.json"
-    if not path.is_file():
-        raise ConfigError(f"{path} not found (not a finished run's folder)")
-    try:
-        summary = json.loads(path.read_text(encoding="utf-8"))
-    except (ValueError, UnicodeDecodeError):
-        raise ConfigError(f"{path}: not valid JSON (corrupt or cut short)") from None
-    if not isinstance(summary, dict) or not {"behaviour", "config", "evolution", "tests"} <= set(summary):
-        raise ConfigError(f"{path}: not a run's summary (it lacks behaviour, config, evolution or tests)")
-    return summary
+    return result_files.read_summary(Path(folder) / "summary.json")
 
 
 def check_outputs(out: str | Path, writer: str) -> None:
@@ -44,7 +35,7 @@ def check_outputs(out: str | Path, writer: str) -> None:
     require_writable(out.absolute().parent)
 
 
-def invalid_reasons(summary: dict) -> list[str]:
+def invalid_reasons(summary) -> list[str]:
     """Why a run fails its validity checks: its recorded checks judged by the current rule (`reporting.validity`),
     so every run in a table is held to one rule; a summary of an earlier version that cannot be judged so keeps
     its own verdict. Empty for a valid run."""
@@ -52,10 +43,12 @@ def invalid_reasons(summary: dict) -> list[str]:
     from mjx_khepera.reporting.validity import validity  # noqa: PLC0415
 
     try:
-        verdict = validity(summary, with_defaults(summary["config"]))
+        verdict = validity(summary, with_defaults(summary.config))
     except (ConfigError, KeyError, TypeError, ValueError, ZeroDivisionError):
-        verdict = summary.get("validity") if isinstance(summary.get("validity"), dict) else {}
-    return [] if verdict.get("valid", True) else [str(r) for r in verdict.get("reasons", [])] or ["invalid"]
+        verdict = summary.validity
+    if verdict is None or verdict.valid:
+        return []
+    return [str(r) for r in verdict.reasons] or ["invalid"]
 
 
 def guarded(

@@ -13,7 +13,7 @@ import pytest
 
 import mjx_khepera
 from mjx_khepera.config import ConfigError
-from mjx_khepera.evolution.settings import run_settings
+from mjx_khepera.evolution.settings import run_plan, run_settings
 from mjx_khepera.experiment import load_experiment
 from pde.algorithm import Algorithm
 
@@ -78,7 +78,7 @@ def test_a_registered_algorithm_is_configured_from_its_own_defaults(registered):
     tiny = ["optimiser.algorithm=hold", "optimiser.repeats=2", "env.sim.episode_s=0.64"]
     cfg = load_experiment("configs/smoke.yaml", tiny + ["optimiser.params.sigma=3"])
     assert cfg.optimiser.params == {"sigma": 3.0, "keep": 1}  # every param spelled out, as config.json keeps it
-    np.testing.assert_array_equal(np.asarray(run_settings(cfg).algorithm.sigma), [3.0, 3.0])  # one per repeat
+    np.testing.assert_array_equal(np.asarray(run_settings(run_plan(cfg)).algorithm.sigma), [3.0, 3.0])  # one per repeat
     assert load_experiment("configs/smoke.yaml", tiny + ["sweep=[{optimiser.params.keep: 2}]"]).sweep  # sweepable
     for bad, words in [("optimiser.params.rate=1", ["'rate'", "not a param of hold", "sigma"]),
                        ("optimiser.params.sigma=0", ["optimiser.params.sigma", "positive"]),

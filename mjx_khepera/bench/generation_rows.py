@@ -15,7 +15,7 @@ import numpy as np
 from mjx_khepera import cpu
 from mjx_khepera.config import DEFAULT, EnvConfig, ExperimentConfig
 from mjx_khepera.evolution import generation as gen
-from mjx_khepera.evolution.settings import run_settings
+from mjx_khepera.evolution.settings import run_plan, run_settings
 
 
 def experiment(cfg: EnvConfig, args: argparse.Namespace) -> ExperimentConfig:
@@ -37,8 +37,8 @@ def bench_generation_mjx(cfg: EnvConfig, args: argparse.Namespace) -> dict:
     """The experiment's jitted generation on the default device: compile (first call) apart, the median of
     --reps steady calls; with --paper-run, the whole experiment's generations as the pipeline runs them."""
     exp = experiment(cfg, args)
-    generation, settings = gen.make_generation(exp), run_settings(exp)
-    evolution = gen.init_evolution(exp)
+    plan = run_plan(exp)
+    generation, settings, evolution = gen.make_generation(exp), run_settings(plan), gen.init_evolution(plan)
     start = time.perf_counter()
     evolution, _ = jax.block_until_ready(generation(evolution, settings))
     first_s = time.perf_counter() - start
@@ -65,7 +65,8 @@ def bench_generation_cpu(cfg: EnvConfig, args: argparse.Namespace, sim: cpu.CpuS
     exp = experiment(cfg, args)
     host = jax.devices("cpu")[0]
     with jax.default_device(host):
-        settings, evolution = run_settings(exp), gen.init_evolution(exp)
+        plan = run_plan(exp)
+        settings, evolution = run_settings(plan), gen.init_evolution(plan)
         advance = jax.jit(gen.advance, static_argnums=(4, 5))
         times = []
         for r in range(2):  # the first includes the compile of the step (none where JAX's device is the CPU)

@@ -64,12 +64,12 @@ def profile_for(platform: str, cores: int | None = None) -> Profile:
 
 def run_work(cfg: ExperimentConfig) -> list[tuple[int, int]]:
     """(batch, robot-steps) of a run's two phases: the evolution and the tests."""
-    from mjx_khepera.evolution.settings import num_episodes, run_seeds  # noqa: PLC0415 (JAX, only when asked)
+    from mjx_khepera.evolution.settings import run_plan  # noqa: PLC0415 (JAX, only when asked)
 
-    opt, ev, sim = cfg.optimiser, cfg.evaluation, cfg.env.sim
+    opt, ev, sim, plan = cfg.optimiser, cfg.evaluation, cfg.env.sim, run_plan(cfg)
     steps = round(sim.episode_s / sim.timestep)
-    episodes = len(run_seeds(cfg)) * opt.population * num_episodes(cfg)
-    members = len(run_seeds(cfg)) * opt.population
+    episodes = len(plan.seeds) * opt.population * plan.episodes
+    members = len(plan.seeds) * opt.population
     static = ev.test_trials
     if "start_positions" in ev.robustness:
         static += ev.robustness_trials * len(ev.start_positions)
@@ -155,8 +155,8 @@ def _shape(step: Step) -> tuple:
     """What decides a step's compiled programs: for a run its task, algorithm and batch; else its definition."""
     if step.kind != "run":
         return (step.kind, *step.target, *step.sets)
-    from mjx_khepera.evolution.settings import num_episodes, run_seeds  # noqa: PLC0415
+    from mjx_khepera.evolution.settings import run_plan  # noqa: PLC0415
 
     cfg = _load(step.target[0], step.sets)
-    opt = cfg.optimiser
-    return ("run", cfg.behaviour, opt.algorithm, len(run_seeds(cfg)), opt.population, num_episodes(cfg), cfg.env.sim)
+    opt, plan = cfg.optimiser, run_plan(cfg)
+    return ("run", cfg.behaviour, opt.algorithm, len(plan.seeds), opt.population, plan.episodes, cfg.env.sim)

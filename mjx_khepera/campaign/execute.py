@@ -29,8 +29,10 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from mjx_khepera.campaign.plan import TABLES, Campaign, Step
+from mjx_khepera.config import ConfigError
 from mjx_khepera.files import process_alive, write_json, write_text
 from mjx_khepera.provenance import git_commit
+from mjx_khepera.reporting.result_files import read_summary
 
 STATE, SUMMARY, LOCK, LOGS, CACHES = "campaign.json", "campaign.md", ".campaign.lock", "logs", ".caches"
 FINISHED = ("done", "invalid")  # a finished step is never run again
@@ -133,9 +135,10 @@ def _status(step: Step, rc: int, stop: Stop) -> str:
 
 def _valid(folder: Path) -> bool:
     try:
-        return bool(json.loads((folder / "summary.json").read_text(encoding="utf-8"))["validity"]["valid"])
-    except (OSError, ValueError, KeyError, TypeError):
+        validity = read_summary(folder / "summary.json").validity
+    except (OSError, ConfigError):
         return False
+    return validity is not None and validity.valid
 
 
 def command(step: Step, out: Path, target: Path) -> list[str]:

@@ -50,18 +50,18 @@ def main(argv: list[str] | None = None) -> int:
 
 def hand_wired_ceilings(folders: list[str]) -> dict[str, dict]:
     """behaviour -> the hand-wired ceiling under the config of its first run (`landscape.hand_wired_ceiling`)."""
-    import json  # noqa: PLC0415
     from pathlib import Path  # noqa: PLC0415
 
     from mjx_khepera.cli.run import enable_compilation_cache  # noqa: PLC0415
-    from mjx_khepera.config.experiment_config import with_defaults  # noqa: PLC0415
+    from mjx_khepera.config import with_defaults  # noqa: PLC0415
     from mjx_khepera.experiment.landscape import hand_wired_ceiling  # noqa: PLC0415
+    from mjx_khepera.reporting.result_files import read_summary  # noqa: PLC0415
 
     enable_compilation_cache()
     configs: dict[str, dict] = {}
     for folder in folders:
-        summary = json.loads((Path(folder) / "summary.json").read_text(encoding="utf-8"))
-        configs.setdefault(summary["behaviour"], summary["config"])
+        summary = read_summary(Path(folder) / "summary.json")
+        configs.setdefault(summary.behaviour, summary.config)
     return {b: c for b, cfg in configs.items() if (c := hand_wired_ceiling(with_defaults(cfg))) is not None}
 
 

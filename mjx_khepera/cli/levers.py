@@ -70,11 +70,12 @@ def measure(config: str, overrides: list[str], unroll: int, k: int, generations:
     import jax
 
     from mjx_khepera.evolution.generation import init_evolution, make_generations
-    from mjx_khepera.evolution.settings import run_settings
+    from mjx_khepera.evolution.settings import run_plan, run_settings
     from mjx_khepera.experiment import load_experiment
 
     cfg = load_experiment(config, [*overrides, f"env.sim.scan_unroll={unroll}", f"optimiser.generations_per_call={k}"])
-    step, settings, evolution = make_generations(cfg), run_settings(cfg), init_evolution(cfg)
+    plan = run_plan(cfg)
+    step, settings, evolution = make_generations(cfg), run_settings(plan), init_evolution(plan)
     jax.block_until_ready((evolution, settings))
     logged, calls = [], []
     for _ in range(1 + max(2, -(-generations // k))):  # the first call compiles

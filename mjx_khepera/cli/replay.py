@@ -1,8 +1,9 @@
 """mjx-khepera replay RUN_DIR: a finished run's controllers reloaded from its genomes.npz and tested
 again as the pipeline tested them (the same key, so the same episodes), their paths drawn, and with --gif the
 fittest controller's first test episode animated. Writes into --out (default RUN_DIR/replay): replay.json (the
-tests' sections), the paths' PNGs, and fittest.gif; --overwrite replaces an earlier replay there (only the files it
-wrote). Exit codes: 0 done, 1 a file-system fault, 2 a bad input, 130 interrupted."""
+tests' tables, as summary.json holds them), the paths' PNGs, and fittest.gif; --overwrite replaces an earlier
+replay there (only the files it wrote). Exit codes: 0 done, 1 a file-system fault, 2 a bad input, 130
+interrupted."""
 
 from __future__ import annotations
 
@@ -86,17 +87,17 @@ def _load(run: Path):
 
     from mjx_khepera.config import ConfigError, with_defaults  # noqa: PLC0415
     from mjx_khepera.experiment import check, retest  # noqa: PLC0415
+    from mjx_khepera.reporting.result_files import read_summary  # noqa: PLC0415
 
-    texts = {}
-    for name in ("config.json", "summary.json"):
-        try:
-            texts[name] = json.loads((run / name).read_text(encoding="utf-8"))
-        except (ValueError, UnicodeDecodeError):
-            raise ConfigError(f"{run / name}: not valid JSON (corrupt or cut short)") from None
-        if not isinstance(texts[name], dict):
-            raise ConfigError(f"{run / name}: not a run's {name}")
     try:
-        cfg = check(with_defaults(texts["config.json"]))
+        config = json.loads((run / "config.json").read_text(encoding="utf-8"))
+    except (ValueError, UnicodeDecodeError):
+        raise ConfigError(f"{run / 'config.json'}: not valid JSON (corrupt or cut short)") from None
+    if not isinstance(config, dict):
+        raise ConfigError(f"{run / 'config.json'}: not a run's config.json")
+    summary = read_summary(run / "summary.json")
+    try:
+        cfg = check(with_defaults(config))
     except ConfigError as error:
         raise ConfigError(f"{run / 'config.json'}: {error}") from None
     try:
@@ -104,16 +105,14 @@ def _load(run: Path):
         tested = retest.fittest_first(retest.load_controllers(run / "genomes.npz", cfg.evaluation.test_controllers))
     except (zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError) as error:
         raise ConfigError(f"{run / 'genomes.npz'}: corrupt or incomplete ({type(error).__name__})") from None
-    if not all(key in texts["summary.json"] for key in ("evolution", "tests")):
-        raise ConfigError(f"{run / 'summary.json'}: not a run's summary (no 'evolution'): another command's file?")
-    return cfg, texts["summary.json"], final, tested
+    return cfg, summary, final, tested
 
 
 def _replay(run: Path, out: Path, gif: bool, frames: int, progress) -> list[Path]:
 
     from mjx_khepera.experiment import retest  # noqa: PLC0415
-    from mjx_khepera.files import write_json  # noqa: PLC0415
     from mjx_khepera.reporting.report import write_plots  # noqa: PLC0415
+    from mjx_khepera.reporting.result_files import write_results  # noqa: PLC0415
 
     progress.phase(f"loading {run}")
     cfg, summary, final, tested = _load(run)
@@ -121,7 +120,7 @@ def _replay(run: Path, out: Path, gif: bool, frames: int, progress) -> list[Path
     again = retest.replay(cfg, *final)
     progress.phase("drawing the paths")
     out.mkdir(parents=True, exist_ok=True)
-    write_json(out / "replay.json", again.sections.to_json())
+    write_results(out / "replay.json", again.results)
     write_plots(out, summary, again.paths, cfg)
     if gif:  # the paths come fittest first, as `tested` is sorted
         period = cfg.output.record_every * cfg.env.sim.control_period

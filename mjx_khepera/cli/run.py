@@ -237,14 +237,14 @@ def _run(args: argparse.Namespace, argv: list[str]) -> int:
 
     summary = run_experiment(cfg, args.out, resume=args.resume, progress=not args.quiet, overwrite=args.overwrite)
     _when_finished(args.out)
-    rate = summary["tests"]["average"]["success_rate"]
+    rate = summary.tests.average.success_rate
     print(
         f"done: {args.out}/summary.json, report.md; test success "
         f"{'n/a' if rate is None else f'{rate:.1f}%'}, global front hidden units "
-        f"{[g['hidden'] for g in summary['evolution']['global_front']]}{_short_run(cfg.optimiser.generations)}"
+        f"{[g.hidden for g in summary.evolution.global_front]}{_short_run(cfg.optimiser.generations)}"
     )
-    if not summary["validity"]["valid"]:
-        print("INVALID RUN: " + "; ".join(summary["validity"]["reasons"]), file=sys.stderr)
+    if summary.validity is not None and not summary.validity.valid:
+        print("INVALID RUN: " + "; ".join(summary.validity.reasons), file=sys.stderr)
         return 3
     return 0
 

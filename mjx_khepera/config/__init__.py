@@ -1,8 +1,10 @@
 """Configuration: typed, frozen dataclasses with every paper and Webots figure named and sourced.
 
-- `schema`: the world (`EnvConfig` and its sections); `experiment`: the optimiser, the tests, the outputs;
+- `schema`: the world (`EnvConfig` and its sections); `experiment_sections`: the optimiser, the tests, the
+  outputs, the validity bounds; `experiment_config`: the experiment (`ExperimentConfig`), its sweep's variants;
 - `traced`: which fields are inputs of the compiled programs (`static_part`);
-- `loading`: YAML and `--set a.b=value` overrides; `checks`: validators that name the key (`ConfigError`).
+- `serialise`: YAML and `--set a.b=value` overrides; `migrate`: earlier configs' keys as today's; `checks`:
+  validators that name the key (`ConfigError`).
 """
 
 from mjx_khepera.config.checks import ConfigError
@@ -10,19 +12,24 @@ from mjx_khepera.config.experiment_config import (
     DEFAULT,
     HELD_OUT_FROM,
     PAPER_OBSTACLES,
+    TEST_SEED_OFFSET,
+    ExperimentConfig,
+    moving_source_config,
+    penetration_bound_m,
+    shift_names,
+    step_advance_m,
+    sweepable_keys,
+    variants,
+    with_defaults,
+)
+from mjx_khepera.config.experiment_sections import (
     ROBUSTNESS_TESTS,
     START_SAMPLINGS,
     TESTED_CONTROLLERS,
     EvaluationConfig,
-    ExperimentConfig,
     OptimiserConfig,
     OutputConfig,
     ValidityConfig,
-    moving_source_config,
-    shift_names,
-    sweepable_keys,
-    variants,
-    with_defaults,
 )
 from mjx_khepera.config.schema import (
     ALL_SENSORS,
@@ -54,6 +61,7 @@ __all__ = [
     "PAPER_OBSTACLES",
     "ROBUSTNESS_TESTS",
     "START_SAMPLINGS",
+    "TEST_SEED_OFFSET",
     "TESTED_CONTROLLERS",
     "WEBOTS_SENSOR_POSES",
     "ArenaConfig",
@@ -70,7 +78,6 @@ __all__ = [
     "SimConfig",
     "TaskConfig",
     "ValidityConfig",
-    "ValidityConfig",
     "Traced",
     "apply_overrides",
     "from_dict",
@@ -82,6 +89,8 @@ __all__ = [
     "to_dict",
     "traced",
     "moving_source_config",
+    "penetration_bound_m",
+    "step_advance_m",
     "shift_names",
     "variants",
     "with_defaults",

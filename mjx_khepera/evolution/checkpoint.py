@@ -16,6 +16,7 @@ import numpy as np
 import pde
 from mjx_khepera.config import ConfigError, ExperimentConfig, to_dict
 from mjx_khepera.evolution.generation import Evolution, init_evolution
+from mjx_khepera.evolution.settings import run_plan
 from mjx_khepera.files import clean, write_npz
 from mjx_khepera.provenance import provenance
 
@@ -30,8 +31,8 @@ FIRST = ("env.task.behaviour", "optimiser.algorithm", "optimiser.population", "o
 
 
 def save_checkpoint(path: Path, evolution: Evolution, log_rows: list[dict], cfg: ExperimentConfig) -> None:
-    """The whole device state, the log so far and the record of its run (`cfg`, the code's versions), written
-    atomically (tmp file, then rename)."""
+    """The whole device state, the log so far (plain data, `reporting.result_files.log_json`) and the record of its
+    run (`cfg`, the code's versions), written atomically (tmp file, then rename)."""
     record = {"format": FORMAT, "config": clean(to_dict(cfg)), **provenance()}
     arrays = {
         "key": np.asarray(jax.random.key_data(evolution.key)),
@@ -117,7 +118,7 @@ def load_checkpoint(path: Path, cfg: ExperimentConfig) -> tuple[Evolution, list[
 
 def _check_shapes(path: Path, evolution: Evolution, cfg: ExperimentConfig) -> None:
     """Every array has the shape and dtype cfg's evolution gives it (a last guard: the record is checked first)."""
-    want = jax.eval_shape(lambda: init_evolution(cfg))
+    want = jax.eval_shape(lambda: init_evolution(run_plan(cfg)))
     got = jax.eval_shape(lambda: evolution)
     for (where, a), b in zip(jax.tree_util.tree_leaves_with_path(want), jax.tree.leaves(got)):
         if (a.shape, a.dtype) != (b.shape, b.dtype):
@@ -128,7 +129,7 @@ def _check_shapes(path: Path, evolution: Evolution, cfg: ExperimentConfig) -> No
 
 
 def _load(path: Path, cfg: ExperimentConfig) -> tuple[Evolution, list[dict]]:
-    structure = jax.tree.structure(jax.eval_shape(lambda: init_evolution(cfg).state))
+    structure = jax.tree.structure(jax.eval_shape(lambda: init_evolution(run_plan(cfg)).state))
     with np.load(path) as f:
         state = jax.tree.unflatten(structure, [jnp.asarray(f[f"state_{i}"]) for i in range(structure.num_leaves)])
         networks = {

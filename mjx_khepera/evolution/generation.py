@@ -23,7 +23,7 @@ from mjx_khepera.config import EnvConfig, ExperimentConfig, static_part
 from mjx_khepera.control.network import NUM_OUTPUTS
 from mjx_khepera.episode.rollout import device_mesh, evaluate_with_keys
 from mjx_khepera.evolution.algorithms import ALGORITHMS, algorithm_of
-from mjx_khepera.evolution.settings import RunSettings, evolution_worlds, run_seeds, run_settings
+from mjx_khepera.evolution.settings import RunPlan, RunSettings, algorithm_params, evolution_worlds
 from mjx_khepera.sim.arena import mjx_model
 from mjx_khepera.tasks import task_of
 
@@ -115,10 +115,11 @@ def init_population(key: jax.Array, cfg: ExperimentConfig) -> pde.MaskedNetwork:
     return population._replace(hidden_mask=masks)
 
 
-def init_evolution(cfg: ExperimentConfig, params=None) -> Evolution:
+def init_evolution(plan: RunPlan, params=None) -> Evolution:
     """Every repeat's random initial population (paper step 2.0), not yet evaluated. params: the algorithm's
-    params of every repeat (`RunSettings.algorithm`), computed from cfg when not given."""
-    keys = jnp.stack([jax.random.key(s) for s in run_seeds(cfg)])
+    params of every repeat (`RunSettings.algorithm`), stacked from the plan's when not given."""
+    cfg = plan.cfg
+    keys = jnp.stack([jax.random.key(s) for s in plan.seeds])
     algorithm = algorithm_of(cfg).algorithm
 
     def one(key: jax.Array, params) -> Evolution:
@@ -127,7 +128,7 @@ def init_evolution(cfg: ExperimentConfig, params=None) -> Evolution:
         nan = jnp.full((cfg.optimiser.population, 2), jnp.nan, jnp.float32)  # strongly typed: one compile
         return Evolution(k_run, population, population, nan, jnp.int32(0), state)
 
-    return jax.vmap(one)(keys, run_settings(cfg).algorithm if params is None else params)
+    return jax.vmap(one)(keys, algorithm_params(plan) if params is None else params)
 
 
 def make_generation(cfg: ExperimentConfig):

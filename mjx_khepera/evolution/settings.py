@@ -1,6 +1,8 @@
-"""What each repeat of an experiment runs with, as arrays on a leading repeat axis: a sweep's variants differ only
-here, so they share one compiled generation. Also the evolution environment of a generation, whose random starts
-each repeat draws as its `optimiser.start_sampling` says.
+"""An experiment's runs, derived once from its config (`RunPlan`: the variants, each repeat's config, seed and
+algorithm params, the tests' seed) and passed down; and what each repeat runs with, as arrays on a leading repeat
+axis (`RunSettings`): a sweep's variants differ only there, so they share one compiled generation. Also the
+evolution environment of a generation, whose random starts each repeat draws as its `optimiser.start_sampling`
+says.
 """
 
 from __future__ import annotations
@@ -11,11 +13,41 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mjx_khepera.config import START_SAMPLINGS, ConfigError, EnvConfig, ExperimentConfig, variants
+from mjx_khepera.config import START_SAMPLINGS, TEST_SEED_OFFSET, ConfigError, EnvConfig, ExperimentConfig, variants
 from mjx_khepera.episode.model_params import ModelParams, model_params
 from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.sim import env
 from mjx_khepera.sim.arena import World, make_world
+
+
+class RunPlan(NamedTuple):
+    """An experiment's runs, derived once from its config. Repeat r of variant v runs `variants[v]` from seed
+    `variants[v].seed + r`; a sweep's variants follow one another along the repeat axis."""
+
+    cfg: ExperimentConfig
+    variants: tuple[ExperimentConfig, ...]  # the sweep's experiments (the config itself without a sweep)
+    runs: tuple[ExperimentConfig, ...]  # each repeat's variant, in repeat order
+    seeds: tuple[int, ...]  # each repeat's seed, so each repeat stands on its own
+    algorithm_params: tuple[NamedTuple, ...]  # each repeat's algorithm params (`optimiser.params` over the defaults)
+    tests_seed: int  # the tests' key: seed + TEST_SEED_OFFSET, apart from every repeat's seed
+
+    @property
+    def episodes(self) -> int:
+        """Episodes per evaluation in the batch: the largest of the variants'."""
+        return max(v.optimiser.episodes_per_evaluation for v in self.variants)
+
+    def variant_of(self, run: np.ndarray) -> np.ndarray:
+        """Each repeat index's variant index."""
+        return np.asarray(run) // self.cfg.optimiser.repeats
+
+
+def run_plan(cfg: ExperimentConfig) -> RunPlan:
+    """The experiment's runs (its variants validated, each repeat's algorithm params built)."""
+    versions = tuple(variants(cfg))
+    runs = tuple(v for v in versions for _ in range(cfg.optimiser.repeats))
+    seeds = tuple(v.seed + r for v in versions for r in range(cfg.optimiser.repeats))
+    params = tuple(algorithm_of(v).params(v.optimiser) for v in runs)
+    return RunPlan(cfg, versions, runs, seeds, params, cfg.seed + TEST_SEED_OFFSET)
 
 
 class RunSettings(NamedTuple):
@@ -34,40 +66,26 @@ class RunSettings(NamedTuple):
     run_starts: jax.Array
 
 
-def run_seeds(cfg: ExperimentConfig) -> list[int]:
-    """One seed per repeat: the experiment seed plus the repeat's index, so each repeat stands on its own; a sweep's
-    variants follow one another along the repeat axis."""
-    return [v.seed + r for v in variants(cfg) for r in range(cfg.optimiser.repeats)]
-
-
-def per_run(cfg: ExperimentConfig) -> list[ExperimentConfig]:
-    """The config each repeat runs (its variant's), in repeat order."""
-    return [v for v in variants(cfg) for _ in range(cfg.optimiser.repeats)]
-
-
 def _stack(trees: list):
     return jax.tree.map(lambda *values: jnp.asarray(np.stack(values)), *trees)
 
 
-def run_settings(cfg: ExperimentConfig) -> RunSettings:
+def run_settings(plan: RunPlan) -> RunSettings:
     """Every repeat's settings stacked on the repeat axis."""
-    runs = per_run(cfg)
-    episodes = num_episodes(cfg)
+    runs, episodes = plan.runs, plan.episodes
     try:
         model = _stack([model_params(v.env) for v in runs])
     except ValueError:
         raise ConfigError("config.sweep: lookup tables of every variant need the same number of rows") from None
     weight = np.array([np.arange(episodes) < v.optimiser.episodes_per_evaluation for v in runs], np.float32)
     sampling = np.array([START_SAMPLINGS.index(v.optimiser.start_sampling) for v in runs], np.int32)
-    starts = _run_starts(jnp.stack([jax.random.key(s) for s in run_seeds(cfg)]), model, cfg, episodes)
-    return RunSettings(
-        _stack([algorithm_of(v).params(v.optimiser) for v in runs]), model, jnp.asarray(weight), sampling, starts
-    )
+    starts = _run_starts(jnp.stack([jax.random.key(s) for s in plan.seeds]), model, plan.cfg, episodes)
+    return RunSettings(algorithm_params(plan), model, jnp.asarray(weight), sampling, starts)
 
 
-def num_episodes(cfg: ExperimentConfig) -> int:
-    """Episodes per evaluation in the batch: the largest of the variants'."""
-    return max(v.optimiser.episodes_per_evaluation for v in variants(cfg))
+def algorithm_params(plan: RunPlan):
+    """Every repeat's algorithm params on the repeat axis (`RunSettings.algorithm`)."""
+    return _stack(list(plan.algorithm_params))
 
 
 def _run_starts(keys: jax.Array, model: ModelParams, cfg: ExperimentConfig, episodes: int) -> jax.Array:

@@ -15,6 +15,7 @@ controller runs under its own run's settings (a sweep's variants differ).
 
 from __future__ import annotations
 
+import dataclasses
 from typing import NamedTuple
 
 import jax
@@ -22,11 +23,24 @@ import jax.numpy as jnp
 import numpy as np
 
 import pde
-from mjx_khepera.config import START_SAMPLINGS, ExperimentConfig, moving_source_config, shift_names
-from mjx_khepera.config.experiment_config import TEST_SEED_OFFSET
+from mjx_khepera.config import START_SAMPLINGS, EnvConfig, EvaluationConfig, moving_source_config, shift_names
 from mjx_khepera.episode.rollout import broadcast_batch, device_mesh, make_evaluator, precompile_evaluator
-from mjx_khepera.evolution.settings import RunSettings, run_seeds
-from mjx_khepera.reporting.results import PathPanel, PlottedPaths, Sections
+from mjx_khepera.episode.step import EpisodeStats
+from mjx_khepera.evolution.settings import RunPlan, RunSettings
+from mjx_khepera.reporting.results import (
+    Average,
+    Checks,
+    ControllerRow,
+    PathLabels,
+    PathPanel,
+    PlottedPaths,
+    Rate,
+    Reading,
+    Robustness,
+    RunRate,
+    TestResults,
+    Tests,
+)
 from mjx_khepera.sim.arena import World, deepest_penetration, make_world, path_clearance, stack_worlds
 
 PAD_TO = 8  # controllers are padded to a multiple of this, so few distinct shapes are ever compiled
@@ -50,6 +64,46 @@ class TrialWorld(NamedTuple):
     name: str  # e.g. "TL", "X+0.05"
     world: World
     trials: int  # episodes per controller
+
+
+class Program(NamedTuple):
+    """One of the tests' compiled programs: its worlds, run under `env` (whose episode length they share)."""
+
+    env: EnvConfig
+    worlds: tuple[TrialWorld, ...]
+
+
+class TestPlan(NamedTuple):
+    """What the tests run and how they are read, derived once from the run's plan."""
+
+    static: Program  # Tables 4-7, the evolution's episode length
+    moving: Program | None  # Table 8's 300 s episodes; None where the moving source is not tested
+    evaluation: EvaluationConfig
+    record_every: int  # control steps between recorded poses
+    devices: int
+    runs: int  # repeats, every variant's
+    variants: int  # a sweep's variants (0 without a sweep)
+    repeats: int  # repeats a variant
+
+
+class Trials(NamedTuple):
+    """One program's episodes: stats and recorded paths (K, N, ...), each of the N episode columns' world index."""
+
+    worlds: tuple[TrialWorld, ...]
+    stats: EpisodeStats
+    paths: np.ndarray
+    world_index: np.ndarray
+
+
+def test_plan(plan: RunPlan) -> TestPlan:
+    cfg = plan.cfg
+    moving = None
+    if "moving_source" in cfg.evaluation.robustness:
+        moving = Program(moving_source_config(cfg).env, _moving_environments(cfg))
+    static = Program(cfg.env, static_environments(cfg))
+    o = cfg.optimiser
+    return TestPlan(static, moving, cfg.evaluation, cfg.output.record_every, cfg.devices, len(plan.seeds),
+                    len(cfg.sweep), o.repeats)  # fmt: skip
 
 
 def reading_masks(objectives: np.ndarray) -> dict[str, np.ndarray]:
@@ -83,7 +137,7 @@ def select_controllers(which: str, population: pde.MaskedNetwork, objectives: np
     return pick(population, objectives, reading_masks(objectives)[which])
 
 
-def static_environments(cfg: ExperimentConfig) -> list[TrialWorld]:
+def static_environments(cfg) -> tuple[TrialWorld, ...]:
     """The evolution environment (Tables 4, 5: "the same environmental setting as that used during evolution"),
     then the robustness variants that share the evolution's episode length (Tables 6, 7)."""
     ev, env = cfg.evaluation, cfg.env
@@ -98,34 +152,32 @@ def static_environments(cfg: ExperimentConfig) -> list[TrialWorld]:
             TrialWorld("obstacles", name, make_world(env, obstacle_shift=shift), ev.robustness_trials)
             for name, shift in shift_names(ev.obstacle_shift_m).items()
         ]
-    return envs
+    return tuple(envs)
 
 
-def run_trials(key, model, controllers: Controllers, envs: list[TrialWorld], settings: RunSettings, cfg):
-    """Every controller in every environment, `env.trials` episodes each, under its own run's settings: one
+def run_trials(key, model, controllers: Controllers, program: Program, settings: RunSettings, tests: TestPlan):
+    """Every controller in every world of the program, `trials` episodes each, under its own run's settings: one
     jitted call. Where a run draws its random starts once ("run" start sampling), a controller's "tests" episodes
-    start from that run's starts in turn. Returns the stats and paths, (K, N, ...), and each of the N episode
-    columns' environment index."""
-    genomes, worlds, params, world_index = trial_batch(controllers, envs, settings)
-    evaluator = make_evaluator(cfg.env, cfg.output.record_every, device_mesh(cfg.devices))
+    start from that run's starts in turn."""
+    genomes, worlds, params, world_index = trial_batch(controllers, program.worlds, settings)
+    evaluator = make_evaluator(program.env, tests.record_every, device_mesh(tests.devices))
     stats, paths = evaluator(key, model, genomes, worlds, params)
     cut = lambda tree: jax.tree.map(lambda x: np.asarray(x)[: controllers.run.shape[0]], tree)  # noqa: E731
-    return cut(stats), cut(paths), world_index
+    return Trials(program.worlds, cut(stats), cut(paths), world_index)
 
 
-def tests_key(cfg: ExperimentConfig) -> jax.Array:
-    """The key of a run's tests (`assess`): seed + TEST_SEED_OFFSET, apart from every repeat's seed."""
-    return jax.random.key(cfg.seed + TEST_SEED_OFFSET)
+def tests_key(plan: RunPlan) -> jax.Array:
+    """The key of a run's tests (`assess`), from the plan's tests seed."""
+    return jax.random.key(plan.tests_seed)
 
 
-def static_trials(key, model, controllers: Controllers, settings: RunSettings, cfg):
-    """Tables 4-7: `run_trials` in every `static_environments` world with the first half of the tests' key (the
-    moving source takes the second). Returns the worlds, then run_trials' stats, paths and world index."""
-    envs = static_environments(cfg)
-    return envs, *run_trials(jax.random.split(key)[0], model, controllers, envs, settings, cfg)
+def static_trials(key, model, controllers: Controllers, settings: RunSettings, tests: TestPlan) -> Trials:
+    """Tables 4-7: `run_trials` in the static program with the first half of the tests' key (the moving source
+    takes the second)."""
+    return run_trials(jax.random.split(key)[0], model, controllers, tests.static, settings, tests)
 
 
-def trial_batch(controllers: Controllers, envs: list[TrialWorld], settings: RunSettings):
+def trial_batch(controllers: Controllers, envs: tuple[TrialWorld, ...], settings: RunSettings):
     """run_trials' batch: genomes and worlds (K', N) with K padded to a multiple of PAD_TO, each row's params,
     and each episode column's environment index."""
     world_index = np.repeat(np.arange(len(envs)), [e.trials for e in envs])
@@ -142,18 +194,16 @@ def trial_batch(controllers: Controllers, envs: list[TrialWorld], settings: RunS
     return g, w, jax.tree.map(lambda x: x[run], settings.model), world_index
 
 
-def precompile(model, population: pde.MaskedNetwork, settings: RunSettings, cfg: ExperimentConfig) -> None:
+def precompile(model, population: pde.MaskedNetwork, settings: RunSettings, tests: TestPlan) -> None:
     """Compile `assess`'s programs for a population of this shape (leaves (runs, pop, ...)), e.g. the initial one
     in a thread while the evolution runs: the tests then start at once."""
     shape = population.hidden_mask.shape[:2]
     everyone = pick(population, np.zeros(shape + (2,), np.float32), np.ones(shape, bool))
-    mesh, key = device_mesh(cfg.devices), jax.random.key(0)
-    programs = [(cfg, static_environments(cfg))]
-    if "moving_source" in cfg.evaluation.robustness:
-        programs.append((moving_source_config(cfg), _moving_environments(cfg)))
-    for program_cfg, envs in programs:
-        genomes, worlds, params, _ = trial_batch(everyone, envs, settings)
-        precompile_evaluator(program_cfg.env, cfg.output.record_every, mesh, key, model, genomes, worlds, params)
+    mesh, key = device_mesh(tests.devices), jax.random.key(0)
+    for program in (tests.static, tests.moving):
+        if program is not None:
+            genomes, worlds, params, _ = trial_batch(everyone, program.worlds, settings)
+            precompile_evaluator(program.env, tests.record_every, mesh, key, model, genomes, worlds, params)
 
 
 def _own_starts(worlds: World, run, tests: np.ndarray, trial: np.ndarray, settings: RunSettings) -> World:
@@ -165,15 +215,15 @@ def _own_starts(worlds: World, run, tests: np.ndarray, trial: np.ndarray, settin
     )
 
 
-def max_penetration(paths: np.ndarray, envs: list[TrialWorld], world_index: np.ndarray, cfg) -> float:
-    """m: the deepest the robot's body went into a wall or obstacle in recorded paths (K, N, T, 3) whose columns
-    ran in envs[world_index] (0 where it never touched). Sampled every output.record_every control steps."""
-    obstacles = np.asarray(stack_worlds([e.world for e in envs]).obstacle_xy)[world_index]  # (N, n, 2)
-    gaps = path_clearance(np.asarray(paths)[..., :2], obstacles, cfg.env.arena)
-    return deepest_penetration(gaps, cfg.env.robot.body_radius)
+def max_penetration(trials: Trials, env: EnvConfig) -> float:
+    """m: the deepest the robot's body went into a wall or obstacle in the trials' recorded paths (0 where it never
+    touched). Sampled every output.record_every control steps."""
+    obstacles = np.asarray(stack_worlds([e.world for e in trials.worlds]).obstacle_xy)[trials.world_index]  # (N, n, 2)
+    gaps = path_clearance(np.asarray(trials.paths)[..., :2], obstacles, env.arena)
+    return deepest_penetration(gaps, env.robot.body_radius)
 
 
-def summarise(stats, mask: np.ndarray, stay_s: float, segment: int = 0) -> dict:
+def rate_of(stats, mask: np.ndarray, stay_s: float, segment: int = 0) -> Rate:
     """Success rate (%), time taken (s, over successes) and the stricter "stayed" rate (at least stay_s s inside
     the success radius) of the episodes selected by mask (K, N)."""
     reached = np.isfinite(stats.first_reach_s[..., segment]) & ~stats.diverged & mask
@@ -181,135 +231,111 @@ def summarise(stats, mask: np.ndarray, stay_s: float, segment: int = 0) -> dict:
     times = stats.first_reach_s[..., segment][reached]
     n = int(mask.sum())
     rate = lambda hits: 100.0 * float(hits.sum()) / n if n else None  # noqa: E731  (no episode: no rate, never 0 %)
-    return {
-        "success_rate": rate(reached),
-        "time_taken_s": float(times.mean()) if times.size else None,
-        "episodes": n,
-        "successes": int(reached.sum()),
-        "diverged": int((stats.diverged & mask).sum()),
-        "stayed_rate": rate(stayed),
-    }
+    return Rate(
+        success_rate=rate(reached),
+        time_taken_s=float(times.mean()) if times.size else None,
+        episodes=n,
+        successes=int(reached.sum()),
+        diverged=int((stats.diverged & mask).sum()),
+        stayed_rate=rate(stayed),
+    )
 
 
 class Assessment(NamedTuple):
-    """The tests' results: summary.json's tables (`Sections`), the plotted paths with their worlds
+    """The tests' results: summary.json's tables (`TestResults`), the plotted paths with their worlds
     (`PlottedPaths`), and each tested controller's row (controllers.csv)."""
 
-    sections: Sections
+    results: TestResults
     paths: PlottedPaths
-    controllers: list[dict]
-
-    @property
-    def trajectories(self) -> dict:
-        """The plotted paths as plain data (`PlottedPaths.as_dict`)."""
-        return self.paths.as_dict()
+    controllers: list[ControllerRow]
 
 
 def assess(
-    key: jax.Array, model, population: pde.MaskedNetwork, objectives: np.ndarray, settings: RunSettings, cfg
+    key: jax.Array, model, population: pde.MaskedNetwork, objectives: np.ndarray, settings: RunSettings, plan: RunPlan
 ) -> Assessment:
     """All the paper's tests of every final member (population leaves (runs, pop, ...), objectives (runs, pop,
     2)), reported under each reading; `evaluation.test_controllers` / `robustness_controllers` name the reading
     of the headline `tests` and `robustness` sections and of the plotted paths."""
+    tests = test_plan(plan)
     masks = reading_masks(objectives)
     # Every member, diverged ones too (in no reading): the batch's shape is then known before evolution ends.
     everyone = pick(population, objectives, np.ones(masks["population"].shape, bool))
     member_of = {name: mask[everyone.run, everyone.member] for name, mask in masks.items()}
-    envs, stats, paths, world_index = static_trials(key, model, everyone, settings, cfg)
-    depths = [max_penetration(paths, envs, world_index, cfg)]
-    families = {family: [i for i, e in enumerate(envs) if e.family == family] for family in ("tests", *FAMILIES)}
+    static = static_trials(key, model, everyone, settings, tests)
+    depths = [max_penetration(static, tests.static.env)]
     moving = None
-    if "moving_source" in cfg.evaluation.robustness and everyone.run.size:
-        moving = _moving_source(jax.random.split(key)[1], model, everyone, settings, cfg)
-        depths.append(max_penetration(moving[1], moving[2], np.zeros(moving[1].shape[1], int), cfg))
-    runs = len(run_seeds(cfg))
-    readings = {
-        name: _reading(stats, world_index, envs, moving, everyone.run, mine, runs, cfg)
-        for name, mine in member_of.items()
-    }
-    ev = cfg.evaluation
+    if tests.moving is not None and everyone.run.size:
+        moving = run_trials(jax.random.split(key)[1], model, everyone, tests.moving, settings, tests)
+        depths.append(max_penetration(moving, tests.moving.env))
+    readings = {name: _reading(static, moving, everyone.run, mine, tests) for name, mine in member_of.items()}
+    ev = tests.evaluation
     default, robust = readings[ev.test_controllers], readings[ev.robustness_controllers]
-    tests = {k: default[k] for k in ("trials", "average", "episodes", "diverged")}
-    checks = {
-        "test_episodes": default["episodes"],
-        "diverged_test_episodes": default["diverged"],
-        "max_penetration_m": max(depths),
-        "penetration_sampled_every_steps": cfg.output.record_every,
-    }
-    by_variant = [
-        _robustness(stats, world_index, envs, moving, member_of[ev.robustness_controllers] & group, cfg)
-        for group in _variant_masks(everyone, cfg)
-    ]
-    sections = Sections(readings, tests, robust["robustness"], checks, by_variant if cfg.sweep else None)
+    checks = Checks(default.episodes, default.diverged, max(depths), tests.record_every)
+    by_variant = None
+    if tests.variants:
+        robust_members = member_of[ev.robustness_controllers]
+        by_variant = tuple(
+            _robustness(static, moving, robust_members & (everyone.run // tests.repeats == v), ev)
+            for v in range(tests.variants)
+        )
+    headline = Tests(default.trials, default.average, default.episodes, default.diverged)
+    results = TestResults(readings, headline, robust.robustness, checks, by_variant)
     shown = fittest_first(everyone, np.flatnonzero(member_of[ev.test_controllers]))
     robust_shown = fittest_first(everyone, np.flatnonzero(member_of[ev.robustness_controllers]))
-    plotted = _plotted(paths, world_index, envs, families, moving, everyone, shown, robust_shown, cfg)
-    rows = _controller_rows(stats, world_index, envs, moving, everyone, member_of)
-    return Assessment(sections, plotted, rows)
+    plotted = _plotted(static, moving, everyone, shown, robust_shown, ev.num_trajectories)
+    return Assessment(results, plotted, _controller_rows(static, moving, everyone, member_of))
 
 
-def _reading(stats, world_index, envs, moving, run, mine: np.ndarray, runs: int, cfg) -> dict:
+def _reading(static: Trials, moving: Trials | None, run, mine: np.ndarray, tests: TestPlan) -> Reading:
     """One reading's tables: Table 4/5's rows per run and their average, and Tables 6-8 pooled and per run."""
-    stay = cfg.evaluation.stay_s
-    tests = np.array([envs[i].family == "tests" for i in world_index])
+    ev = tests.evaluation
+    in_tests = np.array([static.worlds[i].family == "tests" for i in static.world_index])
     rows = []
-    for r in range(runs):
+    for r in range(tests.runs):
         ours = mine & (run == r)
-        rows.append({"run": r + 1, "controllers": int(ours.sum()), **summarise(stats, ours[:, None] & tests, stay)})
-    every = summarise(stats, mine[:, None] & tests, stay)
-    return {
-        "controllers": int(mine.sum()),
-        "controllers_per_run": [row["controllers"] for row in rows],
-        "trials": rows,
-        "average": _average(rows),
-        "episodes": every["episodes"],
-        "diverged": every["diverged"],
-        "robustness": _robustness(stats, world_index, envs, moving, mine, cfg),
-        "robustness_by_run": [
-            _robustness(stats, world_index, envs, moving, mine & (run == r), cfg) for r in range(runs)
-        ],
-    }
+        rows.append(RunRate(r + 1, int(ours.sum()), rate_of(static.stats, ours[:, None] & in_tests, ev.stay_s)))
+    every = rate_of(static.stats, mine[:, None] & in_tests, ev.stay_s)
+    return Reading(
+        controllers=int(mine.sum()),
+        controllers_per_run=tuple(row.controllers for row in rows),
+        trials=tuple(rows),
+        average=_average(rows),
+        episodes=every.episodes,
+        diverged=every.diverged,
+        robustness=_robustness(static, moving, mine, ev),
+        robustness_by_run=tuple(_robustness(static, moving, mine & (run == r), ev) for r in range(tests.runs)),
+    )
 
 
-def _robustness(stats, world_index, envs, moving, mine: np.ndarray, cfg) -> dict:
-    """Tables 6-8 over the controllers of mine (K,): {family: {environment: summarise}}."""
-    stay, table = cfg.evaluation.stay_s, {}
-    for i, e in enumerate(envs):
+def _robustness(static: Trials, moving: Trials | None, mine: np.ndarray, ev: EvaluationConfig) -> Robustness:
+    """Tables 6-8 over the controllers of mine (K,): {family: {environment: its Rate}}."""
+    table = {}
+    for i, e in enumerate(static.worlds):
         if e.family != "tests":
-            table.setdefault(e.family, {})[e.name] = summarise(stats, mine[:, None] & (world_index == i), stay)
+            columns = mine[:, None] & (static.world_index == i)
+            table.setdefault(e.family, {})[e.name] = rate_of(static.stats, columns, ev.stay_s)
     if moving is not None:
-        table["moving_source"] = _moving_table(moving[0], mine, cfg)
+        table["moving_source"] = _moving_table(moving.stats, mine, ev)
     return table
 
 
-def _variant_masks(controllers: Controllers, cfg: ExperimentConfig) -> list[np.ndarray]:
-    """(K,) masks of each sweep variant's own controllers."""
-    variant = controllers.run // cfg.optimiser.repeats
-    return [variant == v for v in range(len(cfg.sweep))]
-
-
-def _moving_environments(cfg: ExperimentConfig) -> list[TrialWorld]:
+def _moving_environments(cfg) -> tuple[TrialWorld, ...]:
     """Table 8's one world: the source on its schedule, robustness_trials episodes each."""
     world = make_world(moving_source_config(cfg).env, obstacles=False)
-    return [TrialWorld("moving_source", "moving", world, cfg.evaluation.robustness_trials)]
+    return (TrialWorld("moving_source", "moving", world, cfg.evaluation.robustness_trials),)
 
 
-def _moving_source(key, model, controllers: Controllers, settings, cfg: ExperimentConfig):
-    """Table 8's 300 s episodes: stats (K, trials) with one first reach per period, the paths, the environment."""
-    envs = _moving_environments(cfg)
-    stats, paths, _ = run_trials(key, model, controllers, envs, settings, moving_source_config(cfg))
-    return stats, paths, envs
-
-
-def _moving_table(stats, mine: np.ndarray, cfg: ExperimentConfig) -> dict:
-    ev, table = cfg.evaluation, {}
+def _moving_table(stats, mine: np.ndarray, ev: EvaluationConfig) -> dict[str, Rate]:
+    """Each spot of the source's schedule: the first reach within its period. The time inside is counted over the
+    whole episode, not per period: no stayed rate."""
     mask = np.broadcast_to(mine[:, None], stats.diverged.shape)
-    for s, name in enumerate(ev.moving_source):
-        start, end = s * ev.moving_source_period_s, (s + 1) * ev.moving_source_period_s
-        row = summarise(stats, mask, ev.stay_s, segment=s)
-        row.pop("stayed_rate")  # time inside is counted over the whole 300 s, not per period
-        table[name] = {**row, "period_s": [start, end]}
-    return table
+    period = ev.moving_source_period_s
+    return {
+        name: dataclasses.replace(
+            rate_of(stats, mask, ev.stay_s, segment=s), stayed_rate=None, period_s=(s * period, (s + 1) * period)
+        )  # fmt: skip
+        for s, name in enumerate(ev.moving_source)
+    }
 
 
 def fittest_first(controllers: Controllers, which: np.ndarray) -> np.ndarray:
@@ -318,25 +344,26 @@ def fittest_first(controllers: Controllers, which: np.ndarray) -> np.ndarray:
     return which[np.lexsort((controllers.hidden[which], -fitness))]
 
 
-def _plotted(paths, world_index, envs, families, moving, everyone, shown, robust_shown, cfg) -> PlottedPaths:
-    """The plotted paths: the `num_trajectories` fittest controllers of the headline reading in the evolution
-    environment and the moving source; its fittest in each other robustness environment."""
-    count = cfg.evaluation.num_trajectories
+def _plotted(static: Trials, moving: Trials | None, everyone, shown, robust_shown, count: int) -> PlottedPaths:
+    """The plotted paths: the `count` (evaluation.num_trajectories) fittest controllers of the headline reading in
+    the evolution environment and the moving source; its fittest in each other robustness environment."""
+    worlds, world_index = static.worlds, static.world_index
     first = lambda i: int(np.argmax(world_index == i))  # noqa: E731  (an environment's first episode column)
-    panel = lambda i, which: PathPanel(envs[i].name, envs[i].world, paths[which, first(i)])  # noqa: E731
-    labels = {
-        "tests": _labels(everyone, shown[:count]),
-        "robustness": _labels(everyone, robust_shown[:1]),
-        "moving_source": _labels(everyone, robust_shown[:count]),
-    }
+    panel = lambda i, which: PathPanel(worlds[i].name, worlds[i].world, static.paths[which, first(i)])  # noqa: E731
+    labels = PathLabels(
+        tests=_labels(everyone, shown[:count]),
+        robustness=_labels(everyone, robust_shown[:1]),
+        moving_source=_labels(everyone, robust_shown[:count]),
+    )
+    of_family = lambda family: [i for i, e in enumerate(worlds) if e.family == family]  # noqa: E731
     robust = {family: () for family in ("start_positions", "obstacles")}
     moving_panel = None
     if robust_shown.size:
-        robust = {family: tuple(panel(i, robust_shown[:1]) for i in families[family]) for family in robust}
+        robust = {family: tuple(panel(i, robust_shown[:1]) for i in of_family(family)) for family in robust}
         if moving is not None:
-            world = moving[2][0]
-            moving_panel = PathPanel(world.name, world.world, moving[1][robust_shown[:count], 0])
-    tests = panel(families["tests"][0], shown[:count])
+            world = moving.worlds[0]
+            moving_panel = PathPanel(world.name, world.world, moving.paths[robust_shown[:count], 0])
+    tests = panel(of_family("tests")[0], shown[:count])
     return PlottedPaths(tests, robust["start_positions"], robust["obstacles"], moving_panel, labels)
 
 
@@ -345,37 +372,29 @@ def _labels(controllers: Controllers, which: np.ndarray) -> list[str]:
     return [f"run {controllers.run[i] + 1}, {controllers.hidden[i]} hidden" for i in which]
 
 
-def _controller_rows(stats, world_index, envs, moving, everyone: Controllers, member_of: dict) -> list[dict]:
+def _controller_rows(static: Trials, moving: Trials | None, everyone: Controllers, member_of: dict) -> list:
     """One row per final member (controllers.csv): who it is, which readings hold it, and its episodes and
     successes in each family (runs counted from 1, as in report.md); the moving source's, as Table 8 counts
     them, one episode per spot of each 300 s run."""
-    reached = np.isfinite(stats.first_reach_s[..., 0]) & ~stats.diverged
-    families = [e.family for e in envs]
+    reached = np.isfinite(static.stats.first_reach_s[..., 0]) & ~static.stats.diverged
+    families = [e.family for e in static.worlds]
+    columns = {family: np.array([families[j] == family for j in static.world_index]) for family in families}
     rows = []
     for i in range(everyone.run.size):
-        row = {
-            "run": int(everyone.run[i]) + 1,
-            "member": int(everyone.member[i]),
-            "hidden": int(everyone.hidden[i]),
-            "fitness": float(everyone.fitness[i]) if np.isfinite(everyone.fitness[i]) else None,  # None: diverged
-            **{f"in_{name}": int(mask[i]) for name, mask in member_of.items()},
-        }
-        for family in dict.fromkeys(families):
-            columns = np.array([families[j] == family for j in world_index])
-            row[f"{family}_episodes"] = int(columns.sum())
-            row[f"{family}_successes"] = int(reached[i, columns].sum())
+        episodes = {family: int(c.sum()) for family, c in columns.items()}
+        successes = {family: int(reached[i, c].sum()) for family, c in columns.items()}
         if moving is not None:
-            found = np.isfinite(moving[0].first_reach_s[i]) & ~moving[0].diverged[i][:, None]  # (trials, spots)
-            row["moving_source_episodes"], row["moving_source_successes"] = int(found.size), int(found.sum())
-        rows.append(row)
+            found = np.isfinite(moving.stats.first_reach_s[i]) & ~moving.stats.diverged[i][:, None]  # (trials, spots)
+            episodes["moving_source"], successes["moving_source"] = int(found.size), int(found.sum())
+        fitness = float(everyone.fitness[i]) if np.isfinite(everyone.fitness[i]) else None  # None: diverged
+        readings = {name: bool(mask[i]) for name, mask in member_of.items()}
+        rows.append(ControllerRow(int(everyone.run[i]) + 1, int(everyone.member[i]), int(everyone.hidden[i]),
+                                  fitness, readings, episodes, successes))  # fmt: skip
     return rows
 
 
-def _average(rows: list[dict]) -> dict:
+def _average(rows: list[RunRate]) -> Average:
     """Mean over runs of success rate and time taken (runs without any success have no time)."""
-    times = [r["time_taken_s"] for r in rows if r["time_taken_s"] is not None and r["episodes"]]
-    rates = [r["success_rate"] for r in rows if r["episodes"]]
-    return {
-        "success_rate": float(np.mean(rates)) if rates else None,
-        "time_taken_s": float(np.mean(times)) if times else None,
-    }
+    times = [r.rate.time_taken_s for r in rows if r.rate.time_taken_s is not None and r.rate.episodes]
+    rates = [r.rate.success_rate for r in rows if r.rate.episodes]
+    return Average(float(np.mean(rates)) if rates else None, float(np.mean(times)) if times else None)

@@ -8,7 +8,7 @@ import os
 import jax
 
 from mjx_khepera.config import ConfigError, ExperimentConfig
-from mjx_khepera.evolution.settings import num_episodes, run_seeds
+from mjx_khepera.evolution.settings import RunPlan
 
 # Measured: the compiled generation's temporaries on the CPU, 7.3-7.9 kB per episode at 60-240 episodes
 # (memory_analysis of evolution.generation); doubled for margin and the tests' batches.
@@ -16,15 +16,15 @@ BYTES_PER_EPISODE = 16_000
 MEMORY_SHARE = 0.8  # of the device's memory a run may plan to use
 
 
-def check_budget(cfg: ExperimentConfig) -> None:
+def check_budget(plan: RunPlan) -> None:
     """ConfigError if the devices asked for are not there, or a generation would not fit their memory."""
-    available = jax.device_count()
+    cfg, available = plan.cfg, jax.device_count()
     if cfg.devices > available:
         raise ConfigError(f"--devices / config.devices: {cfg.devices} asked for, {available} available")
-    members = len(run_seeds(cfg)) * cfg.optimiser.population
+    members = len(plan.seeds) * cfg.optimiser.population
     have = device_memory() * (cfg.devices or available)
     batches = (
-        ("a generation's", members * num_episodes(cfg), "optimiser.episodes_per_evaluation"),
+        ("a generation's", members * plan.episodes, "optimiser.episodes_per_evaluation"),
         ("the tests'", members * episodes_tested(cfg), "evaluation.test_trials, evaluation.robustness_trials"),
     )
     for what, episodes, knobs in batches:

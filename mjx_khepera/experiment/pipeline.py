@@ -8,7 +8,7 @@ result of an uninterrupted one (each generation is the same compiled function of
 
 from __future__ import annotations
 
-import json
+import dataclasses
 import threading
 import time
 from pathlib import Path
@@ -21,31 +21,31 @@ from mjx_khepera.config import HELD_OUT_FROM, ExperimentConfig, to_dict
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.evolution.generation import generation_of, init_evolution, make_generations
-from mjx_khepera.evolution.settings import RunSettings, run_seeds, run_settings
-from mjx_khepera.experiment import assess, budget, compiles, outdir, records
+from mjx_khepera.evolution.settings import RunPlan, RunSettings, run_plan, run_settings
+from mjx_khepera.experiment import assess, budget, compiles, records, run_folder
 from mjx_khepera.experiment.interrupt import Interrupted, deferred_interrupts, signalled, stoppable
 from mjx_khepera.experiment.outdir import CHECKPOINT
 from mjx_khepera.experiment.progress import Progress
 from mjx_khepera.files import clean, write_json
 from mjx_khepera.provenance import provenance
-from mjx_khepera.reporting import report
+from mjx_khepera.reporting import report, result_files
 from mjx_khepera.reporting.comparison import sweep_section
+from mjx_khepera.reporting.results import Protocol, Provenance, Summary, Timing
 from mjx_khepera.reporting.validity import validity
 from mjx_khepera.sim.arena import mjx_model
 
 
-def evolve_all(
-    cfg: ExperimentConfig, settings: RunSettings, out: Path, resume: bool, stop_after: int | None, bar: Progress
-):
+def evolve_all(plan: RunPlan, settings: RunSettings, out: Path, resume: bool, stop_after: int | None, bar: Progress):
     """The generation loop with checkpoints. Returns the final Evolution, its log rows and timings. Each device call
     runs up to `optimiser.generations_per_call` generations (fewer to end at `total` or `stop_after`); checkpoints
     and the log are written after the call in which a multiple of `output.checkpoint_every` is reached."""
-    t0 = time.perf_counter()
+    cfg, t0 = plan.cfg, time.perf_counter()
     bar.phase("building the populations" + (" (resuming)" if resume else ""))
     if resume:
-        evolution, log_rows = checkpoint.load_checkpoint(out / CHECKPOINT, cfg)
+        evolution, log = checkpoint.load_checkpoint(out / CHECKPOINT, cfg)
+        log_rows = result_files.log_from_json(log)
     else:
-        evolution, log_rows = init_evolution(cfg, settings.algorithm), []
+        evolution, log_rows = init_evolution(plan, settings.algorithm), []
     generations = make_generations(cfg)
     done, total, every = generation_of(evolution), cfg.optimiser.generations, cfg.output.checkpoint_every
     t1, calls = time.perf_counter(), []  # (seconds, generations) of each call
@@ -67,8 +67,8 @@ def evolve_all(
                 bar.generation(done, rows, last_of_call=i == count - 1)
             stop = interrupt.requested or (stop_after is not None and stop_after <= done < total)
             if done // every > before // every or done == total or stop:
-                checkpoint.save_checkpoint(out / CHECKPOINT, evolution, log_rows, cfg)
-                records.write_csv(out / "generations.csv", log_rows)
+                checkpoint.save_checkpoint(out / CHECKPOINT, evolution, result_files.log_json(log_rows), cfg)
+                result_files.write_generations(out / "generations.csv", log_rows)
             if stop:
                 bar.close()
                 raise Interrupted(done, total, signum=interrupt.signum)
@@ -91,78 +91,81 @@ def run_experiment(
     stop_after: int | None = None,
     progress: bool = True,
     overwrite: bool = False,
-) -> dict:
-    """Evolve, test and write everything under `out`; returns summary.json's content. A folder holding results
-    is written to only with `resume` (continue its checkpoint) or `overwrite` (the old results are set aside and
-    deleted once this run has finished, put back if it fails): outdir.claim. Ctrl-C or SIGTERM (or `stop_after`
-    generations, >= 1) stops after a checkpoint with `interrupt.Interrupted`; outside the evolution they stop at
-    once (`interrupt`). Resuming a run that had finished rewrites nothing and returns its summary."""
+) -> Summary:
+    """Evolve, test and write everything under `out`; returns its `Summary` (summary.json's content). A folder
+    holding results is written to only with `resume` (continue its checkpoint) or `overwrite` (the old results are
+    set aside and deleted once this run has finished, put back if it fails): run_folder.claim. Ctrl-C or SIGTERM (or
+    `stop_after` generations, >= 1) stops after a checkpoint with `interrupt.Interrupted`; outside the evolution
+    they stop at once (`interrupt`). Resuming a run that had finished rewrites nothing and returns its summary."""
     whole = isinstance(stop_after, (int, np.integer)) and not isinstance(stop_after, bool)
     if stop_after is not None and not (whole and stop_after >= 1):
         raise ValueError(f"run_experiment: stop_after must be a whole number of generations >= 1, got {stop_after!r}")
     out = Path(out)
-    budget.check_budget(cfg)
-    with stoppable(), outdir.claim(out, cfg, resume, overwrite) as held:
+    budget.check_budget(run_plan(cfg))
+    with stoppable(), run_folder.claim(out, cfg, resume, overwrite) as held:
         if held.finished:  # resumed after it had finished: its results as they are, nothing rewritten
-            return json.loads((out / "summary.json").read_text(encoding="utf-8"))
+            return result_files.read_summary(out / "summary.json")
         return _experiment(cfg, out, held.resume, stop_after, Progress(cfg.optimiser.generations, progress))
 
 
-def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int | None, bar: Progress) -> dict:
+def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int | None, bar: Progress) -> Summary:
     start, made = time.perf_counter(), provenance()  # the code as it stands when the run starts
     write_json(out / "config.json", to_dict(cfg))
     compiles.listen()
     compiled_before = compiles.snapshot()
-    model, settings = mjx_model(cfg.env), run_settings(cfg)  # computed once, passed to each phase
-    warming = precompile_tests(cfg, model, settings)
+    plan = run_plan(cfg)
+    model, settings = mjx_model(cfg.env), run_settings(plan)  # derived once, passed to each phase
+    warming = precompile_tests(plan, model, settings)
     bar.warming = warming.is_alive  # the estimate knows the generations share the machine with this compile
-    evolution, log_rows, timing = evolve_all(cfg, settings, out, resume, stop_after, bar)
+    evolution, log_rows, timing = evolve_all(plan, settings, out, resume, stop_after, bar)
     population, objectives = algorithm_of(cfg).population_of(evolution.state, evolution.evaluated, evolution.objectives)
     final = (population, np.asarray(objectives))  # the run's population: NSGA-II's survivors, not its offspring
     controllers = assess.pareto_controllers(*final)
     t_tests = time.perf_counter()
     bar.phase("testing every final controller (the paper's Tables 4-8, under each reading)")
     warming.join()
-    tested = assess.assess(assess.tests_key(cfg), model, *final, settings, cfg)
+    tested = assess.assess(assess.tests_key(plan), model, *final, settings, plan)
     timing["tests_s"] = time.perf_counter() - t_tests
     records.save_genomes(out / "genomes.npz", *final, controllers)
-    records.write_csv(out / "controllers.csv", tested.controllers)
-    summary = {
-        "behaviour": cfg.behaviour,
-        "config": to_dict(cfg),
-        "protocol": protocol(run_seeds(cfg)),
-        "evolution": records.evolution_section(run_seeds(cfg), controllers, log_rows),
-        **tested.sections.to_json(),
-        "diverged": {"evolution_member_evaluations": sum(r["diverged"] for r in log_rows)},
-        "timing": {
+    result_files.write_controllers(out / "controllers.csv", tested.controllers)
+    summary = Summary(
+        behaviour=cfg.behaviour,
+        config=clean(to_dict(cfg)),  # as summary.json holds it
+        protocol=protocol(plan.seeds),
+        evolution=records.evolution_section(plan.seeds, controllers, log_rows),
+        results=tested.results,
+        diverged_in_evolution=sum(r.diverged for r in log_rows),
+        timing=Timing(
             **timing,
-            "total_s": time.perf_counter() - start,
-            "device": device_name(),
-            **compiles.since(compiled_before),
-        },  # fmt: skip
-        "provenance": made,
-    }
+            total_s=time.perf_counter() - start,
+            device=device_name(),
+            compiles=compiles.since(compiled_before),
+        ),  # fmt: skip
+        provenance=Provenance(**made),
+        validity=None,
+    )
     bar.phase("writing report.md, the plots and summary.json")
-    summary["validity"] = validity(summary, cfg)
+    summary = dataclasses.replace(summary, validity=validity(summary, cfg))
     if cfg.sweep:
-        summary["sweep"] = sweep_section(clean(summary), cfg)
+        summary = dataclasses.replace(summary, sweep=sweep_section(summary, cfg))
     report.write_report(out, summary, tested.paths, cfg)
     if signalled():  # a signal whose exception something on the way swallowed: the run stops all the same
         raise Interrupted(cfg.optimiser.generations, cfg.optimiser.generations, signum=signalled())
-    write_json(out / "summary.json", summary)  # last: a folder holding it holds a finished run
-    return clean(summary)
+    result_files.write_summary(out / "summary.json", summary)  # last: a folder holding it holds a finished run
+    return summary
 
 
-def precompile_tests(cfg: ExperimentConfig, model, settings: RunSettings) -> threading.Thread:
+def precompile_tests(plan: RunPlan, model, settings: RunSettings) -> threading.Thread:
     """Compile the tests' programs in a thread while the evolution runs (their batch's shape is known from the
     start: every final member is tested), so the tests start at once. A failure there is left to the tests
     themselves, which compile again and report it."""
-    shapes = jax.eval_shape(lambda: init_evolution(cfg, settings.algorithm).population)
+    shapes = jax.eval_shape(lambda: init_evolution(plan, settings.algorithm).population)
     population = jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
+    tests = assess.test_plan(plan)
 
     def compile_quietly() -> None:
         try:
-            assess.precompile(model, population, settings, cfg)
+            assess.precompile(model, population, settings, tests)
         except Exception:  # noqa: BLE001  (the tests' own call raises it where it matters)
             pass
 
@@ -173,15 +176,11 @@ def precompile_tests(cfg: ExperimentConfig, model, settings: RunSettings) -> thr
     return thread
 
 
-def protocol(seeds: list[int]) -> dict:
+def protocol(seeds: tuple[int, ...]) -> Protocol:
     """Which seeds made these results: "held-out" where every run's seed is one that chose nothing (seed >=
     HELD_OUT_FROM), else "selection" (the seeds model choices are made on)."""
     held_out = min(seeds) >= HELD_OUT_FROM
-    return {
-        "seeds": "held-out" if held_out else "selection",
-        "selection_seeds": [0, HELD_OUT_FROM - 1],
-        "run_seeds": seeds,
-    }
+    return Protocol("held-out" if held_out else "selection", (0, HELD_OUT_FROM - 1), tuple(seeds))
 
 
 def device_name() -> str:

@@ -49,9 +49,9 @@ class Progress:
             self.bar.update(1)
         if last_of_call:
             self.ticks.append((time.perf_counter(), done))
-        best = max((r["best_fitness"] for r in rows if r["best_fitness"] is not None), default=float("nan"))
-        front = np.mean([r["front_size"] for r in rows])
-        self.bar.set_postfix(best=f"{best:.4f}", front=f"{front:.1f}", diverged=sum(r["diverged"] for r in rows))
+        best = max((r.best_fitness for r in rows if r.best_fitness is not None), default=float("nan"))
+        front = np.mean([r.front_size for r in rows])
+        self.bar.set_postfix(best=f"{best:.4f}", front=f"{front:.1f}", diverged=sum(r.diverged for r in rows))
         self._estimate(done)
 
     def _estimate(self, done: int) -> None:

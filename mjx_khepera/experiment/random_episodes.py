@@ -10,8 +10,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mjx_khepera.config import shift_names
-from mjx_khepera.config.experiment_config import penetration_bound_m
+from mjx_khepera.config import penetration_bound_m, shift_names
 from mjx_khepera.control.network import NUM_OUTPUTS
 from mjx_khepera.episode.rollout import make_evaluator
 from mjx_khepera.experiment import load_experiment

@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike
 
 import pde
 from mjx_khepera.config import EnvConfig, ExperimentConfig
-from mjx_khepera.evolution.settings import run_settings
+from mjx_khepera.evolution.settings import run_plan, run_settings
 from mjx_khepera.experiment import assess
 from mjx_khepera.files import atomic
 from mjx_khepera.reporting import plots
@@ -58,16 +58,16 @@ def replay(
     key: jax.Array | None = None,
 ) -> assess.Assessment:
     """The paper's tests again over every final member (`load_final`), under every reading; `assess.assess`'s
-    sections and controller rows, with the first test episode of every controller of the headline reading kept
+    results and controller rows, with the first test episode of every controller of the headline reading kept
     ("tests": (K, T, 3), fittest first: `fittest_first(load_controllers(path, reading))`'s order) and the
     fittest's path in each robustness environment. key: default the pipeline's, so the episodes are those of
     summary.json."""
-    key = assess.tests_key(cfg) if key is None else key
     every = dataclasses.replace(
         cfg.evaluation, num_trajectories=population.hidden_mask.shape[0] * population.hidden_mask.shape[1]
     )
-    cfg = dataclasses.replace(cfg, evaluation=every)
-    return assess.assess(key, mjx_model(cfg.env), population, objectives, run_settings(cfg), cfg)
+    plan = run_plan(dataclasses.replace(cfg, evaluation=every))
+    key = assess.tests_key(plan) if key is None else key
+    return assess.assess(key, mjx_model(cfg.env), population, objectives, run_settings(plan), plan)
 
 
 def animate(

@@ -16,11 +16,16 @@ are reported, never adopted.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from mjx_khepera.files import write_json, write_text
+from mjx_khepera.reporting.result_files import read_summary
+from mjx_khepera.reporting.results import Spread, Summary
 from mjx_khepera.reporting.tables import (
     bootstrap_interval,
     front_hidden_units,
@@ -49,44 +54,64 @@ def config_difference(config: dict, reference: dict) -> dict:
     return {k: v for k, v in a.items() if not k.startswith(ignore) and b.get(k) != v}
 
 
-def row(summary: dict, runs: list[int], choice: dict, source: str) -> dict:
+@dataclasses.dataclass(frozen=True)
+class Row:
+    """One variant's line of the ablation (ablation JSON holds these fields in this order)."""
+
+    choice: Mapping[str, Any]  # the settings it changes from the base
+    source: str  # its folder
+    tested: str  # the headline reading
+    repeats: int
+    success_rate: Spread
+    success_interval_95: tuple[float, float] | None
+    episodes: int
+    time_taken_s: Spread
+    stayed_rate: float | None
+    readings_success: Mapping[str, float | None]
+    robustness_success: Mapping[str, float | None]
+    global_front_hidden: list[int]
+    evolution_s: float
+    device: str
+
+
+def row(summary: Summary, runs: list[int], choice: dict, source: str) -> Row:
     """One variant's statistics over its repeats `runs` (indices into summary.json's run lists)."""
-    readings, reading = summary["readings"], summary["config"]["evaluation"]["test_controllers"]
-    tests = [readings[reading]["trials"][r] for r in runs]
-    rates = [t["success_rate"] for t in tests]
-    by_run = [readings[reading]["robustness_by_run"][r] for r in runs]
-    return {
-        "choice": choice,
-        "source": source,
-        "tested": reading,
-        "repeats": len(runs),
-        "success_rate": spread(rates),
-        "success_interval_95": bootstrap_interval(rates),
-        "episodes": sum(t["episodes"] for t in tests),
-        "time_taken_s": spread([t["time_taken_s"] for t in tests]),
-        "stayed_rate": spread([t["stayed_rate"] for t in tests])["mean"],
-        "readings_success": {
-            name: spread([r["trials"][i]["success_rate"] for i in runs])["mean"] for name, r in readings.items()
+    readings, reading = summary.readings, summary.reading
+    tests = [readings[reading].trials[r] for r in runs]
+    rates = [t.rate.success_rate for t in tests]
+    by_run = [readings[reading].robustness_by_run[r] for r in runs]
+    return Row(
+        choice=choice,
+        source=source,
+        tested=reading,
+        repeats=len(runs),
+        success_rate=spread(rates),
+        success_interval_95=bootstrap_interval(rates),
+        episodes=sum(t.rate.episodes for t in tests),
+        time_taken_s=spread([t.rate.time_taken_s for t in tests]),
+        stayed_rate=spread([t.rate.stayed_rate for t in tests]).mean,
+        readings_success={
+            name: spread([r.trials[i].rate.success_rate for i in runs]).mean for name, r in readings.items()
         },
-        "robustness_success": {
-            f: spread([v["success_rate"] for run in by_run for v in run.get(f, {}).values()])["mean"]
+        robustness_success={
+            f: spread([v.success_rate for run in by_run for v in run.get(f, {}).values()]).mean
             for f in FAMILIES
             if any(f in run for run in by_run)
         },
-        "global_front_hidden": front_hidden_units([summary["evolution"]["runs"][r]["front"] for r in runs]),
-        "evolution_s": summary["timing"]["evolution_s"],
-        "device": summary["timing"]["device"],
-    }
+        global_front_hidden=front_hidden_units([summary.evolution.runs[r].front for r in runs]),
+        evolution_s=summary.timing.evolution_s,
+        device=summary.timing.device,
+    )
 
 
-def rows_of(folder: Path, references: dict) -> list[dict]:
+def rows_of(folder: Path, references: dict) -> list[Row]:
     """The rows of one experiment folder; `references` maps a behaviour to its first sweep's base config."""
-    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
-    config, repeats = summary["config"], summary["config"]["optimiser"]["repeats"]
-    if summary.get("sweep"):
-        references.setdefault(summary["behaviour"], config)
-        return [row(summary, v["runs"], v["overrides"], str(folder)) for v in summary["sweep"]]
-    choice = config_difference(config, references.get(summary["behaviour"], config))
+    summary = read_summary(folder / "summary.json")
+    config, repeats = summary.config, summary.config["optimiser"]["repeats"]
+    if summary.sweep:
+        references.setdefault(summary.behaviour, config)
+        return [row(summary, list(v.runs), dict(v.overrides), str(folder)) for v in summary.sweep]
+    choice = config_difference(config, references.get(summary.behaviour, config))
     return [row(summary, list(range(repeats)), choice, str(folder))]
 
 
@@ -100,7 +125,7 @@ def _pct(value) -> str:
     return "—" if value is None else f"{value:.1f}"
 
 
-def markdown(behaviour: str, rows: list[dict]) -> str:
+def markdown(behaviour: str, rows: list[Row]) -> str:
     header = [
         "choice (one change from the base)",
         "test success % (mean over repeats)",
@@ -114,23 +139,23 @@ def markdown(behaviour: str, rows: list[dict]) -> str:
     ]
     table = []
     for r in rows:
-        ci = r["success_interval_95"]
-        rob = " / ".join(_pct(r["robustness_success"].get(f)) for f in FAMILIES)
-        readings = " / ".join(_pct(r["readings_success"].get(n)) for n in ("front", "paper", "population"))
+        ci = r.success_interval_95
+        rob = " / ".join(_pct(r.robustness_success.get(f)) for f in FAMILIES)
+        readings = " / ".join(_pct(r.readings_success.get(n)) for n in ("front", "paper", "population"))
         table.append(
             [
-                _label(r["choice"]),
-                _pct(r["success_rate"]["mean"]),
+                _label(r.choice),
+                _pct(r.success_rate.mean),
                 "—" if ci is None else f"[{ci[0]:.1f}, {ci[1]:.1f}]",
-                _pct(r["time_taken_s"]["mean"]),
+                _pct(r.time_taken_s.mean),
                 readings,
-                _pct(r["stayed_rate"]),
+                _pct(r.stayed_rate),
                 rob,
-                ", ".join(map(str, r["global_front_hidden"])),
-                f"{r['evolution_s']:.1f}",
+                ", ".join(map(str, r.global_front_hidden)),
+                f"{r.evolution_s:.1f}",
             ]
         )
-    tested = rows[0]["tested"] if rows else ""
+    tested = rows[0].tested if rows else ""
     return f"## {behaviour} (headline reading: {tested}; selection seeds)\n\n" + markdown_table(header, table) + "\n"
 
 
@@ -139,11 +164,11 @@ def _changed(choice: dict) -> str:
     return json.dumps({k: v for k, v in choice.items() if k != "seed"}, sort_keys=True)
 
 
-def _decision(choice: dict, by: dict[str, dict], base: dict[str, dict]) -> dict:
+def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> dict:
     """One variant (its rows by behaviour) against the base rows, by the declared rule."""
-    mean = {b: r["success_rate"]["mean"] for b, r in by.items()}
-    base_mean = {b: base[b]["success_rate"]["mean"] for b in by}
-    low = {b: (r["success_interval_95"] or (None, None))[0] for b, r in by.items()}
+    mean = {b: r.success_rate.mean for b, r in by.items()}
+    base_mean = {b: base[b].success_rate.mean for b in by}
+    low = {b: (r.success_interval_95 or (None, None))[0] for b, r in by.items()}
     comparable = None not in (*mean.values(), *base_mean.values())
     higher = comparable and all(mean[b] > base_mean[b] for b in by)
     clear = comparable and any(low[b] is not None and low[b] > base_mean[b] for b in by)
@@ -151,7 +176,7 @@ def _decision(choice: dict, by: dict[str, dict], base: dict[str, dict]) -> dict:
     return {
         "choice": choice,
         "behaviours": {
-            b: {"mean": mean[b], "interval_95": by[b]["success_interval_95"], "base_mean": base_mean[b]} for b in by
+            b: {"mean": mean[b], "interval_95": by[b].success_interval_95, "base_mean": base_mean[b]} for b in by
         },
         "verdict": "reported only" if definition else "adopt" if higher and clear else "keep the default",
         "score": sum(mean.values()) if comparable else None,
@@ -159,18 +184,18 @@ def _decision(choice: dict, by: dict[str, dict], base: dict[str, dict]) -> dict:
     }
 
 
-def decide(by_behaviour: dict[str, list[dict]]) -> list[dict]:
+def decide(by_behaviour: dict[str, list[Row]]) -> list[dict]:
     """The declared rule on every variant: {choice, by behaviour (mean, interval, base mean), verdict, flags};
     verdict "adopt", "keep the default" or "reported only". Of two adopted values of one setting, the one with the
     higher summed mean keeps "adopt" (the other says "adopt (another value preferred)")."""
-    base = {b: next((r for r in rows if _changed(r["choice"]) == "{}"), None) for b, rows in by_behaviour.items()}
+    base = {b: next((r for r in rows if _changed(r.choice) == "{}"), None) for b, rows in by_behaviour.items()}
     if None in base.values():  # a behaviour without its base row: nothing to decide against
         return []
-    variants: dict[str, dict[str, dict]] = {}
+    variants: dict[str, dict[str, Row]] = {}
     for b, rows in by_behaviour.items():
         for r in rows:
-            if _changed(r["choice"]) != "{}":
-                variants.setdefault(_changed(r["choice"]), {})[b] = r
+            if _changed(r.choice) != "{}":
+                variants.setdefault(_changed(r.choice), {})[b] = r
     decisions = [_decision(json.loads(key), by, base) for key, by in variants.items()]
     for d in decisions:  # one value per setting: the best-scoring adopted one
         rivals = [e for e in decisions if e["verdict"] == "adopt" and set(e["choice"]) & set(d["choice"])]
@@ -209,8 +234,8 @@ def ablate(runs: list[str], out: str, notes: str | None = None, left_out: dict[s
         return 2
     references, by_behaviour = {}, {}
     for folder in runs:
-        behaviour = json.loads((Path(folder) / "summary.json").read_text(encoding="utf-8"))["behaviour"]
-        by_behaviour.setdefault(behaviour, []).extend(rows_of(Path(folder), references))
+        folder_rows = rows_of(Path(folder), references)
+        by_behaviour.setdefault(read_summary(Path(folder) / "summary.json").behaviour, []).extend(folder_rows)
     text = "\n".join(markdown(b, rows) for b, rows in by_behaviour.items())
     decisions = decide(by_behaviour)
     if decisions:
@@ -220,7 +245,7 @@ def ablate(runs: list[str], out: str, notes: str | None = None, left_out: dict[s
         text = Path(notes).read_text(encoding="utf-8").rstrip() + "\n\n" + text
     write_text(Path(out), text)
     saved = {
-        "rows": by_behaviour,
+        "rows": {b: [dataclasses.asdict(r) for r in rows] for b, rows in by_behaviour.items()},
         "decisions": decisions,
         "adopted": adopted_flags(decisions),
         "left_out": left_out or {},

@@ -10,13 +10,16 @@ evaluations they compare), the evaluations spent and the wall time. Writes a Mar
 
 from __future__ import annotations
 
-import csv
-import json
+import dataclasses
 import sys
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from mjx_khepera.evolution.algorithms import ALGORITHMS
-from mjx_khepera.files import write_json, write_text
+from mjx_khepera.files import clean, write_json, write_text
+from mjx_khepera.reporting.result_files import read_generations, read_summary
+from mjx_khepera.reporting.results import FrontMember, RunRate, Spread, Summary, SweepRow
 from mjx_khepera.reporting.tables import (
     bootstrap_interval,
     front_hidden_units,
@@ -26,44 +29,83 @@ from mjx_khepera.reporting.tables import (
 )
 
 
-def repeat_statistics(tests: list[dict], fronts: list[list[dict]]) -> dict:
+@dataclasses.dataclass(frozen=True)
+class RepeatStatistics:
     """Spread over repeats of the test success and time, and of each repeat's fittest controller."""
-    fittest = [max(front, key=lambda p: p["fitness"]) for front in fronts if front]
-    return {
-        "success_rate": spread([t["success_rate"] for t in tests]),
-        "time_taken_s": spread([t["time_taken_s"] for t in tests]),
-        "fittest_hidden": spread([p["hidden"] for p in fittest]),
-        "fittest_fitness": spread([p["fitness"] for p in fittest]),
-    }
+
+    success_rate: Spread
+    time_taken_s: Spread
+    fittest_hidden: Spread
+    fittest_fitness: Spread
+
+
+def repeat_statistics(tests: tuple[RunRate, ...], fronts: list[tuple[FrontMember, ...]]) -> RepeatStatistics:
+    fittest = [max(front, key=lambda p: p.fitness) for front in fronts if front]
+    return RepeatStatistics(
+        spread([t.rate.success_rate for t in tests]),
+        spread([t.rate.time_taken_s for t in tests]),
+        spread([p.hidden for p in fittest]),
+        spread([p.fitness for p in fittest]),
+    )
 
 
 LEGACY_SETTINGS = ("es_sigma", "es_learning_rate", "hidden_weight")  # summaries written before optimiser.params
 
 
-def row(summary: dict) -> dict:
-    cfg, o = summary["config"], summary["config"]["optimiser"]
-    fronts = [r["front"] for r in summary["evolution"]["runs"]]
+@dataclasses.dataclass(frozen=True)
+class Row:
+    """One run's line of the comparison (comparison.json holds these fields in this order)."""
+
+    run: str
+    behaviour: str
+    algorithm: str
+    reading: str
+    seeds: str
+    success_interval_95: tuple[float, float] | None
+    success_rate: Spread
+    time_taken_s: Spread
+    fittest_hidden: Spread
+    fittest_fitness: Spread
+    global_front_hidden: tuple[int, ...]
+    robustness_success: Mapping[str, float | None]
+    evaluations: int
+    wall_s: float
+    evolution_s: float
+    device: str
+    settings: Mapping[str, Any]
+    episode_s: float
+    hypervolume_at: Mapping[int, float]
+
+
+def row(summary: Summary, folder: str = "", hypervolume: Mapping[int, float] | None = None) -> Row:
+    cfg, o = summary.config, summary.config["optimiser"]
+    fronts = [r.front for r in summary.evolution.runs]
     robustness = {
-        family: spread([v["success_rate"] for v in table.values()])["mean"]
-        for family, table in summary.get("robustness", {}).items()
+        family: spread([v.success_rate for v in table.values()]).mean for family, table in summary.robustness.items()
     }
-    rates = [t["success_rate"] for t in summary["tests"]["trials"]]
-    return {
-        "behaviour": summary["behaviour"],
-        "algorithm": o["algorithm"],
-        "reading": cfg["evaluation"]["test_controllers"],
-        "seeds": summary.get("protocol", {}).get("seeds", "unrecorded"),
-        "success_interval_95": bootstrap_interval(rates),
-        **repeat_statistics(summary["tests"]["trials"], fronts),
-        "global_front_hidden": [g["hidden"] for g in summary["evolution"]["global_front"]],
-        "robustness_success": robustness,
-        "evaluations": o["generations"] * o["population"] * o["repeats"] * o["episodes_per_evaluation"],
-        "wall_s": summary["timing"]["total_s"],
-        "evolution_s": summary["timing"]["evolution_s"],
-        "device": summary["timing"]["device"],
-        "settings": {k: o[k] for k in LEGACY_SETTINGS if k in o} | o.get("params", {}),
-        "episode_s": cfg["env"]["sim"]["episode_s"],
-    }
+    trials = summary.tests.trials
+    return Row(
+        run=str(folder),
+        behaviour=summary.behaviour,
+        algorithm=o["algorithm"],
+        reading=summary.reading,
+        seeds=summary.protocol.seeds if summary.protocol is not None else "unrecorded",
+        success_interval_95=bootstrap_interval([t.rate.success_rate for t in trials]),
+        **_statistics(repeat_statistics(trials, fronts)),
+        global_front_hidden=tuple(g.hidden for g in summary.evolution.global_front),
+        robustness_success=robustness,
+        evaluations=o["generations"] * o["population"] * o["repeats"] * o["episodes_per_evaluation"],
+        wall_s=summary.timing.total_s,
+        evolution_s=summary.timing.evolution_s,
+        device=summary.timing.device,
+        settings={k: o[k] for k in LEGACY_SETTINGS if k in o} | o.get("params", {}),
+        episode_s=cfg["env"]["sim"]["episode_s"],
+        hypervolume_at=hypervolume or {},
+    )
+
+
+def _statistics(stats: RepeatStatistics) -> dict[str, Spread]:
+    return {f.name: getattr(stats, f.name) for f in dataclasses.fields(stats)}
 
 
 def hypervolume_at(folder: Path) -> dict[int, float]:
@@ -72,32 +114,26 @@ def hypervolume_at(folder: Path) -> dict[int, float]:
     path = Path(folder) / "generations.csv"
     if not path.is_file():
         return {}
-    with open(path, newline="", encoding="utf-8") as f:
-        rows = [(int(r["generation"]), float(r["hypervolume"])) for r in csv.DictReader(f) if r["hypervolume"]]
+    rows = [(r.generation, r.hypervolume) for r in read_generations(path) if r.hypervolume is not None]
     last = max((g for g, _ in rows), default=0)
     marks = sorted({max(1, last // 4), max(1, last // 2), last}) if last else []
     return {g: sum(v for h, v in rows if h == g) / sum(h == g for h, _ in rows) for g in marks}
 
 
-def sweep_section(summary: dict, cfg) -> list[dict]:
+def sweep_section(summary: Summary, cfg) -> tuple[SweepRow, ...]:
     """One row per sweep variant: its overrides, its repeats, and their test and front statistics."""
     repeats, rows = cfg.optimiser.repeats, []
     for i, overrides in enumerate(cfg.sweep):
-        runs = list(range(i * repeats, (i + 1) * repeats))
-        tests = [summary["tests"]["trials"][r] for r in runs]
-        fronts = [summary["evolution"]["runs"][r]["front"] for r in runs]
-        rows.append(
-            {
-                "overrides": overrides,
-                "runs": runs,
-                **repeat_statistics(tests, fronts),
-                "global_front_hidden": front_hidden_units(fronts),
-            }
-        )
-    return rows
+        runs = tuple(range(i * repeats, (i + 1) * repeats))
+        tests = tuple(summary.tests.trials[r] for r in runs)
+        fronts = [summary.evolution.runs[r].front for r in runs]
+        statistics = _statistics(repeat_statistics(tests, fronts))
+        front = tuple(front_hidden_units(fronts))
+        rows.append(SweepRow(clean(dict(overrides)), runs, **statistics, global_front_hidden=front))
+    return tuple(rows)
 
 
-def sweep_markdown(rows: list[dict]) -> str:
+def sweep_markdown(rows: tuple[SweepRow, ...]) -> str:
     header = [
         "variant",
         "repeats",
@@ -109,28 +145,28 @@ def sweep_markdown(rows: list[dict]) -> str:
     ]
     table = []
     for r in rows:
-        name = ", ".join(f"{k}={v}" for k, v in r["overrides"].items())
+        name = ", ".join(f"{k}={v}" for k, v in r.overrides.items())
         table.append(
             [
                 name,
-                len(r["runs"]),
-                _ms(r["success_rate"]),
-                _ms(r["time_taken_s"]),
-                _ms(r["fittest_hidden"]),
-                _ms(r["fittest_fitness"], 3),
-                ", ".join(map(str, r["global_front_hidden"])),
+                len(r.runs),
+                _ms(r.success_rate),
+                _ms(r.time_taken_s),
+                _ms(r.fittest_hidden),
+                _ms(r.fittest_fitness, 3),
+                ", ".join(map(str, r.global_front_hidden)),
             ]
         )
     return markdown_table(header, table) + "\n"
 
 
-def _ms(s: dict, digits: int = 1) -> str:
-    if s["mean"] is None:
+def _ms(s: Spread, digits: int = 1) -> str:
+    if s.mean is None:
         return "—"
-    return f"{s['mean']:.{digits}f} ± {s['sd']:.{digits}f} [{s['min']:.{digits}f}, {s['max']:.{digits}f}]"
+    return f"{s.mean:.{digits}f} ± {s.sd:.{digits}f} [{s.min:.{digits}f}, {s.max:.{digits}f}]"
 
 
-def markdown(rows: list[dict]) -> str:
+def markdown(rows: list[Row]) -> str:
     header = [
         "run",
         "behaviour",
@@ -149,25 +185,23 @@ def markdown(rows: list[dict]) -> str:
     ]
     table = []
     for r in rows:
-        rob = " / ".join(
-            _num(r["robustness_success"].get(k)) for k in ("start_positions", "obstacles", "moving_source")
-        )
+        rob = " / ".join(_num(r.robustness_success.get(k)) for k in ("start_positions", "obstacles", "moving_source"))
         table.append(
             [
-                r.get("run", ""),
-                r["behaviour"],
-                (ALGORITHMS[r["algorithm"]].label if r["algorithm"] in ALGORITHMS else r["algorithm"]),
-                _ms(r["success_rate"]),
-                _interval(r.get("success_interval_95")),
-                f"{r.get('reading', '?')}, {r.get('seeds', '?')}",
-                _ms(r["time_taken_s"]),
-                _ms(r["fittest_hidden"]),
-                ", ".join(map(str, r["global_front_hidden"])),
+                r.run,
+                r.behaviour,
+                (ALGORITHMS[r.algorithm].label if r.algorithm in ALGORITHMS else r.algorithm),
+                _ms(r.success_rate),
+                _interval(r.success_interval_95),
+                f"{r.reading}, {r.seeds}",
+                _ms(r.time_taken_s),
+                _ms(r.fittest_hidden),
+                ", ".join(map(str, r.global_front_hidden)),
                 rob,
-                " / ".join(f"{v:.2f} ({g})" for g, v in r.get("hypervolume_at", {}).items()) or "—",
-                r["evaluations"],
-                f"{r['wall_s']:.0f} ({r['evolution_s']:.0f})",
-                r["device"],
+                " / ".join(f"{v:.2f} ({g})" for g, v in r.hypervolume_at.items()) or "—",
+                r.evaluations,
+                f"{r.wall_s:.0f} ({r.evolution_s:.0f})",
+                r.device,
             ]
         )
     return markdown_table(header, table) + "\n"
@@ -190,12 +224,12 @@ def compare(runs: list[str], out: str | None, left_out: dict[str, str] | None = 
         if not path.is_file():
             print(f"error: {path} not found", file=sys.stderr)
             return 2
-        summary = json.loads(path.read_text(encoding="utf-8"))
-        rows.append({"run": str(folder), **row(summary), "hypervolume_at": hypervolume_at(folder)})
-    rows.sort(key=lambda r: (r["behaviour"], r["algorithm"] != "pde", r["algorithm"]))
+        rows.append(row(read_summary(path), str(folder), hypervolume_at(folder)))
+    rows.sort(key=lambda r: (r.behaviour, r.algorithm != "pde", r.algorithm))
     text = markdown(rows) + left_out_note(left_out)
     if out is not None:
         write_text(out, text)
-        write_json(Path(out).with_suffix(".json"), {"rows": rows, "left_out": left_out or {}})
+        write_json(Path(out).with_suffix(".json"), {"rows": [dataclasses.asdict(r) for r in rows],
+                                                    "left_out": left_out or {}})  # fmt: skip
     print(text)
     return 0

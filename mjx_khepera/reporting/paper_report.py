@@ -3,27 +3,14 @@ one report.md, and a summary.json with the command's wall time and each experime
 
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 
-from mjx_khepera.files import write_json, write_text
+from mjx_khepera.files import write_text
 from mjx_khepera.reporting import report
+from mjx_khepera.reporting.result_files import read_summary, write_paper_summary
 
 TITLES = {"phototaxis": "Phototaxis (Sections IV.A, VI.A, VII.A)", "rf_localization": "RF-localization (IV.B-VIII)"}
-
-
-def headline(summary: dict, folder: Path) -> dict:
-    """An experiment's headline figures from its summary.json."""
-    return {
-        "folder": str(folder),  # from the paper report's folder
-        "protocol": summary["protocol"],
-        "reading": summary["config"]["evaluation"]["test_controllers"],
-        "tests_average": summary["tests"]["average"],
-        "global_front_hidden": [g["hidden"] for g in summary["evolution"]["global_front"]],
-        "timing": summary["timing"],
-        "valid": summary["validity"]["valid"],
-    }
 
 
 def _relink(text: str, folder: Path, out: Path) -> str:
@@ -32,8 +19,8 @@ def _relink(text: str, folder: Path, out: Path) -> str:
 
 
 def write_paper_report(out: Path, folders: dict[str, Path], wall_s: float) -> None:
-    summaries = {b: json.loads((f / "summary.json").read_text(encoding="utf-8")) for b, f in folders.items()}
-    devices = sorted({s["timing"]["device"] for s in summaries.values()})
+    summaries = {b: read_summary(f / "summary.json") for b, f in folders.items()}
+    devices = sorted({s.timing.device for s in summaries.values()})
     parts = [
         "# Chin & Teo (2008), reproduced: both experiments beside the paper's Tables 2-8",
         f"Both experiments in {wall_s:.0f} s on {', '.join(devices)} (one command, `python -m mjx_khepera.paper`). "
@@ -46,5 +33,5 @@ def write_paper_report(out: Path, folders: dict[str, Path], wall_s: float) -> No
         body = "\n\n".join(sections).replace("\n## ", "\n### ").replace("## ", "### ", 1)
         parts.append(f"## {TITLES.get(behaviour, behaviour)}\n\n" + _relink(body, folders[behaviour], out))
     write_text(out / "report.md", "\n\n".join(parts) + "\n")
-    lines = {b: headline(s, Path(os.path.relpath(folders[b], out))) for b, s in summaries.items()}
-    write_json(out / "summary.json", {"wall_s": wall_s, "experiments": lines})
+    relative = {b: (s, Path(os.path.relpath(folders[b], out))) for b, s in summaries.items()}  # from the report
+    write_paper_summary(out / "summary.json", wall_s, relative)

@@ -12,7 +12,7 @@ from mjx_khepera.evolution.algorithms import algorithm_of
 from mjx_khepera.files import write_text
 from mjx_khepera.reporting import plots, published
 from mjx_khepera.reporting.comparison import sweep_markdown
-from mjx_khepera.reporting.results import PlottedPaths
+from mjx_khepera.reporting.results import PlottedPaths, Rate, Summary
 from mjx_khepera.reporting.tables import bootstrap_interval, markdown_table, spread
 from mjx_khepera.tasks import success_radius
 
@@ -23,25 +23,25 @@ def _num(value, digits: int = 2) -> str:
     return "—" if value is None else f"{value:.{digits}f}"
 
 
-def _provenance(summary: dict) -> str:
-    made = summary.get("provenance")
-    if not made:
+def _provenance(summary: Summary) -> str:
+    made = summary.provenance
+    if made is None:
         return ""
-    versions = ", ".join(f"{k} {v}" for k, v in made["versions"].items())
-    return f"Made with {versions}; commit {made['git_commit'] or 'unknown'}."
+    versions = ", ".join(f"{k} {v}" for k, v in made.versions.items())
+    return f"Made with {versions}; commit {made.git_commit or 'unknown'}."
 
 
-def front_section(summary: dict) -> str:
-    behaviour = summary["behaviour"]
-    ours = [[g["hidden"], _num(g["fitness"], 4), g["run"]] for g in summary["evolution"]["global_front"]]
+def front_section(summary: Summary) -> str:
+    behaviour = summary.behaviour
+    ours = [[g.hidden, _num(g.fitness, 4), g.run] for g in summary.evolution.global_front]
     theirs = [[h, f] for f, h in published.GLOBAL_FRONT.get(behaviour, [])]
     per_run = [
         [
             r,
-            ", ".join(str(p["hidden"]) for p in run["front"]),
-            _num(max((p["fitness"] for p in run["front"]), default=None), 4),
+            ", ".join(str(p.hidden) for p in run.front),
+            _num(max((p.fitness for p in run.front), default=None), 4),
         ]
-        for r, run in enumerate(summary["evolution"]["runs"], start=1)
+        for r, run in enumerate(summary.evolution.runs, start=1)
     ]
     return "\n\n".join(
         [
@@ -58,15 +58,15 @@ def front_section(summary: dict) -> str:
     )
 
 
-def protocol_words(summary: dict) -> str:
+def protocol_words(summary: Summary) -> str:
     """Which seeds made the figures: held-out ones (they chose nothing) or the selection seeds."""
-    p = summary.get("protocol")
-    if not p:
+    p = summary.protocol
+    if p is None:
         return "Seeds: not recorded."
-    seeds = p["run_seeds"]
+    seeds = p.run_seeds
     span = f"{min(seeds)}-{max(seeds)}" if len(seeds) > 1 else str(seeds[0])
-    chosen = f"{p['selection_seeds'][0]}-{p['selection_seeds'][1]}"
-    if p["seeds"] == "held-out":
+    chosen = f"{p.selection_seeds[0]}-{p.selection_seeds[1]}"
+    if p.seeds == "held-out":
         return f"**Seeds: held-out** ({span}): no model choice was made on them (choices use seeds {chosen})."
     return (
         f"**Seeds: selection** ({span}): model choices are made on seeds {chosen}, so these figures are not "
@@ -74,37 +74,28 @@ def protocol_words(summary: dict) -> str:
     )
 
 
-def _interval(rows: list[dict]) -> str:
-    ci = bootstrap_interval([r["success_rate"] for r in rows if r["episodes"]])
+def _interval(rates: list[Rate]) -> str:
+    ci = bootstrap_interval([r.success_rate for r in rates if r.episodes])
     return "—" if ci is None else f"[{ci[0]:.1f}, {ci[1]:.1f}]"
 
 
-def _mean_interval(rows: list[dict]) -> str:
+def _mean_interval(rates: list[Rate]) -> str:
     """The mean over runs of each run's rate, and its 95 % bootstrap interval."""
-    mean = spread([r["success_rate"] for r in rows if r["episodes"]])["mean"]
-    return f"{_num(mean, 1)} {_interval(rows)}"
+    mean = spread([r.success_rate for r in rates if r.episodes]).mean
+    return f"{_num(mean, 1)} {_interval(rates)}"
 
 
-def tests_section(summary: dict) -> str:
-    behaviour, tests = summary["behaviour"], summary["tests"]
-    reading = summary["config"]["evaluation"]["test_controllers"]
+def tests_section(summary: Summary) -> str:
+    behaviour, tests, reading = summary.behaviour, summary.tests, summary.reading
     rows = []
-    for row, theirs in zip(tests["trials"], published.TESTS.get(behaviour, []) + [(None, None)] * len(tests["trials"])):
-        rows.append(
-            [
-                row["run"],
-                row["controllers"],
-                _num(row["success_rate"]),
-                _num(row["time_taken_s"]),
-                row["episodes"],
-                row["diverged"],
-                _num(theirs[0]),
-                _num(theirs[1]),
-            ]
-        )
-    avg, paper_avg = tests["average"], published.TESTS_AVERAGE.get(behaviour, (None, None))
-    ci = _interval(tests["trials"])
-    rows.append(["**average**", "", f"{_num(avg['success_rate'])} {ci}", _num(avg["time_taken_s"]), "", "",
+    theirs_by_run = published.TESTS.get(behaviour, []) + [(None, None)] * len(tests.trials)
+    for row, theirs in zip(tests.trials, theirs_by_run):
+        r = row.rate
+        rows.append([row.run, row.controllers, _num(r.success_rate), _num(r.time_taken_s), r.episodes, r.diverged,
+                     _num(theirs[0]), _num(theirs[1])])  # fmt: skip
+    avg, paper_avg = tests.average, published.TESTS_AVERAGE.get(behaviour, (None, None))
+    ci = _interval([t.rate for t in tests.trials])
+    rows.append(["**average**", "", f"{_num(avg.success_rate)} {ci}", _num(avg.time_taken_s), "", "",
                  *map(_num, paper_avg)])  # fmt: skip
     header = ["run", "controllers", "success %", "time taken s", "episodes", "diverged", "paper success %",
               "paper time s"]  # fmt: skip
@@ -126,20 +117,20 @@ READING_WORDS = {
 }
 
 
-def readings_section(summary: dict) -> str:
+def readings_section(summary: Summary) -> str:
     """The three readings of "all Pareto controllers generated" side by side, with the paper's denominators."""
-    behaviour, readings = summary["behaviour"], summary.get("readings", {})
-    trials = summary["config"]["evaluation"]["test_trials"]
+    behaviour, readings = summary.behaviour, summary.readings
+    trials = summary.config["evaluation"]["test_trials"]
     rows = []
     for name, r in readings.items():
-        sizes = [t["episodes"] for t in r["trials"]]
-        robust = [spread([v["success_rate"] for v in r["robustness"].get(f, {}).values()])["mean"] for f in FAMILIES]
+        sizes = [t.rate.episodes for t in r.trials]
+        robust = [spread([v.success_rate for v in r.robustness.get(f, {}).values()]).mean for f in FAMILIES]
         rows.append(
             [
                 f"`{name}`: {READING_WORDS.get(name, name)}",
                 f"{min(sizes)}-{max(sizes)}" if sizes else "—",
-                f"{_num(r['average']['success_rate'])} {_interval(r['trials'])}",
-                _num(r["average"]["time_taken_s"]),
+                f"{_num(r.average.success_rate)} {_interval([t.rate for t in r.trials])}",
+                _num(r.average.time_taken_s),
                 " / ".join(_num(v, 1) for v in robust),
             ]
         )
@@ -161,15 +152,15 @@ def readings_section(summary: dict) -> str:
     )
 
 
-def plot_tested_sets(out: Path, summary: dict) -> None:
+def plot_tested_sets(out: Path, summary: Summary) -> None:
     """Histogram of episodes per run under each reading, the paper's denominators marked."""
     fig = Figure(figsize=(6.4, 3.4), layout="constrained")
     ax = fig.add_subplot()
-    sizes = {name: [t["episodes"] for t in r["trials"]] for name, r in summary.get("readings", {}).items()}
+    sizes = {name: [t.rate.episodes for t in r.trials] for name, r in summary.readings.items()}
     top = max([s for v in sizes.values() for s in v] + [90])
     bins = np.arange(0, top + 4, 3) - 0.5
     ax.hist(list(sizes.values()), bins=bins, label=[f"{n} reading" for n in sizes], alpha=0.8)
-    for i, d in enumerate(published.TEST_DENOMINATORS.get(summary["behaviour"], ())):
+    for i, d in enumerate(published.TEST_DENOMINATORS.get(summary.behaviour, ())):
         ax.axvline(d, color="k", linestyle="--", linewidth=1, label="the paper's (from its rates)" if i == 0 else None)
     ax.set(xlabel="test episodes per run", ylabel="runs", title="How many episodes each run's rate stands on")
     ax.yaxis.get_major_locator().set_params(integer=True)
@@ -177,26 +168,26 @@ def plot_tested_sets(out: Path, summary: dict) -> None:
     plots.save(fig, out / "tested_sets.png")
 
 
-def robustness_section(summary: dict) -> str:
+def robustness_section(summary: Summary) -> str:
     titles = {
         "start_positions": "Different start positions (paper Table 6; Fig. 13)",
         "obstacles": "Two obstacles, moved (paper Table 7; Fig. 15)",
         "moving_source": "Moving source (paper Table 8: 60 s at each spot; Fig. 17)",
     }
-    robust_in_paper = summary["behaviour"] in published.ROBUSTNESS_BEHAVIOURS
-    reading = summary["config"]["evaluation"]["robustness_controllers"]
-    by_run = summary.get("readings", {}).get(reading, {}).get("robustness_by_run", [])
+    robust_in_paper = summary.behaviour in published.ROBUSTNESS_BEHAVIOURS
+    reading = summary.robustness_reading
+    by_run = summary.readings[reading].robustness_by_run if reading in summary.readings else ()
     parts = []
-    for family, table in summary.get("robustness", {}).items():
+    for family, table in summary.robustness.items():
         theirs = published.ROBUSTNESS[family] if robust_in_paper else {}
         rows = [
             [
                 name,
-                _num(r["success_rate"]),
+                _num(r.success_rate),
                 _mean_interval([run[family][name] for run in by_run if name in run.get(family, {})]),
-                _num(r["time_taken_s"]),
-                r["episodes"],
-                r["diverged"],
+                _num(r.time_taken_s),
+                r.episodes,
+                r.diverged,
                 *map(_num, theirs.get(name, (None, None))),
             ]
             for name, r in table.items()
@@ -206,7 +197,7 @@ def robustness_section(summary: dict) -> str:
         note = "" if robust_in_paper else "The paper ran its robustness tests for RF-localization only. "
         words = f"{note}Tested: the `{reading}` reading. {protocol_words(summary)}"
         if family == "moving_source":
-            words += _spots_at_the_start(summary["config"])
+            words += _spots_at_the_start(summary.config)
         parts.append(
             f"## {titles[family]}\n\n{words}\n\n{markdown_table(header, rows)}\n\n![{family}](paths_{family}.png)"
         )
@@ -240,23 +231,23 @@ def _settings(algorithm, params) -> str:
     return algorithm.describe(params)
 
 
-def header_section(summary: dict, cfg: ExperimentConfig) -> str:
-    o, t, algorithm = cfg.optimiser, summary["timing"], algorithm_of(cfg)
-    validity = summary.get("validity", {"valid": True})
-    warning = "" if validity["valid"] else "**THIS RUN IS INVALID**: " + "; ".join(validity["reasons"]) + ".\n\n"
+def header_section(summary: Summary, cfg: ExperimentConfig) -> str:
+    o, t, algorithm, validity = cfg.optimiser, summary.timing, algorithm_of(cfg), summary.validity
+    invalid = validity is not None and not validity.valid
+    warning = "**THIS RUN IS INVALID**: " + "; ".join(validity.reasons) + ".\n\n" if invalid else ""
     radius = success_radius(cfg.env)
     return "\n\n".join(
         [
-            f"# {cfg.name}: {summary['behaviour']} with {algorithm.label}\n\n{warning}".rstrip(),
+            f"# {cfg.name}: {summary.behaviour} with {algorithm.label}\n\n{warning}".rstrip(),
             f"{o.repeats} repeats x {o.generations} generations x population {o.population}, "
             f"{cfg.env.sim.episode_s:g} s episodes, {_settings(algorithm, algorithm.params(o))}, "
             f"{cfg.env.controller.num_hidden} hidden units at most, noise {'on' if cfg.env.sim.noise else 'off'}. "
-            f"Device: {t['device']}; compile {t['compile_s']:.1f} s, evolution {t['evolution_s']:.1f} s, "
-            f"tests {t['tests_s']:.1f} s, total {t['total_s']:.1f} s. {_provenance(summary)}",
+            f"Device: {t.device}; compile {t.compile_s:.1f} s, evolution {t.evolution_s:.1f} s, "
+            f"tests {t.tests_s:.1f} s, total {t.total_s:.1f} s. {_provenance(summary)}",
             f"**Success**: the robot's centre within {radius:g} m of the source. **Time taken**: the first such "
             "moment (s from the episode's start), averaged over successful episodes only. Diverged episodes count as "
             f"failures and are listed. Member evaluations that diverged during evolution: "
-            f"{summary['diverged']['evolution_member_evaluations']}.",
+            f"{summary.diverged_in_evolution}.",
             protocol_words(summary),
             *_short_run_note(o.generations),
         ]
@@ -273,37 +264,37 @@ def _short_run_note(generations: int) -> list[str]:
             "near 0 % are expected here; this run checks the pipeline, not the science.*"]  # fmt: skip
 
 
-def write_plots(out: Path, summary: dict, plotted: PlottedPaths, cfg: ExperimentConfig) -> None:
+def write_plots(out: Path, summary: Summary, plotted: PlottedPaths, cfg: ExperimentConfig) -> None:
     """fronts.png, hypervolume.png and the paths' figures, each panel in the world its paths ran in."""
-    runs = summary["evolution"]["runs"]
-    fronts = [[(p["hidden"], p["fitness"]) for p in run["front"]] for run in runs]
-    global_front = [(g["hidden"], g["fitness"]) for g in summary["evolution"]["global_front"]]
+    runs = summary.evolution.runs
+    fronts = [[(p.hidden, p.fitness) for p in run.front] for run in runs]
+    global_front = [(g.hidden, g.fitness) for g in summary.evolution.global_front]
     plots.save(plots.plot_fronts(fronts, global_front).figure, out / "fronts.png")
-    hypervolume = np.array([run["hypervolume"] for run in runs], dtype=float)
+    hypervolume = np.array([run.hypervolume for run in runs], dtype=float)
     reference = (0.0, cfg.env.controller.num_hidden + 1.0)  # evolution.generation.hypervolume_reference
     plots.save(plots.plot_hypervolume(hypervolume, reference=reference).figure, out / "hypervolume.png")
     labels = plotted.labels
-    shown, tested = len(plotted.tests.paths), sum(row["controllers"] for row in summary["tests"]["trials"])
+    shown, tested = len(plotted.tests.paths), sum(row.controllers for row in summary.tests.trials)
     some = f"the {shown} fittest of {tested}" if shown < tested else f"all {tested}"
     title = f"Tests in the evolution environment:\n{some} tested controllers"
     title += "\n(as many as evaluation.num_trajectories)" if shown < tested else ""
     tests = [("", plotted.tests.world, plotted.tests.paths)]
-    _paths_figure(out / "paths_tests.png", cfg, tests, labels.get("tests"), title)
+    _paths_figure(out / "paths_tests.png", cfg, tests, labels.tests, title)
     if plotted.start_positions:
         panels = [(f"start {p.name}", p.world, p.paths) for p in plotted.start_positions]
         title = "Robustness: other start positions (the fittest tested controller)"
-        _paths_figure(out / "paths_start_positions.png", cfg, panels, labels.get("robustness"), title)
+        _paths_figure(out / "paths_start_positions.png", cfg, panels, labels.robustness, title)
     if plotted.obstacles:
         words = lambda name: SHIFT_WORDS[name[:2]] if name != "original" else "in place"  # noqa: E731
         panels = [(f"{p.name}: {words(p.name)}", p.world, p.paths) for p in plotted.obstacles]
         title = "Robustness: obstacles moved (the fittest tested controller)\n"
         title += "in the paper's Webots axes, X is our y (up) and Z our -x (left)"
-        _paths_figure(out / "paths_obstacles.png", cfg, panels, labels.get("robustness"), title)
+        _paths_figure(out / "paths_obstacles.png", cfg, panels, labels.robustness, title)
     if plotted.moving_source is not None:
         moving = moving_source_config(cfg)
         panels = [("", plotted.moving_source.world, plotted.moving_source.paths)]
         title = f"Robustness: a source that moves every {moving.env.arena.source_period_s:g} s"
-        _paths_figure(out / "paths_moving_source.png", moving, panels, labels.get("moving_source"), title)
+        _paths_figure(out / "paths_moving_source.png", moving, panels, labels.moving_source, title)
 
 
 SHIFT_WORDS = {"X+": "moved up (+y)", "X-": "moved down (-y)", "Z+": "moved left (-x)", "Z-": "moved right (+x)"}
@@ -315,14 +306,14 @@ def _paths_figure(path: Path, cfg: ExperimentConfig, panels: list, labels=None, 
     plots.save(plots.paths_figure(panels, cfg.env, labels, title), path)
 
 
-def write_report(out: Path, summary: dict, plotted: PlottedPaths, cfg: ExperimentConfig) -> None:
+def write_report(out: Path, summary: Summary, plotted: PlottedPaths, cfg: ExperimentConfig) -> None:
     write_plots(out, summary, plotted, cfg)
     plot_tested_sets(out, summary)
     sections = [header_section(summary, cfg), front_section(summary), tests_section(summary)]
-    if summary.get("readings"):
+    if summary.readings:
         sections.append(readings_section(summary))
-    if summary.get("sweep"):
+    if summary.sweep:
         title = "## Sweep: the variants side by side (runs are numbered across the variants)"
-        sections.append(f"{title}\n\n{sweep_markdown(summary['sweep'])}")
+        sections.append(f"{title}\n\n{sweep_markdown(summary.sweep)}")
     text = "\n\n".join(sections + [robustness_section(summary)])
     write_text(out / "report.md", text + "\n")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mjx_khepera.reporting.results import FrontMember, Spread
 from pde import nondominated_mask
 
 BOOTSTRAP_DRAWS = 10_000
@@ -15,22 +16,17 @@ def markdown_table(header: list[str], rows: list[list]) -> str:
     return "\n".join(lines + ["| " + " | ".join(str(c) for c in row) + " |" for row in rows])
 
 
-def spread(values: list[float]) -> dict:
+def spread(values: list[float | None]) -> Spread:
+    """The values' spread (None ones left out)."""
     a = np.array([v for v in values if v is not None], dtype=float)
     if not a.size:
-        return {"mean": None, "sd": None, "min": None, "max": None, "n": 0}
-    return {
-        "mean": float(a.mean()),
-        "sd": float(a.std(ddof=1)) if a.size > 1 else 0.0,
-        "min": float(a.min()),
-        "max": float(a.max()),
-        "n": int(a.size),
-    }
+        return Spread(None, None, None, None, 0)
+    return Spread(float(a.mean()), float(a.std(ddof=1)) if a.size > 1 else 0.0, float(a.min()), float(a.max()), a.size)
 
 
-def front_hidden_units(fronts: list[list[dict]]) -> list[int]:
-    """The hidden-unit counts on the global front of several runs' fronts (summary.json's {fitness, hidden})."""
-    pool = np.array([[-p["fitness"], p["hidden"]] for f in fronts for p in f], float).reshape(-1, 2)
+def front_hidden_units(fronts: list[tuple[FrontMember, ...]]) -> list[int]:
+    """The hidden-unit counts on the global front of several runs' fronts."""
+    pool = np.array([[-p.fitness, p.hidden] for f in fronts for p in f], float).reshape(-1, 2)
     return sorted({int(h) for h in pool[np.asarray(nondominated_mask(pool)), 1]}) if len(pool) else []
 
 

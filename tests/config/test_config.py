@@ -88,7 +88,7 @@ def test_registries_and_model_settings_name_the_key(override, names):
 def test_the_penetration_bound_is_two_steps_of_the_runs_fastest_drive_and_earlier_fixed_bounds_load():
     """The bound scales with the drive (a sweep's fastest variant), and configs written with the earlier fixed
     validity.max_penetration_m (3 mm) still load, under the current rule."""
-    from mjx_khepera.config.experiment_config import penetration_bound_m, with_defaults
+    from mjx_khepera.config import penetration_bound_m, with_defaults
 
     earlier = with_defaults({"validity": {"max_penetration_m": 0.003, "min_test_episodes": 2}})
     assert earlier.validity.min_test_episodes == 2 and earlier.validity.max_penetration_steps == 2.0

@@ -10,7 +10,7 @@ import pytest
 
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.evolution import generation as evolve
-from mjx_khepera.evolution.settings import run_seeds, run_settings
+from mjx_khepera.evolution.settings import run_plan, run_settings
 from mjx_khepera.experiment import load_experiment
 
 TINY = ["env.sim.episode_s=1.28", "optimiser.population=8", "optimiser.repeats=2"]
@@ -27,8 +27,8 @@ def _evosax(name: str):
 )
 def test_baseline_generation_and_checkpoint_round_trip(algorithm, tmp_path):
     cfg = load_experiment("configs/smoke.yaml", TINY + [f"optimiser.algorithm={algorithm}"])
-    generation, settings = evolve.make_generation(cfg), run_settings(cfg)
-    evolution, history = generation(evolve.init_evolution(cfg), settings)
+    generation, settings = evolve.make_generation(cfg), run_settings(run_plan(cfg))
+    evolution, history = generation(evolve.init_evolution(run_plan(cfg)), settings)
     assert np.all(np.isfinite(np.asarray(evolution.objectives)))
     hidden = np.asarray(evolution.objectives[..., 1])
     if algorithm != "weighted_de":  # no structural search: every hidden unit on
@@ -60,12 +60,12 @@ def test_a_sweep_variant_equals_its_own_run():
     second = "{" + ", ".join(f"{k.replace('=', ': ')}" for k in ALONE) + "}"
     swept_cfg = load_experiment("configs/smoke.yaml", TINY + [f"sweep=[{{optimiser.crossover_rate: 0.3}}, {second}]"])
     alone_cfg = load_experiment("configs/smoke.yaml", TINY + ALONE)
-    assert run_seeds(swept_cfg) == [0, 1, 0, 1]
+    assert run_plan(swept_cfg).seeds == (0, 1, 0, 1)
     assert evolve.make_generation(swept_cfg) is evolve.make_generation(alone_cfg)  # traced: the same program
-    swept, alone = evolve.init_evolution(swept_cfg), evolve.init_evolution(alone_cfg)
+    swept, alone = evolve.init_evolution(run_plan(swept_cfg)), evolve.init_evolution(run_plan(alone_cfg))
     for _ in range(2):
-        swept, _ = evolve.make_generation(swept_cfg)(swept, run_settings(swept_cfg))
-        alone, _ = evolve.make_generation(alone_cfg)(alone, run_settings(alone_cfg))
+        swept, _ = evolve.make_generation(swept_cfg)(swept, run_settings(run_plan(swept_cfg)))
+        alone, _ = evolve.make_generation(alone_cfg)(alone, run_settings(run_plan(alone_cfg)))
     np.testing.assert_allclose(np.asarray(swept.objectives[2:]), np.asarray(alone.objectives), rtol=1e-5, atol=1e-6)
     np.testing.assert_array_equal(
         np.asarray(swept.population.hidden_mask[2:]), np.asarray(alone.population.hidden_mask)

@@ -12,7 +12,7 @@ from mjx_khepera.config import ConfigError
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.evolution import generation as evolve
 from mjx_khepera.evolution.algorithms import get
-from mjx_khepera.evolution.settings import run_settings
+from mjx_khepera.evolution.settings import run_plan, run_settings
 from mjx_khepera.experiment import load_experiment
 from pde.baselines import nsga2
 from pde.params import PARENT_SELECTIONS
@@ -35,8 +35,8 @@ def test_nsga2_runs_generations_of_the_robot_experiment_through_the_registry(tmp
     cfg = load_experiment("configs/smoke.yaml", TINY + ["optimiser.algorithm=nsga2"])
     entry = get("nsga2")
     assert entry.label == "NSGA-II (baseline)"
-    generation, settings = evolve.make_generation(cfg), run_settings(cfg)
-    start = evolve.init_evolution(cfg)
+    generation, settings = evolve.make_generation(cfg), run_settings(run_plan(cfg))
+    start = evolve.init_evolution(run_plan(cfg))
     first, _ = generation(start, settings)
     # The initial population (step 2.0, clipped into the bounds) was evaluated; the survivors are exactly it.
     assert np.all(np.isfinite(np.asarray(first.objectives)))
@@ -65,7 +65,7 @@ def test_nsga2_runs_generations_of_the_robot_experiment_through_the_registry(tmp
 def test_parent_selection_is_traced_and_sweepable() -> None:
     sweep = "sweep=[{optimiser.parent_selection: pareto}, {optimiser.parent_selection: extremes}]"
     swept = load_experiment("configs/smoke.yaml", TINY + [sweep])
-    codes = np.asarray(run_settings(swept).algorithm.parent_selection)
+    codes = np.asarray(run_settings(run_plan(swept)).algorithm.parent_selection)
     np.testing.assert_array_equal(codes, [PARENT_SELECTIONS.index(s) for s in ["pareto"] * 2 + ["extremes"] * 2])
     assert codes.dtype == np.int32  # a traced array, not a static choice: the variants share one program
 
@@ -86,7 +86,7 @@ def test_nsga2_settings_reach_its_params_and_sweep() -> None:
     second = "{optimiser.nsga2_tournament: rank, optimiser.nsga2_weight_bound: 4}"
     sweep = f"sweep=[{{optimiser.nsga2_tournament: dominance}}, {second}]"
     cfg = load_experiment("configs/smoke.yaml", TINY + ["optimiser.algorithm=nsga2", sweep])
-    params = run_settings(cfg).algorithm
+    params = run_settings(run_plan(cfg)).algorithm
     assert isinstance(params, nsga2.NSGA2Params)
     np.testing.assert_array_equal(np.asarray(params.tournament), [0, 0, 1, 1])
     np.testing.assert_array_equal(np.asarray(params.high), [10.0, 10.0, 4.0, 4.0])

@@ -16,6 +16,7 @@ from mjx_khepera.cli.run import main as run_main
 from mjx_khepera.config import ConfigError, to_dict
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.evolution.generation import init_evolution
+from mjx_khepera.evolution.settings import run_plan
 from mjx_khepera.experiment import load_experiment, outdir
 from mjx_khepera.files import clean, write_json, write_npz
 
@@ -33,7 +34,7 @@ def interrupted_run(out: Path, foreign: list[str]) -> dict[str, bytes]:
     cfg, other = load_experiment(SMOKE, BASE), load_experiment(SMOKE, BASE + foreign)
     with outdir.hold(out, outdir.RUN, None):
         write_json(out / "config.json", to_dict(cfg))
-        checkpoint.save_checkpoint(out / outdir.CHECKPOINT, init_evolution(other), [], other)
+        checkpoint.save_checkpoint(out / outdir.CHECKPOINT, init_evolution(run_plan(other)), [], other)
     return {p.name: p.read_bytes() for p in out.iterdir()}
 
 
@@ -101,7 +102,7 @@ def test_resume_refuses_a_checkpoint_past_the_configs_generations(tmp_path, caps
 
 def test_the_loader_checks_shapes_too(tmp_path):
     cfg, other = load_experiment(SMOKE, BASE), load_experiment(SMOKE, BASE + ["optimiser.population=16"])
-    checkpoint.save_checkpoint(tmp_path / "c.npz", init_evolution(other), [], other)
+    checkpoint.save_checkpoint(tmp_path / "c.npz", init_evolution(run_plan(other)), [], other)
     with pytest.raises(ConfigError, match=r"not a checkpoint of this config: .*\(2, 16, 9, 15\)"):
         checkpoint.load_checkpoint(tmp_path / "c.npz", cfg)
 

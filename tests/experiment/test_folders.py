@@ -19,7 +19,7 @@ import pytest
 
 from mjx_khepera.cli.run import main as run_main
 from mjx_khepera.config import ConfigError, to_dict
-from mjx_khepera.experiment import load_experiment, outdir
+from mjx_khepera.experiment import load_experiment, outdir, run_folder
 from mjx_khepera.files import TEMPORARY, clean, temporary_name, write_npz, write_text
 from mjx_khepera.provenance import provenance
 
@@ -191,10 +191,10 @@ def _interrupted_before_a_checkpoint(out: Path, cfg) -> None:
 def test_resume_and_a_fresh_run_agree_on_a_run_killed_before_its_first_checkpoint(tmp_path, capsys):
     cfg = load_experiment(SMOKE)
     _interrupted_before_a_checkpoint(tmp_path, cfg)
-    with outdir.claim(tmp_path, cfg, resume=True, overwrite=False) as held:
+    with run_folder.claim(tmp_path, cfg, resume=True, overwrite=False) as held:
         assert held.resume is False  # nothing to continue: it starts at generation 0
     assert "starting from generation 0" in capsys.readouterr().err
-    with outdir.claim(tmp_path, cfg, resume=False, overwrite=False) as held:
+    with run_folder.claim(tmp_path, cfg, resume=False, overwrite=False) as held:
         assert held.resume is False
 
 
@@ -209,7 +209,7 @@ def test_a_run_with_a_checkpoint_names_the_one_command_that_continues_it(tmp_pat
     line = one_error(capsys.readouterr().err)
     assert code == 2 and "interrupted run (checkpoint at generation 3)" in line
     assert f"run: python -m mjx_khepera.run --config {SMOKE} --out {tmp_path} --no-cache --resume" in line
-    with outdir.claim(tmp_path, cfg, resume=True, overwrite=False) as held:
+    with run_folder.claim(tmp_path, cfg, resume=True, overwrite=False) as held:
         assert held.resume is True
 
 

@@ -8,6 +8,7 @@ rollout.make_evaluator are cached per config): the suite pays for one set of com
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import subprocess
 import sys
@@ -21,6 +22,7 @@ from mjx_khepera.experiment import load_experiment
 from mjx_khepera.experiment.pipeline import run_experiment
 from mjx_khepera.experiment.records import load_genome
 from mjx_khepera.files import TEMPORARY
+from mjx_khepera.reporting.result_files import read_controllers, read_summary
 from pde import nondominated_mask
 
 SMOKE = Path(__file__).parents[2] / "configs" / "smoke.yaml"
@@ -48,8 +50,13 @@ def smoke(tmp_path_factory):
     return cfg, out, run_experiment(cfg, out, progress=False)
 
 
-def without_timing(summary: dict) -> dict:
-    return {k: v for k, v in summary.items() if k != "timing"}
+def without_timing(summary):
+    return dataclasses.replace(summary, timing=None)
+
+
+def raw(out: Path) -> dict:
+    """summary.json as plain data, to write a changed copy (another folder's, as a test needs it)."""
+    return json.loads((out / "summary.json").read_text())
 
 
 def test_smoke_writes_every_file(smoke):
@@ -60,61 +67,68 @@ def test_smoke_writes_every_file(smoke):
 
 
 def test_summary_schema_and_invariants(smoke):
-    cfg, _, summary = smoke
-    assert set(summary) >= {"behaviour", "config", "evolution", "tests", "robustness", "timing"}
-    runs = summary["evolution"]["runs"]
-    assert len(runs) == cfg.optimiser.repeats and [r["seed"] for r in runs] == [0, 1]
+    cfg, out, summary = smoke
+    runs = summary.evolution.runs
+    assert len(runs) == cfg.optimiser.repeats and [r.seed for r in runs] == [0, 1]
     for run in runs:
-        assert len(run["hypervolume"]) == cfg.optimiser.generations
-        points = np.array([[-p["fitness"], p["hidden"]] for p in run["front"]])
+        assert len(run.hypervolume) == cfg.optimiser.generations
+        points = np.array([[-p.fitness, p.hidden] for p in run.front])
         assert len(points) >= 1 and nondominated_mask(points).all()
-        assert all(1 <= p["hidden"] <= cfg.env.controller.num_hidden for p in run["front"])
-    pool = np.array([[-p["fitness"], p["hidden"]] for g in [summary["evolution"]["global_front"]] for p in g])
+        assert all(1 <= p.hidden <= cfg.env.controller.num_hidden for p in run.front)
+    pool = np.array([[-p.fitness, p.hidden] for p in summary.evolution.global_front])
     assert nondominated_mask(pool).all()
-    tables = [*summary["tests"]["trials"], summary["tests"]["average"]]
-    for family in summary["robustness"].values():
+    tables = [*(t.rate for t in summary.tests.trials), summary.tests.average]
+    for family in summary.robustness.values():
         tables += list(family.values())
     for row in tables:
-        assert 0.0 <= row["success_rate"] <= 100.0
-        assert row["time_taken_s"] is None or 0.0 <= row["time_taken_s"] <= 2 * 3.2 + 1e-6
-    assert set(summary["robustness"]) == {"start_positions", "obstacles", "moving_source"}
-    assert set(summary["robustness"]["obstacles"]) == {"original", "X+0.05", "X-0.05", "Z+0.05", "Z-0.05"}
-    assert summary["timing"]["device"] and summary["timing"]["total_s"] > 0
+        assert 0.0 <= row.success_rate <= 100.0
+        assert row.time_taken_s is None or 0.0 <= row.time_taken_s <= 2 * 3.2 + 1e-6
+    assert set(summary.robustness) == {"start_positions", "obstacles", "moving_source"}
+    assert set(summary.robustness["obstacles"]) == {"original", "X+0.05", "X-0.05", "Z+0.05", "Z-0.05"}
+    assert summary.timing.device and summary.timing.total_s > 0
+    assert read_summary(out / "summary.json") == summary  # summary.json holds the summary, whole
+
+
+def test_summary_json_keeps_its_keys_in_their_order(smoke):
+    _, out, _ = smoke
+    data = raw(out)
+    assert list(data) == ["behaviour", "config", "protocol", "evolution", "readings", "tests", "robustness", "checks",
+                          "diverged", "timing", "provenance", "validity"]  # fmt: skip
+    assert data["provenance"]["format"] == 2
+    assert list(data["tests"]["trials"][0]) == ["run", "controllers", "success_rate", "time_taken_s", "episodes",
+                                                "successes", "diverged", "stayed_rate"]  # fmt: skip
 
 
 def test_every_reading_is_a_subset_of_the_same_tested_episodes(smoke):
-    import csv
-
     cfg, out, summary = smoke
-    readings, trials = summary["readings"], cfg.evaluation.test_trials
+    readings, trials = summary.readings, cfg.evaluation.test_trials
     assert set(readings) == {"front", "paper", "population"}
     population = readings["population"]
-    assert population["controllers_per_run"] == [cfg.optimiser.population] * cfg.optimiser.repeats
+    assert population.controllers_per_run == (cfg.optimiser.population,) * cfg.optimiser.repeats
     for name, r in readings.items():
-        assert len(r["trials"]) == cfg.optimiser.repeats and [t["run"] for t in r["trials"]] == [1, 2]
-        assert all(t["episodes"] == t["controllers"] * trials for t in r["trials"]), name
-        assert r["controllers"] <= population["controllers"] and 1 <= min(r["controllers_per_run"])
-        assert set(r["robustness"]) == set(summary["robustness"]) and len(r["robustness_by_run"]) == 2
-    assert summary["tests"]["trials"] == readings[cfg.evaluation.test_controllers]["trials"]  # the headline
-    with open(out / "controllers.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
-    assert len(rows) == population["controllers"]
+        assert len(r.trials) == cfg.optimiser.repeats and [t.run for t in r.trials] == [1, 2]
+        assert all(t.rate.episodes == t.controllers * trials for t in r.trials), name
+        assert r.controllers <= population.controllers and 1 <= min(r.controllers_per_run)
+        assert set(r.robustness) == set(summary.robustness) and len(r.robustness_by_run) == 2
+    assert summary.tests.trials == readings[cfg.evaluation.test_controllers].trials  # the headline
+    rows = read_controllers(out / "controllers.csv")
+    assert len(rows) == population.controllers
     for name, r in readings.items():
-        assert sum(int(row[f"in_{name}"]) for row in rows) == r["controllers"]
-        mine = [row for row in rows if row[f"in_{name}"] == "1"]
-        assert sum(int(row["tests_successes"]) for row in mine) == sum(t["successes"] for t in r["trials"])
-    assert summary["protocol"] == {"seeds": "selection", "selection_seeds": [0, 999], "run_seeds": [0, 1]}
+        mine = [row for row in rows if row.readings[name]]
+        assert len(mine) == r.controllers
+        assert sum(row.successes["tests"] for row in mine) == sum(t.rate.successes for t in r.trials)
+    assert (summary.protocol.seeds, summary.protocol.run_seeds) == ("selection", (0, 1))
+    assert summary.protocol.selection_seeds == (0, 999)
 
 
 def test_controllers_csv_counts_every_test_family_the_moving_source_too(smoke):
     cfg, out, summary = smoke
-    with open(out / "controllers.csv", newline="", encoding="utf-8") as f:
-        rows = list(csv.DictReader(f))
+    rows = read_controllers(out / "controllers.csv")
     spots = cfg.evaluation.robustness_trials * len(cfg.evaluation.moving_source)  # Table 8: an episode per spot
-    assert all(int(r["moving_source_episodes"]) == spots for r in rows)
-    moving = summary["readings"]["paper"]["robustness"]["moving_source"]
-    mine = [r for r in rows if r["in_paper"] == "1"]
-    assert sum(int(r["moving_source_successes"]) for r in mine) == sum(v["successes"] for v in moving.values())
+    assert all(r.episodes["moving_source"] == spots for r in rows)
+    moving = summary.readings["paper"].robustness["moving_source"]
+    mine = [r for r in rows if r.readings["paper"]]
+    assert sum(r.successes["moving_source"] for r in mine) == sum(v.successes for v in moving.values())
 
 
 def test_heldout_table_refuses_selection_seeds(smoke, tmp_path):
@@ -132,7 +146,8 @@ def test_heldout_table_judges_each_run_by_its_recorded_checks(smoke, tmp_path, c
 
     from mjx_khepera.cli.heldout import main
 
-    _, out, summary = smoke
+    _, out, _ = smoke
+    summary = raw(out)
     for name, depth, earlier in (
         ("deep", 6.0e-3, {"valid": True, "reasons": []}),
         ("earlier_bound", 3.2e-3, {"valid": False, "reasons": ["3.2 mm (3 mm allowed)"]}),
@@ -162,7 +177,7 @@ def test_the_paper_report_gathers_the_experiments_tables(smoke, tmp_path):
     assert linked and all((tmp_path / "paper" / path).is_file() for path in linked)
     saved = json.loads((tmp_path / "paper" / "summary.json").read_text())
     assert saved["wall_s"] == 12.5
-    assert saved["experiments"]["rf_localization"]["tests_average"] == summary["tests"]["average"]
+    assert saved["experiments"]["rf_localization"]["tests_average"] == raw(out)["tests"]["average"]
 
 
 def test_heldout_tables_pool_the_runs_of_held_out_folders(smoke, tmp_path):
@@ -170,7 +185,8 @@ def test_heldout_tables_pool_the_runs_of_held_out_folders(smoke, tmp_path):
 
     from mjx_khepera.cli.heldout import main
 
-    _, out, summary = smoke
+    _, out, typed = smoke
+    summary = raw(out)
     folder = tmp_path / "held_out"
     shutil.copytree(out, folder)
     relabelled = {**summary, "protocol": {**summary["protocol"], "seeds": "held-out"}}  # as a seed-2000 run says
@@ -180,7 +196,7 @@ def test_heldout_tables_pool_the_runs_of_held_out_folders(smoke, tmp_path):
     assert set(data) == {"front", "paper", "population"}
     rows = data["paper"]["rows"]
     assert rows[0]["environment"] == "average" and rows[0]["runs"] == 2 * 2  # two folders of two runs each
-    mean = np.mean([t["success_rate"] for t in summary["readings"]["paper"]["trials"]])
+    mean = np.mean([t.rate.success_rate for t in typed.readings["paper"].trials])
     assert rows[0]["success_rate"] == pytest.approx(mean)
     assert {r["family"] for r in rows} == {"tests", "start_positions", "obstacles", "moving_source"}
     assert all(r["short_of_paper"] == (r["success_rate"] < r["paper_success_rate"]) for r in rows)
@@ -189,9 +205,9 @@ def test_heldout_tables_pool_the_runs_of_held_out_folders(smoke, tmp_path):
 
 def test_genomes_reload(smoke):
     _, out, summary = smoke
-    best = summary["evolution"]["global_front"][0]
-    genome = load_genome(out / "genomes.npz", best["run"], best["member"])
-    assert int(genome.hidden_mask.sum()) == best["hidden"]
+    best = summary.evolution.global_front[0]
+    genome = load_genome(out / "genomes.npz", best.run, best.member)
+    assert int(genome.hidden_mask.sum()) == best.hidden
 
 
 def test_resume_gives_the_uninterrupted_result(smoke, tmp_path, capsys):
@@ -280,7 +296,7 @@ def test_ablation_table_reads_the_summary(smoke, tmp_path):
     saved = json.loads((tmp_path / "abl.json").read_text())
     (base,) = saved["rows"]["rf_localization"]  # a single run: its own base, nothing to decide
     assert base["choice"] == {} and base["repeats"] == 2 and saved["decisions"] == saved["adopted"] == []
-    rates = [t["success_rate"] for t in summary["readings"]["paper"]["trials"]]
+    rates = [t.rate.success_rate for t in summary.readings["paper"].trials]
     assert base["success_rate"]["mean"] == pytest.approx(np.mean(rates))
 
 
@@ -311,22 +327,21 @@ def test_kill_9_then_resume_gives_the_uninterrupted_result(smoke, tmp_path):
 
 def test_validity_is_reported(smoke):
     _, out, summary = smoke
-    assert summary["validity"] == {"valid": True, "reasons": [], "penetration_bound_m": pytest.approx(5.632e-3)}
-    assert summary["checks"]["max_penetration_m"] < 2e-3 and summary["checks"]["test_episodes"] > 0
+    assert summary.validity.valid and summary.validity.reasons == ()
+    assert summary.validity.penetration_bound_m == pytest.approx(5.632e-3)
+    assert summary.checks.max_penetration_m < 2e-3 and summary.checks.test_episodes > 0
     assert "INVALID" not in (out / "report.md").read_text()
 
 
 def test_a_run_that_tested_too_little_or_diverged_is_invalid(smoke):
-    import dataclasses
-
     from mjx_khepera.reporting.validity import validity
 
     cfg, _, summary = smoke
     strict = dataclasses.replace(cfg.validity, min_test_episodes=10**6, max_penetration_steps=0.0)
-    broken = {**summary, "diverged": {"evolution_member_evaluations": 10**6}}
+    broken = dataclasses.replace(summary, diverged_in_evolution=10**6)
     verdict = validity(broken, dataclasses.replace(cfg, validity=strict))
-    assert not verdict["valid"]
-    text = " ".join(verdict["reasons"])
+    assert not verdict.valid
+    text = " ".join(verdict.reasons)
     assert "validity.min_test_episodes" in text and "validity.max_diverged_fraction" in text
 
 
@@ -369,8 +384,7 @@ def test_ctrl_c_finishes_the_generation_checkpoints_and_prints_the_command_that_
     monkeypatch.setattr(Progress, "generation", shown)
     code, err = run_capturing(run_main, shlex.split(command)[3:])
     assert code == 0 and "evolving (generations 2-4 of 4" in err, err
-    resumed = json.loads((out / "summary.json").read_text())
-    assert without_timing(resumed) == json.loads(json.dumps(without_timing(summary)))
+    assert without_timing(read_summary(out / "summary.json")) == without_timing(summary)
 
 
 def run_capturing(main, argv: list[str]) -> tuple[int, str]:
@@ -532,7 +546,8 @@ def test_the_tables_leave_out_an_invalid_run_and_say_so(smoke, tmp_path, capsys,
     import importlib
     import shutil
 
-    _, out, summary = smoke
+    _, out, _ = smoke
+    summary = raw(out)
     main = importlib.import_module(f"mjx_khepera.cli.{command}").main
     seeds = "held-out" if command == "heldout" else "selection"
     bad = _invalid_copy(out, tmp_path / "bad", summary, seeds)

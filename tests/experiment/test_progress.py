@@ -6,8 +6,9 @@ from __future__ import annotations
 import time
 
 from mjx_khepera.experiment.progress import ESTIMATE_AFTER, Progress
+from mjx_khepera.reporting.results import GenerationRow
 
-ROWS = [{"best_fitness": 0.5, "front_size": 3, "diverged": 0}, {"best_fitness": None, "front_size": 2, "diverged": 1}]
+ROWS = [GenerationRow(1, 1, 0.5, 3, 1.0, 0, ()), GenerationRow(1, 2, None, 2, 1.0, 1, ())]
 
 
 def test_a_resumed_run_names_its_generations_and_what_best_is(capsys):

@@ -66,8 +66,8 @@ def test_replay_runs_assess_over_every_member_keeping_every_path_with_the_pipeli
     seen = {}
     monkeypatch.setattr(retest, "mjx_model", lambda env: "model")
 
-    def assess(k, model, population, objectives, settings, run_cfg):
-        return seen.update(k=k, cfg=run_cfg, objectives=objectives) or "done"
+    def assess(k, model, population, objectives, settings, plan):
+        return seen.update(k=k, cfg=plan.cfg, objectives=objectives) or "done"
 
     monkeypatch.setattr(retest.assess, "assess", assess)
     assert retest.replay(cfg, population, objectives) == "done"

@@ -14,7 +14,7 @@ import pytest
 
 SCRIPT = textwrap.dedent(
     """
-    import json, sys
+    import dataclasses, json, sys
     import jax, jax.numpy as jnp
     from mjx_khepera.experiment import load_experiment
     from mjx_khepera.experiment.pipeline import run_experiment
@@ -38,8 +38,9 @@ SCRIPT = textwrap.dedent(
     stats, _ = jax.jit(run)(jax.random.key(1), genomes, world, model_params(cfg.env))
     print(json.dumps({
         "devices": jax.device_count(),
-        "same": {k: summaries[1][k] == summaries[4][k] for k in summaries[1] if k not in ("timing", "config")},
-        "timing_devices": [summaries[d]["timing"]["device"] for d in (1, 4)],
+        "same": {f.name: getattr(summaries[1], f.name) == getattr(summaries[4], f.name)
+                 for f in dataclasses.fields(summaries[1]) if f.name not in ("timing", "config")},
+        "timing_devices": [summaries[d].timing.device for d in (1, 4)],
         "shards": len({s.device for s in stats.first_reach_s.addressable_shards}),
     }))
     """

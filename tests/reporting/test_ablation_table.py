@@ -4,11 +4,13 @@ one; a definition of success is reported, never adopted."""
 
 from __future__ import annotations
 
-from mjx_khepera.reporting.ablation_table import adopted_flags, decide, decisions_markdown
+from mjx_khepera.reporting.ablation_table import Row, adopted_flags, decide, decisions_markdown
+from mjx_khepera.reporting.results import Spread
 
 
-def _row(choice: dict, mean: float, interval: tuple[float, float]) -> dict:
-    return {"choice": choice, "success_rate": {"mean": mean}, "success_interval_95": interval}
+def _row(choice: dict, mean: float, interval: tuple[float, float]) -> Row:
+    rate = Spread(mean, 0.0, mean, mean, 10)
+    return Row(choice, "", "paper", 10, rate, interval, 30, rate, None, {}, {}, [1], 1.0, "cpu")
 
 
 SPEED, WEDGE, PARENTS = "env.robot.max_wheel_speed", "env.robot.wedge_rule", "optimiser.params.parent_selection"
@@ -53,6 +55,6 @@ def test_the_declared_rule_adopts_only_a_clear_gain_in_both_behaviours():
 
 def test_no_departure_without_a_base_row_or_when_none_is_clear():
     assert decide({"phototaxis": ROWS["phototaxis"][1:]}) == []
-    only_unclear = {b: [r for r in rows if not {SPEED, LAMP} & set(r["choice"])] for b, rows in ROWS.items()}
+    only_unclear = {b: [r for r in rows if not {SPEED, LAMP} & set(r.choice)] for b, rows in ROWS.items()}
     assert adopted_flags(decide(only_unclear)) == []
     assert "Adopted: none; every default stays." in decisions_markdown(decide(only_unclear))

@@ -157,7 +157,7 @@ def test_slide_walls_do_not_let_the_robot_squeeze_through_a_gap_narrower_than_it
 def test_a_robot_pressing_into_a_corner_stays_within_one_step_of_its_walls(heading_deg):
     """Webots averages the two walls' pushes, so a robot driving into a corner settles inside both walls by up
     to one step's advance (slip included), and no deeper however long it pushes."""
-    from mjx_khepera.config.experiment_config import step_advance_m
+    from mjx_khepera.config import step_advance_m
 
     cfg = small_env(episode_s=0.064, noise=True, wall_contact="slide")
     keys = jax.random.split(jax.random.key(2), 60)
@@ -173,7 +173,7 @@ def test_a_robot_held_at_a_narrow_gap_is_pushed_into_the_wall_beside_it_by_less_
     and touching the wall, a robot turned a little north moves off the wall; the corner's push alone (the one
     pass sees no wall contact) then sends it diagonally into the wall, deeper than a step's advance, where the
     wedge rule holds it. validity.max_penetration_steps (2) allows this; a robot going through a box would not be."""
-    from mjx_khepera.config.experiment_config import ExperimentConfig, ValidityConfig, step_advance_m
+    from mjx_khepera.config import ExperimentConfig, ValidityConfig, step_advance_m
 
     cfg = small_env(episode_s=0.064, noise=False, wall_contact="slide")
     corner, radius = np.array([0.175, -0.45]), cfg.robot.body_radius  # the shifted obstacle's south-west corner
