@@ -1,21 +1,24 @@
 """mjx_khepera: evolve Khepera robot controllers with the elitist Pareto Differential Evolution on MJX.
 
 A reproduction, and extension, of Chin Kim On and Jason Teo, "Artificial Neural Controller Synthesis in
-Autonomous Mobile Cognition" (2008). The public API:
+Autonomous Mobile Cognition" (2008). The public API is what this module exports (`__all__`), and `pde`'s:
 
-- `make(task, **overrides)` -> `Environment`: a task's world to `reset`, `step`, `observe` and `evaluate`
-  (a batch of networks in one jitted call);
+- `make(task, **overrides)` -> `Environment`: a task's world to `reset` and `step` (a `State`: the network's
+  inputs, the step's reward, done and metrics) and to `evaluate` (a batch of networks in one jitted call);
 - `load_experiment(path, overrides)` / `run_experiment(cfg, out)`: the paper's whole experiment (evolve every
-  repeat, test, write summary.json, report.md, plots);
-- `tasks` (`Task`, `register_task`, `TASKS`) and `algorithms` (`register_algorithm`, `ALGORITHMS`): the
-  registries a new behaviour or optimiser is added to, one file and one registration each;
+  repeat, test, write summary.json, report.md, plots), which returns its `Summary`;
+- the results as typed values (`Summary`, `TestResults`, `Reading`, `Tests`, `Rate`, `RunRate`, `Average`,
+  `Checks`, `Evolution`, `FrontMember`, `ControllerRow`) and their files (`read_summary`, `read_controllers`);
+- the registries a new behaviour or optimiser is added to, one file and one registration each: `Task`,
+  `register_task`, `TASKS`; `Algorithm` (`pde.algorithm`'s), `AlgorithmEntry`, `register_algorithm`, `ALGORITHMS`;
 - `EnvConfig`, `ExperimentConfig`: the typed configs (`mjx_khepera.config`);
 - `about()`: one line naming the version, the model code's fingerprint, JAX and its device.
 
-The layers, bottom up: config -> sim -> tasks -> control -> episode -> evolution -> reporting -> experiment ->
-the commands (`mjx_khepera.cli`: `mjx-khepera run`, `compare`, `ablation`, `heldout`, `paper`, `sanity`, `replay`,
-`bench`, ...). The configs are imported at once (no JAX); the rest loads on first use, so importing the package (and
-every command's --help) stays fast.
+Every other module is the toolkit's inside: importable, documented, and free to change between versions. The
+layers, bottom up, each importing only its own and those below (README, Layout): config -> sim -> tasks ->
+control -> episode -> evolution, cpu -> reporting -> experiment -> bench, campaign -> the commands
+(`mjx_khepera.cli`). The configs are imported at once (no JAX); the rest loads on first use, so importing the
+package (and every command's --help) stays fast.
 """
 
 from __future__ import annotations
@@ -32,14 +35,32 @@ __version__ = "0.1.0"  # pyproject.toml reads it from here
 
 if TYPE_CHECKING:
     from mjx_khepera.environment import Environment, make
+    from mjx_khepera.episode.step import EpisodeStats, State
     from mjx_khepera.evolution.algorithms import ALGORITHMS, AlgorithmEntry
     from mjx_khepera.evolution.algorithms import register as register_algorithm
     from mjx_khepera.experiment.load import load_experiment
     from mjx_khepera.experiment.pipeline import run_experiment
     from mjx_khepera.provenance import about
+    from mjx_khepera.reporting.result_files import read_controllers, read_summary
+    from mjx_khepera.reporting.results import (
+        Average,
+        Checks,
+        ControllerRow,
+        Evolution,
+        FrontMember,
+        Rate,
+        Reading,
+        RunRate,
+        Summary,
+        TestResults,
+        Tests,
+    )
     from mjx_khepera.tasks import TASKS, Task
     from mjx_khepera.tasks import register as register_task
+    from pde.algorithm import Algorithm
 
+RESULT_TYPES = ("Summary", "TestResults", "Reading", "Tests", "Rate", "RunRate", "Average", "Checks", "Evolution",
+                "FrontMember", "ControllerRow")  # fmt: skip
 __getattr__, __dir__ = attach(
     __name__,
     {
@@ -54,23 +75,46 @@ __getattr__, __dir__ = attach(
         "AlgorithmEntry": "mjx_khepera.evolution.algorithms",
         "register_algorithm": "mjx_khepera.evolution.algorithms:register",
         "about": "mjx_khepera.provenance",
+        "Algorithm": "pde.algorithm",
+        "State": "mjx_khepera.episode.step",
+        "EpisodeStats": "mjx_khepera.episode.step",
+        **dict.fromkeys(RESULT_TYPES, "mjx_khepera.reporting.results"),
+        "read_summary": "mjx_khepera.reporting.result_files",
+        "read_controllers": "mjx_khepera.reporting.result_files",
     },
 )
 
 __all__ = [
     "ALGORITHMS",
+    "Algorithm",
     "AlgorithmEntry",
     "ConfigError",
     "EnvConfig",
     "Environment",
+    "EpisodeStats",
     "ExperimentConfig",
+    "State",
     "TASKS",
     "Task",
     "__version__",
     "about",
     "load_experiment",
     "make",
+    "read_controllers",
+    "read_summary",
     "register_algorithm",
     "register_task",
     "run_experiment",
+    # the results (RESULT_TYPES)
+    "Average",
+    "Checks",
+    "ControllerRow",
+    "Evolution",
+    "FrontMember",
+    "Rate",
+    "Reading",
+    "RunRate",
+    "Summary",
+    "TestResults",
+    "Tests",
 ]

@@ -44,9 +44,9 @@ def version() -> str:
     import jax  # noqa: PLC0415
     import mujoco  # noqa: PLC0415
 
-    import mjx_khepera  # noqa: PLC0415
+    from mjx_khepera import __version__  # noqa: PLC0415
 
-    return f"mjx-khepera {mjx_khepera.__version__} (jax {jax.__version__}, mujoco {mujoco.__version__})"
+    return f"mjx-khepera {__version__} (jax {jax.__version__}, mujoco {mujoco.__version__})"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,126 @@
+"""The layout the README's Layout section gives is the code's: its layers in their order, each module importing
+only its own layer and those below (a deferred import inside a function counts too), and no import cycle."""
+
+from __future__ import annotations
+
+import ast
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).parents[1]
+# Bottom up, as the README's table lists them. A module belongs to the longest unit that names it.
+LAYERS = (
+    ("pde",),
+    ("mjx_khepera.config", "mjx_khepera.files", "mjx_khepera.quiet", "mjx_khepera.registry", "mjx_khepera.provenance"),
+    ("mjx_khepera.sim",),
+    ("mjx_khepera.tasks",),
+    ("mjx_khepera.control",),
+    ("mjx_khepera.episode", "mjx_khepera.environment"),
+    ("mjx_khepera.evolution", "mjx_khepera.cpu"),
+    ("mjx_khepera.reporting",),
+    ("mjx_khepera.experiment",),
+    ("mjx_khepera.bench", "mjx_khepera.campaign"),
+    ("mjx_khepera.cli", "mjx_khepera.summaries"),
+    ("mjx_khepera", "analysis"),  # the package's face (its __init__: the public API) and the studies
+)
+LIBRARY_AT_THE_ROOT = {"environment", "files", "provenance", "quiet", "registry", "summaries", "__init__"}
+
+
+def module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def layer(name: str) -> int:
+    if name == "mjx_khepera.__version__":  # the package's version, readable from anywhere
+        return 0
+    found = [(len(unit), i) for i, units in enumerate(LAYERS) for unit in units if name == unit or
+             name.startswith(unit + ".")]  # fmt: skip
+    return max(found)[1]
+
+
+def entry_point(path: Path) -> bool:
+    """`python -m` entry points: `__main__` modules and the root's `python -m mjx_khepera.COMMAND` aliases, which
+    only call a command's main."""
+    root_alias = path.parent == ROOT / "mjx_khepera" and path.stem not in LIBRARY_AT_THE_ROOT
+    return path.name == "__main__.py" or root_alias
+
+
+def imports(path: Path) -> list[str]:
+    """Every module of ours `path` imports, at its top or in a function (type-checking imports aside)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    typing_only = {
+        id(inner)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
+        for inner in ast.walk(node)
+    }
+    found = []
+    for node in ast.walk(tree):
+        if id(node) in typing_only:
+            continue
+        if isinstance(node, ast.Import):
+            found += [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [a.name for a in node.names]
+            found += [f"{node.module}.{n}" for n in names] if node.module == "mjx_khepera" else [node.module]
+    return [name for name in found if name.split(".")[0] in ("mjx_khepera", "pde")]
+
+
+def library() -> list[Path]:
+    paths = [*(ROOT / "mjx_khepera").rglob("*.py"), *(ROOT / "pde").rglob("*.py")]
+    return sorted(p for p in paths if not entry_point(p))
+
+
+def test_every_import_goes_to_its_own_layer_or_below():
+    upward = [
+        f"{module_name(path)} imports {name}"
+        for path in library()
+        for name in imports(path)
+        if layer(name) > layer(module_name(path))
+    ]
+    assert not upward, "\n".join(upward)
+
+
+def test_no_import_cycle():
+    modules = {module_name(p): p for p in library()}
+
+    def target(name: str) -> str | None:
+        while name and name not in modules:
+            name = name.rpartition(".")[0]
+        return name or None
+
+    graph = {m: {t for n in imports(p) if (t := target(n)) and t != m and not m.startswith(t + ".")}
+             for m, p in modules.items()}  # fmt: skip
+    done, path = set(), []
+
+    def visit(module: str) -> None:
+        if module in path:
+            raise AssertionError("import cycle: " + " -> ".join(path[path.index(module) :] + [module]))
+        if module in done:
+            return
+        path.append(module)
+        for other in sorted(graph[module]):
+            visit(other)
+        path.pop()
+        done.add(module)
+
+    for module in sorted(graph):
+        visit(module)
+
+
+def as_path(unit: str) -> str:
+    """`mjx_khepera.sim` -> `mjx_khepera/sim/`, `mjx_khepera.files` -> `mjx_khepera/files.py`, the package's face
+    `mjx_khepera` -> `mjx_khepera/__init__.py`."""
+    path = unit.replace(".", "/")
+    if unit == "mjx_khepera":
+        return "mjx_khepera/__init__.py"
+    return path + "/" if (ROOT / path).is_dir() else path + ".py"
+
+
+def test_the_readmes_layout_lists_the_layers_in_order():
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text.split("## Layout", 1)[1].split("\n## ", 1)[0]
+    rows = [line for line in section.splitlines() if line.startswith("| `")]
+    listed = [tuple(re.findall(r"`([\w/.]+)`", row.split(" | ")[0])) for row in rows]
+    assert listed[: len(LAYERS)] == [tuple(as_path(unit) for unit in units) for units in LAYERS]
