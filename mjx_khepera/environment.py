@@ -5,8 +5,9 @@
     state = env.step(jax.random.key(1), state, env.act(genome, state.obs))
     stats, paths = env.evaluate(jax.random.key(2), genomes, record_every=8)   # any batch shape, one jitted call
 
-`reset` and `step` are mujoco_playground's shape; they are the functions the batched rollout runs every control
-step (`episode.step`), so a robot stepped by hand scores as its episode in `evaluate` does.
+`reset` and `step` are mujoco_playground's shape; they run the control step the batched rollout runs
+(`episode.step`), so a robot stepped by hand scores as its episode in `evaluate` does (the very episode with noise
+off; with noise on, the two split their keys each their own way).
 
 Everything is pure: an `Environment` holds the config, the compiled model and the traced settings, and its
 functions were jitted when it was made (for the config's static part, so environments that differ only in traced
