@@ -1,6 +1,6 @@
 """Every result file, written and read here alone: summary.json (`write_summary`, `read_summary`), replay.json (the
-tests' tables again), controllers.csv and the paper command's summary.json. Everywhere else a result is a typed
-value (`reporting.results`); no other module names a result file's keys.
+tests' tables again, `write_results`), controllers.csv, generations.csv and the paper command's summary.json.
+Everywhere else a result is a typed value (`reporting.results`); no other module names a result file's keys.
 
 summary.json is versioned: FORMAT, recorded under `provenance`. A summary without the record is read by its
 content: format 2 has `protocol` and `readings` (every reading's tables); format 1, the earlier runs', has the
@@ -134,10 +134,6 @@ def results_from_json(data: Mapping) -> TestResults:
 def write_results(path: str | Path, results: TestResults) -> Path:
     """replay.json: the tests' tables of a replay, as summary.json holds them."""
     return write_json(path, results_json(results))
-
-
-def read_results(path: str | Path) -> TestResults:
-    return results_from_json(json.loads(Path(path).read_text(encoding="utf-8")) | {"provenance": {"format": FORMAT}})
 
 
 def _rate_json(rate: Rate) -> dict:
@@ -302,7 +298,7 @@ def _validity(data: Mapping) -> Validity:
 SPREAD = ("mean", "sd", "min", "max", "n")
 
 
-def spread_json(s: Spread) -> dict:
+def _spread_json(s: Spread) -> dict:
     return {name: getattr(s, name) for name in SPREAD}
 
 
@@ -314,7 +310,7 @@ SWEEP_SPREADS = ("success_rate", "time_taken_s", "fittest_hidden", "fittest_fitn
 
 
 def _sweep_row_json(row: SweepRow) -> dict:
-    spreads = {name: spread_json(getattr(row, name)) for name in SWEEP_SPREADS}
+    spreads = {name: _spread_json(getattr(row, name)) for name in SWEEP_SPREADS}
     return {"overrides": dict(row.overrides), "runs": list(row.runs), **spreads,
             "global_front_hidden": list(row.global_front_hidden)}  # fmt: skip
 
