@@ -13,6 +13,7 @@ from typing import Any, NamedTuple
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 from mujoco import mjx
 
 import mjx_khepera
@@ -38,6 +39,7 @@ def with_turn(original):
     return step_terms
 
 
+@pytest.mark.slow
 def test_a_new_term_written_once_reaches_the_mjx_rollout_and_the_cpu_version(monkeypatch):
     monkeypatch.setattr(terms, "step_terms", with_turn(terms.step_terms))
     cfg = small_env(episode_s=0.64, noise=False)  # 10 control steps; noise off: the same episodes on both
@@ -56,6 +58,7 @@ def test_a_new_term_written_once_reaches_the_mjx_rollout_and_the_cpu_version(mon
     np.testing.assert_allclose(on_cpu.terms.turn, on_mjx.terms.turn, rtol=1e-4)
 
 
+@pytest.mark.slow
 def test_a_robot_stepped_by_hand_scores_as_its_episode_in_evaluate():
     env = mjx_khepera.make("rf_localization", sim__episode_s=0.64, sim__noise=False)  # noise off: keys play no part
     genome = jax.tree.map(lambda x: x[0], env.init_population(jax.random.key(2), 1))
