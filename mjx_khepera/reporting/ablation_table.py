@@ -11,7 +11,8 @@ robustness averages, the global front's hidden units and the evolution's time.
 from its default only if its variant's mean success is higher than the base's in every behaviour it was run in
 (both, for a setting both read; phototaxis alone for its lamp) and its 95 % interval lies above the base's mean in
 at least one. What counts as success (the success radius, the stay) is a definition, not a model choice: its rows
-are reported, never adopted.
+are reported, never adopted. A row that combines two changes that each passed keeps both only if it does at least
+as well as the better of them (the notes' addendum).
 """
 
 from __future__ import annotations
@@ -184,10 +185,35 @@ def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> dict:
     }
 
 
+def _parts(choice: dict, others: list[dict]) -> list[dict]:
+    """The other variants whose changes together make up `choice`: two or more of them, or none."""
+    parts = [d for d in others if d["choice"] != choice and d["choice"].items() <= choice.items()]
+    covered = {k for d in parts for k in d["choice"]}
+    return parts if len(parts) >= 2 and covered == set(choice) else []
+
+
+def _combine(combined: dict, parts: list[dict]) -> None:
+    """The addendum's rule (results/ablation_notes.md): two changes that each passed are adopted together only if
+    their combination's mean is at least the better one's in every behaviour the combination ran in; otherwise only
+    the single change with the higher mean stays adopted."""
+    adopted = [d for d in parts if d["verdict"] == "adopt"]
+    if len(adopted) < 2:
+        combined["verdict"] = "reported only (its changes did not both pass)"
+        return
+    ran = combined["behaviours"]
+    best = max(adopted, key=lambda d: sum(d["behaviours"][b]["mean"] for b in ran))
+    together = all(v["mean"] >= max(d["behaviours"][b]["mean"] for d in adopted) for b, v in ran.items())
+    combined["verdict"] = "adopt together" if together else "keep apart (below the better single change)"
+    for d in adopted:
+        if not together and d is not best:
+            d["verdict"] = "not adopted (the combination fell short)"
+
+
 def decide(by_behaviour: dict[str, list[Row]]) -> list[dict]:
     """The declared rule on every variant: {choice, by behaviour (mean, interval, base mean), verdict, flags};
     verdict "adopt", "keep the default" or "reported only". Of two adopted values of one setting, the one with the
-    higher summed mean keeps "adopt" (the other says "adopt (another value preferred)")."""
+    higher summed mean keeps "adopt" (the other says "adopt (another value preferred)"). A variant that combines two
+    or more others is decided by the addendum's rule (`_combine`)."""
     base = {b: next((r for r in rows if _changed(r.choice) == "{}"), None) for b, rows in by_behaviour.items()}
     if None in base.values():  # a behaviour without its base row: nothing to decide against
         return []
@@ -197,10 +223,15 @@ def decide(by_behaviour: dict[str, list[Row]]) -> list[dict]:
             if _changed(r.choice) != "{}":
                 variants.setdefault(_changed(r.choice), {})[b] = r
     decisions = [_decision(json.loads(key), by, base) for key, by in variants.items()]
-    for d in decisions:  # one value per setting: the best-scoring adopted one
-        rivals = [e for e in decisions if e["verdict"] == "adopt" and set(e["choice"]) & set(d["choice"])]
+    combined = [(d, _parts(d["choice"], decisions)) for d in decisions]
+    singles = [d for d, parts in combined if not parts]
+    for d in singles:  # one value per setting: the best-scoring adopted one
+        rivals = [e for e in singles if e["verdict"] == "adopt" and set(e["choice"]) & set(d["choice"])]
         if d["verdict"] == "adopt" and max(rivals, key=lambda e: e["score"]) is not d:
             d["verdict"] = "adopt (another value preferred)"
+    for d, parts in combined:
+        if parts:
+            _combine(d, parts)
     return decisions
 
 

@@ -58,3 +58,42 @@ def test_no_departure_without_a_base_row_or_when_none_is_clear():
     only_unclear = {b: [r for r in rows if not {SPEED, LAMP} & set(r.choice)] for b, rows in ROWS.items()}
     assert adopted_flags(decide(only_unclear)) == []
     assert "Adopted: none; every default stays." in decisions_markdown(decide(only_unclear))
+
+
+DRIVE = "env.controller.wheel_drive"
+BOTH = {
+    "phototaxis": [
+        _row({"seed": 0}, 70.0, (60.0, 80.0)),
+        _row({DRIVE: "forward"}, 80.0, (72.0, 88.0)),
+        _row({LAMP: 0.01}, 82.0, (75.0, 90.0)),
+    ],
+    "rf_localization": [_row({"seed": 0}, 90.0, (85.0, 95.0)), _row({DRIVE: "forward"}, 95.0, (92.0, 98.0))],
+}
+
+
+def _with_combined(mean: float) -> dict:
+    return {**BOTH, "phototaxis": [*BOTH["phototaxis"], _row({DRIVE: "forward", LAMP: 0.01}, mean, (70.0, 95.0))]}
+
+
+def test_a_combination_of_two_passing_changes_keeps_both_only_if_it_matches_the_better():
+    verdicts = {json_key(d["choice"]): d["verdict"] for d in decide(_with_combined(82.0))}
+    assert verdicts == {DRIVE: "adopt", LAMP: "adopt", f"{DRIVE}+{LAMP}": "adopt together"}
+    assert adopted_flags(decide(_with_combined(82.0))) == [f'--set {DRIVE}="forward"', f"--set {LAMP}=0.01"]
+    # below the better single (the lamp, 82.0): only the lamp stays
+    verdicts = {json_key(d["choice"]): d["verdict"] for d in decide(_with_combined(81.0))}
+    assert verdicts[f"{DRIVE}+{LAMP}"] == "keep apart (below the better single change)"
+    assert verdicts[DRIVE] == "not adopted (the combination fell short)"
+    assert adopted_flags(decide(_with_combined(81.0))) == [f"--set {LAMP}=0.01"]
+
+
+def test_a_combination_of_changes_that_did_not_both_pass_is_reported_only():
+    rows = _with_combined(90.0)
+    rows["rf_localization"] = [rows["rf_localization"][0], _row({DRIVE: "forward"}, 85.0, (80.0, 90.0))]
+    verdicts = {json_key(d["choice"]): d["verdict"] for d in decide(rows)}
+    assert verdicts == {DRIVE: "keep the default", LAMP: "adopt",
+                        f"{DRIVE}+{LAMP}": "reported only (its changes did not both pass)"}  # fmt: skip
+    assert adopted_flags(decide(rows)) == [f"--set {LAMP}=0.01"]
+
+
+def json_key(choice: dict) -> str:
+    return "+".join(sorted(choice))
