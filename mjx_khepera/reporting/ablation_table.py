@@ -24,6 +24,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from mjx_khepera.files import write_json, write_text
 from mjx_khepera.reporting.result_files import read_summary
 from mjx_khepera.reporting.results import Spread, Summary
@@ -73,6 +75,7 @@ class Row:
     global_front_hidden: list[int]
     evolution_s: float
     device: str
+    run_rates: tuple[float, ...] = ()  # each repeat's success, in seed order (paired with the base's)
 
 
 def row(summary: Summary, runs: list[int], choice: dict, source: str) -> Row:
@@ -102,6 +105,7 @@ def row(summary: Summary, runs: list[int], choice: dict, source: str) -> Row:
         global_front_hidden=front_hidden_units([summary.evolution.runs[r].front for r in runs]),
         evolution_s=summary.timing.evolution_s,
         device=summary.timing.device,
+        run_rates=tuple(rates),
     )
 
 
@@ -165,6 +169,17 @@ def _changed(choice: dict) -> str:
     return json.dumps({k: v for k, v in choice.items() if k != "seed"}, sort_keys=True)
 
 
+def paired_difference(variant: Row, base: Row) -> tuple[float, tuple[float, float]] | None:
+    """The mean of the repeats' differences (variant - base, repeat by repeat: the same seeds and initial
+    populations) with its 95 % bootstrap interval; None unless both rows hold the same number of repeats.
+    Reported beside the rule, which it does not enter."""
+    a, b = variant.run_rates, base.run_rates
+    if not a or len(a) != len(b) or None in (*a, *b):
+        return None
+    differences = [x - y for x, y in zip(a, b)]
+    return float(np.mean(differences)), bootstrap_interval(differences)
+
+
 def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> dict:
     """One variant (its rows by behaviour) against the base rows, by the declared rule."""
     mean = {b: r.success_rate.mean for b, r in by.items()}
@@ -177,7 +192,13 @@ def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> dict:
     return {
         "choice": choice,
         "behaviours": {
-            b: {"mean": mean[b], "interval_95": by[b].success_interval_95, "base_mean": base_mean[b]} for b in by
+            b: {
+                "mean": mean[b],
+                "interval_95": by[b].success_interval_95,
+                "base_mean": base_mean[b],
+                "paired_difference": paired_difference(by[b], base[b]),
+            }
+            for b in by
         },
         "verdict": "reported only" if definition else "adopt" if higher and clear else "keep the default",
         "score": sum(mean.values()) if comparable else None,
@@ -244,13 +265,18 @@ def decisions_markdown(decisions: list[dict]) -> str:
     lines = ["## Decisions (the declared rule)", ""]
     rows = []
     for d in decisions:
-        shown = []
+        shown, paired = [], []
         for b, v in d["behaviours"].items():
             ci = v["interval_95"]
             interval = "—" if ci is None else f"[{ci[0]:.1f}, {ci[1]:.1f}]"
             shown.append(f"{b} {_pct(v['mean'])} {interval} vs {_pct(v['base_mean'])}")
-        rows.append([_label(d["choice"]), "; ".join(shown), d["verdict"]])
-    lines.append(markdown_table(["choice", "success % [95 % interval] vs the base's mean", "verdict"], rows))
+            pair = v.get("paired_difference")
+            paired.append(f"{b} {pair[0]:+.1f} [{pair[1][0]:+.1f}, {pair[1][1]:+.1f}]" if pair else f"{b} —")
+        rows.append([_label(d["choice"]), "; ".join(shown), "; ".join(paired), d["verdict"]])
+    header = ["choice", "success % [95 % interval] vs the base's mean", "paired difference (points) [95 %]", "verdict"]
+    lines.append(markdown_table(header, rows))
+    lines += ["", "The paired difference (each repeat against the base's repeat of the same seed) is reported beside "
+              "the rule, which it does not enter."]  # fmt: skip
     flags = adopted_flags(decisions)
     lines += ["", "Adopted: " + (" ".join(f"`{f}`" for f in flags) if flags else "none; every default stays.")]
     return "\n".join(lines) + "\n"

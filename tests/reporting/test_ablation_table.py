@@ -4,7 +4,9 @@ one; a definition of success is reported, never adopted."""
 
 from __future__ import annotations
 
-from mjx_khepera.reporting.ablation_table import Row, adopted_flags, decide, decisions_markdown
+import dataclasses
+
+from mjx_khepera.reporting.ablation_table import Row, adopted_flags, decide, decisions_markdown, paired_difference
 from mjx_khepera.reporting.results import Spread
 
 
@@ -97,3 +99,13 @@ def test_a_combination_of_changes_that_did_not_both_pass_is_reported_only():
 
 def json_key(choice: dict) -> str:
     return "+".join(sorted(choice))
+
+
+def test_the_paired_difference_is_taken_repeat_by_repeat_and_reported_beside_the_rule():
+    base = dataclasses.replace(_row({"seed": 0}, 50.0, (40.0, 60.0)), run_rates=(40.0, 50.0, 60.0))
+    variant = dataclasses.replace(_row({DRIVE: "forward"}, 60.0, (45.0, 75.0)), run_rates=(50.0, 60.0, 70.0))
+    mean, (low, high) = paired_difference(variant, base)
+    assert (mean, low, high) == (10.0, 10.0, 10.0)  # every repeat gains 10 points: no spread in the difference
+    assert paired_difference(variant, dataclasses.replace(base, run_rates=(40.0, 50.0))) is None
+    text = decisions_markdown(decide({"phototaxis": [base, variant]}))
+    assert "phototaxis +10.0 [+10.0, +10.0]" in text
