@@ -1,6 +1,7 @@
 """mjx-khepera paper: the whole paper in one command. Both experiments at the paper's settings
 (configs/phototaxis.yaml, configs/rf_localization.yaml), each as `python -m mjx_khepera.run` runs it, into
-OUT/phototaxis and OUT/rf_localization; then one report beside the paper's Tables 2-8, OUT/paper/report.md, with
+OUT/phototaxis and OUT/rf_localization; then one report beside the paper's Tables 2-8, OUT/paper/report.md (the
+hand-wired ceiling beside each experiment's tests: its best Braitenberg vehicle, about a minute), with
 OUT/paper/summary.json (the whole command's wall time, each experiment's headline). Exit codes as the run
 command's: 0 done, 2 a bad input, 3 a run that its validity checks reject.
 """
@@ -54,10 +55,12 @@ def main(argv: list[str] | None = None) -> int:
         if code not in (0, 3):  # a bad input: the run said which, one line
             return code
         worst = max(worst, code)
+    from mjx_khepera.cli.heldout import hand_wired_ceilings
     from mjx_khepera.reporting.paper_report import write_paper_report
 
+    folders = {b: out / b for b in BEHAVIOURS}
     wall = time.perf_counter() - start
-    write_paper_report(out / "paper", {b: out / b for b in BEHAVIOURS}, wall)
+    write_paper_report(out / "paper", folders, wall, hand_wired_ceilings([str(f) for f in folders.values()]))
     print(f"done: {out / 'paper' / 'report.md'} (both experiments in {wall:.0f} s)")
     return worst
 

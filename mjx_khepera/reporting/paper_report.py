@@ -1,5 +1,6 @@
 """The whole paper's report (python -m mjx_khepera.paper): both experiments' tables beside the paper's Tables 2-8 in
-one report.md, and a summary.json with the command's wall time and each experiment's headline."""
+one report.md, with the hand-wired ceiling beside each experiment's tests, and a summary.json with the command's
+wall time and each experiment's headline."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from pathlib import Path
 
 from mjx_khepera.files import write_text
 from mjx_khepera.reporting import report
+from mjx_khepera.reporting.heldout_tables import ceiling_text
 from mjx_khepera.reporting.result_files import read_summary, write_paper_summary
 
 TITLES = {"phototaxis": "Phototaxis (Sections IV.A, VI.A, VII.A)", "rf_localization": "RF-localization (IV.B-VIII)"}
@@ -18,7 +20,9 @@ def _relink(text: str, folder: Path, out: Path) -> str:
     return text.replace("](", f"]({os.path.relpath(folder, out)}/")
 
 
-def write_paper_report(out: Path, folders: dict[str, Path], wall_s: float) -> None:
+def write_paper_report(out: Path, folders: dict[str, Path], wall_s: float, ceilings: dict | None = None) -> None:
+    """`ceilings` (behaviour -> `landscape.hand_wired_ceiling`): the hand-wired vehicles' figures, put beside each
+    experiment's tests."""
     summaries = {b: read_summary(f / "summary.json") for b, f in folders.items()}
     devices = sorted({s.timing.device for s in summaries.values()})
     parts = [
@@ -29,6 +33,8 @@ def write_paper_report(out: Path, folders: dict[str, Path], wall_s: float) -> No
     ]
     for behaviour, summary in summaries.items():
         sections = [report.front_section(summary), report.tests_section(summary)]
+        if (ceiling := (ceilings or {}).get(behaviour)) is not None:
+            sections.append(ceiling_text(**ceiling))
         sections += [report.readings_section(summary), report.robustness_section(summary)]
         body = "\n\n".join(sections).replace("\n## ", "\n### ").replace("## ", "### ", 1)
         parts.append(f"## {TITLES.get(behaviour, behaviour)}\n\n" + _relink(body, folders[behaviour], out))

@@ -168,9 +168,13 @@ def test_the_paper_report_gathers_the_experiments_tables(smoke, tmp_path):
     from mjx_khepera.reporting.paper_report import write_paper_report
 
     _, out, summary = smoke
-    write_paper_report(tmp_path / "paper", {"rf_localization": out}, wall_s=12.5)
+    ceiling = {"controller": "wall follower", "episodes": 64, "success_rate": 98.4, "time_s": 48.0, "fitness": 0.5}
+    write_paper_report(tmp_path / "paper", {"rf_localization": out}, wall_s=12.5, ceilings={"rf_localization": ceiling})
     text = (tmp_path / "paper" / "report.md").read_text()
     assert "Both experiments in 12 s" in text
+    tests_at, ceiling_at = text.index("Testing in the evolution environment"), text.index("Hand-wired ceiling")
+    assert tests_at < ceiling_at < text.index("three readings")  # beside the tests
+    assert "wall follower" in text and "success 98.4 %" in text
     for words in ("Table 4", "three readings", "Table 6", "Table 7", "Table 8", "Seeds: selection"):
         assert words in text, words
     linked = [line.split("](")[1].rstrip(")") for line in text.splitlines() if line.startswith("![")]
