@@ -50,6 +50,7 @@ def test_every_committed_summary_reads_and_the_current_format_round_trips():
         if format_of(data) == 2:
             again = clean(summary_json(summary))
             assert again["provenance"].pop("format") == 2
+            data["provenance"].pop("format", None)  # recorded since format 2's first files were written
             assert json.dumps(again) == json.dumps(data), path  # the same keys, in the same order, the same values
     assert formats == {1, 2}
 
