@@ -1,9 +1,10 @@
 description: >
-  The ablation's addendum (results/ablation_notes.md, declared before the readings were tested): when the forward
-  wheel drive and a lamp both pass the rule, phototaxis with both together, on the same 20 paired selection repeats
-  (seeds 0-19), then the ablation table over the readings and this row. The lamp here is the one the readings
-  adopted; the table pairs this row with the readings run's base (the same seeds and initial populations).
-  Commit the step folder into results/ablation/ and rebuild results/ablation.md.
+  The ablation's addendum (results/ablation_notes.md, declared before the readings were tested): phototaxis with
+  the forward wheel drive and a lamp together, on the same 20 paired selection repeats (seeds 0-19), for the case
+  where both pass the rule. Run with the 1/d lamp at 0.03 (the landscape check's best) while the readings were
+  tested, before their outcome was known; since neither passed, the rule reports it only. The ablation table pairs
+  it with the readings run's base (the same seeds and initial populations): commit the step folder into
+  results/ablation/ and rebuild results/ablation.md with mjx-khepera ablation.
 steps:
   - name: phototaxis_combined
     run: configs/phototaxis.yaml
