@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import zipfile
 from pathlib import Path
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -30,10 +31,21 @@ NEUTRAL = ("name", "devices", "optimiser.generations", "optimiser.generations_pe
 FIRST = ("env.task.behaviour", "optimiser.algorithm", "optimiser.population", "optimiser.repeats", "seed", "sweep")
 
 
-def save_checkpoint(path: Path, evolution: Evolution, log_rows: list[dict], cfg: ExperimentConfig) -> None:
+class Sittings(NamedTuple):
+    """The seconds an evolution has taken over its sittings (a resumed run adds one), so that a run's timing counts
+    every sitting, not only its last."""
+
+    compile_s: float = 0.0
+    evolution_s: float = 0.0  # the generations, compile excluded
+    sittings: int = 0
+
+
+def save_checkpoint(
+    path: Path, evolution: Evolution, log_rows: list[dict], cfg: ExperimentConfig, spent: Sittings = Sittings()
+) -> None:
     """The whole device state, the log so far (plain data, `reporting.result_files.log_json`) and the record of its
-    run (`cfg`, the code's versions), written atomically (tmp file, then rename)."""
-    record = {"format": FORMAT, "config": clean(to_dict(cfg)), **provenance()}
+    run (`cfg`, the code's versions, the seconds `spent` so far), written atomically (tmp file, then rename)."""
+    record = {"format": FORMAT, "config": clean(to_dict(cfg)), **provenance(), "spent": spent._asdict()}
     arrays = {
         "key": np.asarray(jax.random.key_data(evolution.key)),
         "objectives": np.asarray(evolution.objectives),
@@ -60,6 +72,14 @@ def read_record(arrays) -> dict | None:
     if not isinstance(record, dict) or not isinstance(record.get("config"), dict):
         raise ValueError("its record is not a run's")
     return record
+
+
+def load_sittings(path: Path) -> Sittings:
+    """The seconds spent before this checkpoint was written (none recorded, as in checkpoints of earlier versions:
+    one sitting of unknown length, counted as 0 s)."""
+    with np.load(path) as f:
+        spent = (read_record(f) or {}).get("spent")
+    return Sittings(**spent) if isinstance(spent, dict) else Sittings(sittings=1)
 
 
 def fingerprint(config: dict) -> dict:

@@ -36,16 +36,17 @@ from mjx_khepera.sim.arena import mjx_model
 
 
 def evolve_all(plan: RunPlan, settings: RunSettings, out: Path, resume: bool, stop_after: int | None, bar: Progress):
-    """The generation loop with checkpoints. Returns the final Evolution, its log rows and timings. Each device call
+    """The generation loop with checkpoints. Returns the final Evolution, its log rows, its timings (over every
+    sitting: a checkpoint records the seconds spent so far) and the earlier sittings' seconds. Each device call
     runs up to `optimiser.generations_per_call` generations (fewer to end at `total` or `stop_after`); checkpoints
     and the log are written after the call in which a multiple of `output.checkpoint_every` is reached."""
     cfg, t0 = plan.cfg, time.perf_counter()
     bar.phase("building the populations" + (" (resuming)" if resume else ""))
     if resume:
         evolution, log = checkpoint.load_checkpoint(out / CHECKPOINT, cfg)
-        log_rows = result_files.log_from_json(log)
+        log_rows, earlier = result_files.log_from_json(log), checkpoint.load_sittings(out / CHECKPOINT)
     else:
-        evolution, log_rows = init_evolution(plan, settings.algorithm), []
+        evolution, log_rows, earlier = init_evolution(plan, settings.algorithm), [], checkpoint.Sittings()
     generations = make_generations(cfg)
     done, total, every = generation_of(evolution), cfg.optimiser.generations, cfg.output.checkpoint_every
     t1, calls = time.perf_counter(), []  # (seconds, generations) of each call
@@ -67,21 +68,33 @@ def evolve_all(plan: RunPlan, settings: RunSettings, out: Path, resume: bool, st
                 bar.generation(done, rows, last_of_call=i == count - 1)
             stop = interrupt.requested or (stop_after is not None and stop_after <= done < total)
             if done // every > before // every or done == total or stop:
-                checkpoint.save_checkpoint(out / CHECKPOINT, evolution, result_files.log_json(log_rows), cfg)
+                checkpoint.save_checkpoint(
+                    out / CHECKPOINT, evolution, result_files.log_json(log_rows), cfg, _sittings(earlier, calls, t0, t1)
+                )
                 result_files.write_generations(out / "generations.csv", log_rows)
             if stop:
                 bar.close()
                 raise Interrupted(done, total, signum=interrupt.signum)
     bar.close()
-    # The first call compiles (unless this process compiled the same config before); a later one does not.
-    steady = float(np.median([s / n for s, n in calls[1:]])) if len(calls) > 1 else 0.0
-    first_compile = max(0.0, calls[0][0] - steady * calls[0][1]) if calls else 0.0
-    timing = {
-        "compile_s": first_compile + (t1 - t0),
-        "generation_s": steady,
-        "evolution_s": time.perf_counter() - t1 - first_compile,  # the loop, compile excluded
-    }
-    return evolution, log_rows, timing
+    spent = _sittings(earlier, calls, t0, t1)
+    timing = {"compile_s": spent.compile_s, "generation_s": _steady(calls), "evolution_s": spent.evolution_s}
+    return evolution, log_rows, timing | {"sittings": spent.sittings}, earlier.compile_s + earlier.evolution_s
+
+
+def _steady(calls: list[tuple[float, int]]) -> float:
+    """Seconds per generation once compiled: the median over the calls after the first (0 with one call)."""
+    return float(np.median([s / n for s, n in calls[1:]])) if len(calls) > 1 else 0.0
+
+
+def _sittings(earlier: checkpoint.Sittings, calls: list[tuple[float, int]], t0: float, t1: float) -> checkpoint.Sittings:
+    """The evolution's seconds over every sitting so far: the earlier ones' (from the checkpoint) and this one's,
+    whose first call compiles (unless this process compiled the same config before) and later ones do not."""
+    first_compile = max(0.0, calls[0][0] - _steady(calls) * calls[0][1]) if calls else 0.0
+    return checkpoint.Sittings(
+        compile_s=earlier.compile_s + first_compile + (t1 - t0),
+        evolution_s=earlier.evolution_s + time.perf_counter() - t1 - first_compile,  # the loop, compile excluded
+        sittings=earlier.sittings + 1,
+    )
 
 
 def run_experiment(
@@ -117,7 +130,7 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
     model, settings = mjx_model(cfg.env), run_settings(plan)  # derived once, passed to each phase
     warming = precompile_tests(plan, model, settings)
     bar.warming = warming.is_alive  # the estimate knows the generations share the machine with this compile
-    evolution, log_rows, timing = evolve_all(plan, settings, out, resume, stop_after, bar)
+    evolution, log_rows, timing, earlier_s = evolve_all(plan, settings, out, resume, stop_after, bar)
     population, objectives = algorithm_of(cfg).population_of(evolution.state, evolution.evaluated, evolution.objectives)
     final = (population, np.asarray(objectives))  # the run's population: NSGA-II's survivors, not its offspring
     controllers = assess.pareto_controllers(*final)
@@ -137,7 +150,7 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
         diverged_in_evolution=sum(r.diverged for r in log_rows),
         timing=Timing(
             **timing,
-            total_s=time.perf_counter() - start,
+            total_s=time.perf_counter() - start + earlier_s,  # with the evolution's earlier sittings
             device=device_name(),
             compiles=compiles.since(compiled_before),
         ),  # fmt: skip

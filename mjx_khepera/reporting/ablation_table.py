@@ -10,7 +10,7 @@ robustness averages, the global front's hidden units and the evolution's time.
 `decide` applies the rule declared before the runs (results/ablation_notes.md) to those rows: a setting departs
 from its default only if its variant's mean success is higher than the base's in every behaviour it was run in
 (both, for a setting both read; phototaxis alone for its lamp) and its 95 % interval lies above the base's mean in
-at least one. What counts as success (the success radius, the stay) is a definition, not a model choice: its rows
+at least one. A change that both read stays undecided while one of its two rows is missing. What counts as success (the success radius, the stay) is a definition, not a model choice: its rows
 are reported, never adopted. A row that combines two changes that each passed keeps both only if it does at least
 as well as the better of them (the notes' addendum).
 """
@@ -39,6 +39,18 @@ from mjx_khepera.reporting.tables import (
 
 FAMILIES = ("start_positions", "obstacles", "moving_source")
 DEFINITIONS = ("env.task.success_radius", "evaluation.stay_s")  # what counts as success: reported, never adopted
+# The settings only one behaviour reads (tasks/phototaxis.py, tasks/rf_localization.py: its inputs and its score);
+# both read every other setting, so the rule judges a change to one of those on both behaviours' rows.
+READ_BY_ONE = {"env.sensors.light_": "phototaxis", "env.sensors.rf_range": "rf_localization",
+               "env.sensors.signal_": "rf_localization"}  # fmt: skip
+
+
+def readers(choice: dict, behaviours) -> set[str]:
+    """The behaviours (of `behaviours`, those the ablation holds) that read every setting `choice` changes."""
+    read = set(behaviours)
+    for key in choice:
+        read &= {one for prefix, one in READ_BY_ONE.items() if key.startswith(prefix)} or read
+    return read
 
 
 def _flat(data: dict, prefix: str = "") -> dict:
@@ -181,7 +193,8 @@ def paired_difference(variant: Row, base: Row) -> tuple[float, tuple[float, floa
 
 
 def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> dict:
-    """One variant (its rows by behaviour) against the base rows, by the declared rule."""
+    """One variant (its rows by behaviour) against the base rows, by the declared rule. A change that a behaviour
+    of the ablation reads but has no row for waits for it: its verdict is never "adopt" on the others alone."""
     mean = {b: r.success_rate.mean for b, r in by.items()}
     base_mean = {b: base[b].success_rate.mean for b in by}
     low = {b: (r.success_interval_95 or (None, None))[0] for b, r in by.items()}
@@ -189,6 +202,13 @@ def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> dict:
     higher = comparable and all(mean[b] > base_mean[b] for b in by)
     clear = comparable and any(low[b] is not None and low[b] > base_mean[b] for b in by)
     definition = any(key.startswith(DEFINITIONS) for key in choice)
+    missing = sorted(readers(choice, base) - set(by))
+    if definition:
+        verdict = "reported only"
+    elif missing:
+        verdict = f"undecided (its {' and '.join(missing)} row has not run)"
+    else:
+        verdict = "adopt" if higher and clear else "keep the default"
     return {
         "choice": choice,
         "behaviours": {
@@ -200,7 +220,7 @@ def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> dict:
             }
             for b in by
         },
-        "verdict": "reported only" if definition else "adopt" if higher and clear else "keep the default",
+        "verdict": verdict,
         "score": sum(mean.values()) if comparable else None,
         "flags": [f"--set {k}={json.dumps(v)}" for k, v in choice.items()],
     }

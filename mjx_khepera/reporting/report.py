@@ -242,7 +242,7 @@ def header_section(summary: Summary, cfg: ExperimentConfig) -> str:
             f"{o.repeats} repeats x {o.generations} generations x population {o.population}, "
             f"{cfg.env.sim.episode_s:g} s episodes, {_settings(algorithm, algorithm.params(o))}, "
             f"{cfg.env.controller.num_hidden} hidden units at most, noise {'on' if cfg.env.sim.noise else 'off'}. "
-            f"Device: {t.device}; compile {t.compile_s:.1f} s, evolution {t.evolution_s:.1f} s, "
+            f"Device: {t.device}; compile {t.compile_s:.1f} s, evolution {t.evolution_s:.1f} s{_over(t.sittings)}, "
             f"tests {t.tests_s:.1f} s, total {t.total_s:.1f} s. {_provenance(summary)}",
             f"**Success**: the robot's centre within {radius:g} m of the source. **Time taken**: the first such "
             "moment (s from the episode's start), averaged over successful episodes only. Diverged episodes count as "
@@ -255,6 +255,11 @@ def header_section(summary: Summary, cfg: ExperimentConfig) -> str:
 
 
 SHORT_RUN = 50  # generations below which a run checks the pipeline, not the science (the paper runs 100)
+
+
+def _over(sittings: int) -> str:
+    """A resumed run's seconds add up its sittings: say how many."""
+    return f" over {sittings} sittings" if sittings > 1 else ""
 
 
 def _short_run_note(generations: int) -> list[str]:

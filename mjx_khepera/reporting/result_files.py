@@ -269,11 +269,19 @@ def _protocol(data: Mapping) -> Protocol:
 
 
 def _timing_json(t: Timing) -> dict:
-    return {name: getattr(t, name) for name in TIMING} | dict(t.compiles)
+    """`sittings` only for a resumed run: a run of one sitting reads the same as those written before it was kept."""
+    resumed = {"sittings": t.sittings} if t.sittings > 1 else {}
+    return {name: getattr(t, name) for name in TIMING} | resumed | dict(t.compiles)
 
 
 def _timing(data: Mapping) -> Timing:
-    return Timing(*(data[name] for name in TIMING), compiles={k: v for k, v in data.items() if k not in TIMING})
+    """No `sittings`: one sitting (or, in summaries written before it was kept, the last sitting's seconds only)."""
+    known = (*TIMING, "sittings")
+    return Timing(
+        *(data[name] for name in TIMING),
+        sittings=data.get("sittings", 1),
+        compiles={k: v for k, v in data.items() if k not in known},
+    )
 
 
 def _provenance_json(p: Provenance | None) -> dict | None:

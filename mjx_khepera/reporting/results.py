@@ -140,8 +140,9 @@ class Timing:
     generation_s: float
     evolution_s: float
     tests_s: float
-    total_s: float
+    total_s: float  # compile, evolution and tests: every sitting of a resumed run (its tests run in the last)
     device: str
+    sittings: int = 1  # how many sittings the evolution took (1 + its resumes); the seconds add them up
     compiles: Mapping[str, Any] = dataclasses.field(default_factory=dict)  # the compilation cache's state
 
 

@@ -18,7 +18,9 @@ import numpy as np
 import pytest
 
 from mjx_khepera.config import ConfigError
+from mjx_khepera.evolution import checkpoint
 from mjx_khepera.experiment import load_experiment
+from mjx_khepera.experiment.outdir import CHECKPOINT
 from mjx_khepera.experiment.pipeline import run_experiment
 from mjx_khepera.experiment.records import load_genome
 from mjx_khepera.files import TEMPORARY
@@ -224,8 +226,16 @@ def test_resume_gives_the_uninterrupted_result(smoke, tmp_path, capsys):
     with pytest.raises(ConfigError, match=r"continue it with resume=True, or replace it with overwrite=True") as error:
         run_experiment(cfg, tmp_path, progress=False)
     assert "--" not in str(error.value)  # the API's words, not the command line's
+    first = checkpoint.load_sittings(tmp_path / CHECKPOINT)
     resumed = run_experiment(cfg, tmp_path, resume=True, progress=False)
     assert without_timing(resumed) == without_timing(summary)
+    # The timing adds up both sittings: the first compiled, the second (this process's cache) hardly did.
+    assert (first.sittings, resumed.timing.sittings, summary.timing.sittings) == (1, 2, 1)
+    assert first.compile_s > 0 and resumed.timing.compile_s > first.compile_s
+    assert resumed.timing.evolution_s >= first.evolution_s > 0
+    assert resumed.timing.total_s > first.compile_s + first.evolution_s + resumed.timing.tests_s
+    assert "over 2 sittings" in (tmp_path / "report.md").read_text()
+    assert read_summary(tmp_path / "summary.json").timing == resumed.timing  # summary.json keeps the sittings
     assert (tmp_path / "notes.txt").read_text() == "mine"
 
 

@@ -109,3 +109,13 @@ def test_the_paired_difference_is_taken_repeat_by_repeat_and_reported_beside_the
     assert paired_difference(variant, dataclasses.replace(base, run_rates=(40.0, 50.0))) is None
     text = decisions_markdown(decide({"phototaxis": [base, variant]}))
     assert "phototaxis +10.0 [+10.0, +10.0]" in text
+
+
+def test_a_change_both_behaviours_read_waits_for_its_second_row():
+    wheels = "env.robot.wheel_radius"
+    rows = {**ROWS, "phototaxis": [*ROWS["phototaxis"], _row({wheels: 0.0075}, 95.0, (90.0, 99.0))]}
+    verdict = next(d["verdict"] for d in decide(rows) if wheels in d["choice"])
+    assert verdict == "undecided (its rf_localization row has not run)"  # clear in phototaxis, yet not adopted
+    assert f"--set {wheels}=0.0075" not in adopted_flags(decide(rows))
+    alone = {"phototaxis": [ROWS["phototaxis"][0], _row({wheels: 0.0075}, 95.0, (90.0, 99.0))]}
+    assert adopted_flags(decide(alone)) == [f"--set {wheels}=0.0075"]  # an ablation of one behaviour decides on it
