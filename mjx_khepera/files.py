@@ -152,10 +152,14 @@ def write_json(path: str | os.PathLike, data) -> Path:
     return write_text(path, json.dumps(clean(data), indent=1, allow_nan=False) + "\n")
 
 
-def write_npz(path: str | os.PathLike, arrays: dict) -> Path:
+def write_npz(path: str | os.PathLike, arrays: dict, compressed: bool = False) -> Path:
+    """Arrays as .npz; `compressed` deflates them (about a third smaller for a run's genomes: worth it for a file
+    that is kept, not for a checkpoint rewritten every few generations)."""
+    savez = np.savez_compressed if compressed else np.savez
+
     def save(tmp: Path) -> None:
         with open(tmp, "wb") as f:  # a file object: np.savez would add ".npz" to the temporary name
-            np.savez(f, **arrays)
+            savez(f, **arrays)
 
     return atomic(Path(path), save)
 

@@ -43,7 +43,7 @@ def save_genomes(path: Path, population: pde.MaskedNetwork, objectives, controll
     controller can be reloaded (`load_genome`) and replayed."""
     arrays = {f"population_{k}": np.asarray(v) for k, v in population._asdict().items()}
     arrays |= {"objectives": np.asarray(objectives), "pareto_run": controllers.run, "pareto_member": controllers.member}
-    write_npz(path, arrays)
+    write_npz(path, arrays, compressed=True)
 
 
 def load_genome(path: str | Path, run: int, member: int) -> pde.MaskedNetwork:

@@ -12,6 +12,7 @@ import dataclasses
 import json
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -214,6 +215,8 @@ def test_genomes_reload(smoke):
     best = summary.evolution.global_front[0]
     genome = load_genome(out / "genomes.npz", best.run, best.member)
     assert int(genome.hidden_mask.sum()) == best.hidden
+    with zipfile.ZipFile(out / "genomes.npz") as kept:  # a file that is kept is deflated
+        assert {entry.compress_type for entry in kept.infolist()} == {zipfile.ZIP_DEFLATED}
 
 
 def test_resume_gives_the_uninterrupted_result(smoke, tmp_path, capsys):
