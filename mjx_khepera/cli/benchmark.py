@@ -72,7 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
     world = p.add_argument_group("the world (defaults: the paper's)")
     world.add_argument("--behaviour", default="rf_localization", help="a registered task (mjx_khepera.tasks)")
     world.add_argument("--timestep", type=float, help="physics step (s) (default: 0.032, the paper's Webots step)")
-    world.add_argument("--control-period", type=float, help="control period (s) (default: 0.064, the Khepera's)")
+    world.add_argument("--control-period", type=float, help="control period (s) (default: 0.032, one physics step)")
     world.add_argument("--solver-iterations", type=int, help="MuJoCo Newton iterations (default: the config's, 1)")
     world.add_argument("--ls-iterations", type=int, help="MJX line-search iterations (default: the config's, 1)")
     world.add_argument("--unroll", type=int, help="lax.scan unroll of the control loop (default: the config's, 1)")

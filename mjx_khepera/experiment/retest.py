@@ -4,7 +4,7 @@ animated as a GIF.
 
 `replay` calls `assess.assess` with the run's own config, so in the process that ran the experiment it reuses the
 compiled test programs (same config, same shapes) and costs only the episodes. Record paths densely with
-`output.record_every` (1: every 64 ms control step) before the run if they are to be animated.
+`output.record_every` (1: every control step, 32 ms) before the run if they are to be animated.
 """
 
 from __future__ import annotations

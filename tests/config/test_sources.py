@@ -32,4 +32,5 @@ def test_section_iv_and_formula_2_the_rf_receiver():
 def test_webots_time_stepping():
     sim = EnvConfig().sim
     assert sim.timestep == 0.032  # WorldInfo.basicTimeStep's default, 32 ms
-    assert sim.control_period == 0.064  # the Khepera sample controllers' TIME_STEP (khepera_bus.c)
+    assert sim.control_period == sim.timestep  # a controller stepping by basicTimeStep (chosen over khepera_bus.c's
+    # 64 ms TIME_STEP by the ablation, results/ablation.md)
