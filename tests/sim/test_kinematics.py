@@ -94,7 +94,7 @@ def _drive_full_speed(cfg: EnvConfig, pose, keys, **world):
 
 
 def _pressed(wall_contact: str):
-    """A robot 1 mm from the north wall (inner face y = 0.5), heading 45 degrees into it, one control step."""
+    """A robot 1 mm from the north wall (inner face y = 0.5), heading 45 degrees into it, driven for 0.64 s."""
     cfg = small_env(episode_s=0.064, noise=False, wall_contact=wall_contact)
     model = mjx.put_model(compile_model(cfg))
     params = model_params(cfg)
@@ -102,10 +102,10 @@ def _pressed(wall_contact: str):
     y = 0.5 - cfg.robot.body_radius - 1e-3
     step = _jitted_step(static_part(cfg))
 
-    def run(command, heading=np.pi / 4, steps=10):
+    def run(command, heading=np.pi / 4, seconds=0.64):
         state = env.reset(jax.random.key(0), model, world, params.task.success_radius, cfg)
         state = state._replace(data=state.data.replace(qpos=jnp.array([0.0, y, heading])))
-        for _ in range(steps):
+        for _ in range(round(seconds / cfg.sim.control_period)):
             state, encoders = step(jax.random.key(1), model, state, jnp.asarray(command), params.world)
         return np.asarray(env.pose(state)), np.asarray(encoders)
 
@@ -129,7 +129,7 @@ def test_slide_walls_let_the_robot_glide_along(mode):
     frictionless contacts: the tangential part of the move is kept, and the encoders count."""
     run, y = _pressed(mode)
     pose, encoders = run([1.0, 1.0])
-    glide = 10 * 2 * DT * 0.075 * np.cos(np.pi / 4)  # ten control steps of two physics steps at 0.075 m/s
+    glide = 0.64 * 0.075 * np.cos(np.pi / 4)  # 0.64 s at 0.075 m/s, the tangential part kept
     assert pose[0] > 0.9 * glide
     assert pose[1] < 0.5 - ROBOT.body_radius + (1e-6 if mode == "slide" else 3e-3)  # out of the wall
     assert np.all(encoders > 0.9)
