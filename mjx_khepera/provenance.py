@@ -1,4 +1,5 @@
-"""How a result was made: the versions of everything that computes it and the project's git commit."""
+"""How a result was made: the versions of everything that computes it, the project's git commit and the model code's
+fingerprint (which names the code that ran where a machine's git metadata is not that of its files)."""
 
 from __future__ import annotations
 
@@ -47,7 +48,7 @@ def git_commit() -> str | None:
 
 
 def provenance() -> dict:
-    return {"versions": versions(), "git_commit": git_commit()}
+    return {"versions": versions(), "git_commit": git_commit(), "model_code": model_code()}
 
 
 @functools.cache

@@ -64,7 +64,8 @@ def _text(text: str) -> np.ndarray:
 
 
 def read_record(arrays) -> dict | None:
-    """The record of an opened checkpoint (`np.load`'s mapping): format, config, versions, git_commit; None for
+    """The record of an opened checkpoint (`np.load`'s mapping): format, config, versions, git_commit, model_code
+    (since it was recorded); None for
     a checkpoint of an earlier version, which kept none."""
     if "record" not in arrays.files:
         return None
@@ -115,11 +116,17 @@ def _shown(value) -> str:
 
 
 def version_mismatch(record: dict) -> str | None:
-    """The first package whose version differs from the one that wrote the checkpoint, in words, or None."""
-    now = provenance()["versions"]
+    """The first package whose version differs from the one that wrote the checkpoint, or else its model code
+    (`provenance.model_code`, recorded since it was added: a change to what an episode or a generation computes),
+    in words; None when neither differs."""
+    made = provenance()
+    now = made["versions"]
     for name, version in (record.get("versions") or {}).items():
         if now.get(name, version) != version:
             return f"{name} {version} wrote it, this is {name} {now[name]}"
+    code = record.get("model_code")
+    if code is not None and code != made["model_code"]:
+        return f"model code {code} wrote it, this is model code {made['model_code']}"
     return None
 
 

@@ -28,7 +28,8 @@ def _provenance(summary: Summary) -> str:
     if made is None:
         return ""
     versions = ", ".join(f"{k} {v}" for k, v in made.versions.items())
-    return f"Made with {versions}; commit {made.git_commit or 'unknown'}."
+    code = f"; model code {made.model_code}" if made.model_code else ""
+    return f"Made with {versions}; commit {made.git_commit or 'unknown'}{code}."
 
 
 def front_section(summary: Summary) -> str:

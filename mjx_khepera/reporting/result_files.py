@@ -285,11 +285,14 @@ def _timing(data: Mapping) -> Timing:
 
 
 def _provenance_json(p: Provenance | None) -> dict | None:
-    return None if p is None else {"versions": dict(p.versions), "git_commit": p.git_commit, "format": FORMAT}
+    if p is None:
+        return None
+    code = {} if p.model_code is None else {"model_code": p.model_code}
+    return {"versions": dict(p.versions), "git_commit": p.git_commit, **code, "format": FORMAT}
 
 
 def _provenance(data: Mapping) -> Provenance:
-    return Provenance(data["versions"], data["git_commit"])
+    return Provenance(data["versions"], data["git_commit"], data.get("model_code"))
 
 
 def _validity_json(v: Validity | None) -> dict | None:

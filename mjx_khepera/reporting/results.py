@@ -150,6 +150,7 @@ class Timing:
 class Provenance:
     versions: Mapping[str, str]
     git_commit: str | None
+    model_code: str | None = None  # provenance.model_code; None in summaries written before it was recorded
 
 
 @frozen

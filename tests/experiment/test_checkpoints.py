@@ -12,6 +12,7 @@ import jax
 import numpy as np
 import pytest
 
+from mjx_khepera import provenance
 from mjx_khepera.cli.run import main as run_main
 from mjx_khepera.config import ConfigError, to_dict
 from mjx_khepera.evolution import checkpoint
@@ -87,6 +88,17 @@ def test_resume_refuses_a_checkpoint_of_other_code_or_of_no_record(tmp_path, cap
     _rewrite(path, other_jax)
     code, line, _ = resume(out, capsys)
     assert code == 2 and "written by other code (jax 0.0.1 wrote it, this is jax" in line, line
+    interrupted_run(out, [])
+
+    def other_model(arrays):
+        record = json.loads(bytes(arrays["record"]).decode())
+        assert record["model_code"] == provenance.model_code()
+        record["model_code"] = "0123456789ab"
+        arrays["record"] = np.frombuffer(json.dumps(record).encode(), np.uint8)
+
+    _rewrite(path, other_model)
+    code, line, _ = resume(out, capsys)
+    assert code == 2 and f"(model code 0123456789ab wrote it, this is model code {provenance.model_code()})" in line
     _rewrite(path, lambda arrays: arrays.pop("record"))
     code, line, _ = resume(out, capsys)
     assert code == 2 and "earlier version, which did not record its run's config" in line, line

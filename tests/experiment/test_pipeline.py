@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mjx_khepera import provenance
 from mjx_khepera.config import ConfigError
 from mjx_khepera.evolution import checkpoint
 from mjx_khepera.experiment import load_experiment
@@ -98,6 +99,7 @@ def test_summary_json_keeps_its_keys_in_their_order(smoke):
     assert list(data) == ["behaviour", "config", "protocol", "evolution", "readings", "tests", "robustness", "checks",
                           "diverged", "timing", "provenance", "validity"]  # fmt: skip
     assert data["provenance"]["format"] == 2
+    assert data["provenance"]["model_code"] == provenance.model_code()  # names the code, whatever git says
     assert list(data["tests"]["trials"][0]) == ["run", "controllers", "success_rate", "time_taken_s", "episodes",
                                                 "successes", "diverged", "stayed_rate"]  # fmt: skip
 
