@@ -121,7 +121,7 @@ def _replay(run: Path, out: Path, gif: bool, frames: int, progress) -> list[Path
     progress.phase("drawing the paths")
     out.mkdir(parents=True, exist_ok=True)
     write_results(out / "replay.json", again.results)
-    write_plots(out, summary, again.paths, cfg)
+    write_plots(out, summary, again.paths.fittest(cfg.evaluation.num_trajectories), cfg)  # the run's own figures
     if gif:  # the paths come fittest first, as `tested` is sorted
         period = cfg.output.record_every * cfg.env.sim.control_period
         path = again.paths.tests.paths[0]

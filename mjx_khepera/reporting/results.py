@@ -279,3 +279,12 @@ class PlottedPaths(NamedTuple):
     obstacles: tuple[PathPanel, ...]
     moving_source: PathPanel | None
     labels: PathLabels
+
+    def fittest(self, count: int) -> PlottedPaths:
+        """The same figures with the `count` fittest paths where several are drawn (the evolution environment, the
+        moving source), as a run draws `evaluation.num_trajectories` of them."""
+        tests = self.tests._replace(paths=self.tests.paths[:count])
+        moving = None if self.moving_source is None else self.moving_source._replace(
+            paths=self.moving_source.paths[:count])  # fmt: skip
+        labels = self.labels._replace(tests=self.labels.tests[:count], moving_source=self.labels.moving_source[:count])
+        return self._replace(tests=tests, moving_source=moving, labels=labels)

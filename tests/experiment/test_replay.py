@@ -118,3 +118,22 @@ def test_animate_writes_a_gif_of_the_frames_asked_for(tmp_path, moving):
     short = retest.animate(cfg, world, path[:5], tmp_path / "short.gif", record_period_s=0.064, frames=12)
     with Image.open(short) as image:
         assert image.n_frames == 5  # never more frames than poses
+
+
+def test_a_replay_draws_as_many_paths_as_its_run_drew():
+    """replay keeps every controller's path (for the notebooks' GIFs); its figures keep the run's count of them,
+    fittest first, and every robustness panel whole."""
+    from mjx_khepera.reporting.results import PathLabels, PathPanel, PlottedPaths  # noqa: PLC0415
+
+    world = make_world(small_env())
+    paths = np.arange(5 * 4 * 3, dtype=float).reshape(5, 4, 3)
+    start = (PathPanel("TL", world, paths[:1]),)
+    names = [f"run {i}" for i in range(5)]
+    plotted = PlottedPaths(PathPanel("evolution", world, paths), start, (), PathPanel("moving", world, paths),
+                           PathLabels(names, names[:1], names))  # fmt: skip
+    shown = plotted.fittest(2)
+    np.testing.assert_array_equal(shown.tests.paths, paths[:2])
+    np.testing.assert_array_equal(shown.moving_source.paths, paths[:2])
+    assert shown.labels == PathLabels(names[:2], names[:1], names[:2])
+    assert shown.start_positions == start and shown.tests.world is world
+    assert plotted.fittest(2)._replace(moving_source=None).fittest(1).moving_source is None
