@@ -7,7 +7,9 @@ import ast
 import functools
 import hashlib
 import importlib.metadata
+import io
 import subprocess
+import tokenize
 from pathlib import Path
 
 PACKAGES = ("mjx_khepera", "jax", "jaxlib", "mujoco", "mujoco-mjx", "numpy", "optax")
@@ -53,8 +55,9 @@ def provenance() -> dict:
 
 @functools.cache
 def model_code() -> str:
-    """A short fingerprint of the model's code (MODEL), its comments, docstrings and layout aside: results stored
-    under another fingerprint (a notebook's outputs, say) may differ from what the code computes now."""
+    """A short fingerprint of the model's code (MODEL), its comments, docstrings and whitespace aside, the same
+    under every Python version: results stored under another fingerprint (a notebook's outputs, a checkpoint
+    written on another machine) may differ from what the code computes now."""
     root = Path(__file__).resolve().parent.parent
     files = sorted(p for folder in MODEL for p in (root / folder).rglob("*.py"))
     digest = hashlib.sha256()
@@ -66,13 +69,33 @@ def model_code() -> str:
 
 
 def _code(path: Path) -> str:
-    """A module's syntax tree without its docstrings: what it does, not how it is written or explained."""
-    tree = ast.parse(path.read_text(encoding="utf-8"))
+    """A module's source without its comments and docstrings (those on lines of their own), its whitespace
+    collapsed: what it does, not how it is written or explained. Source text, not `ast.dump`, whose output
+    changes between Python versions (3.12 added fields), so that a GPU machine's Python and this one agree."""
+    source = path.read_text(encoding="utf-8")
+    lines = source.splitlines()
+    for token in tokenize.generate_tokens(io.StringIO(source).readline):
+        if token.type == tokenize.COMMENT:  # runs to the end of its line
+            row, col = token.start
+            lines[row - 1] = lines[row - 1][:col]
+    for first, last in _docstring_lines(ast.parse(source), lines):
+        lines[first:last] = [""] * (last - first)
+    return " ".join(" ".join(lines).split())
+
+
+def _docstring_lines(tree: ast.Module, lines: list[str]) -> list[tuple[int, int]]:
+    """The [first, last) line ranges of the docstrings that have their lines to themselves."""
+    ranges = []
     for node in ast.walk(tree):
         body = getattr(node, "body", None)
         if isinstance(body, list) and body and _is_docstring(body[0]):
-            node.body = body[1:] or [ast.Pass()]
-    return ast.dump(tree)
+            doc, first, last = body[0], body[0].lineno - 1, body[0].end_lineno
+            alone = (
+                not lines[first][: doc.col_offset].strip()
+                and len(lines[last - 1].rstrip().encode()) == doc.end_col_offset
+            )
+            ranges += [(first, last)] if alone else []
+    return ranges
 
 
 def _is_docstring(statement: ast.stmt) -> bool:
