@@ -1,6 +1,7 @@
 """How phototaxis fronts miss the lamp: a run's tested controllers (optionally its first --runs repeats only) from
 --trials random starts each, episodes run to --episode-s; success by radius and by time from the closest approach
-to the lamp, sampled every --record-every control periods (the tables count within 0.15 m and 60 s, every step).
+to the lamp, sampled every --record-every control periods (the tables count within 0.15 m and 60 s, every step);
+and where the misses stand at 60 s: against which wall, facing it, and whether they moved in the last 10 s.
 
     python -m analysis.phototaxis_misses results/ablation/phototaxis_family --runs 40   # a minute on 2 CPU cores
 """
@@ -15,6 +16,22 @@ import numpy as np
 from analysis.study import parser, repeated, run_world, samples_within
 
 TABLE_S, TABLE_RADIUS_M = 60.0, 0.15  # the tables' success: within 0.15 m of the lamp in a 60 s episode
+WALL_GAP_M, FACING_DEG, STILL_M, STILL_S = 0.005, 30.0, 0.05, 10.0  # "against", "facing" and "still" below
+WALLS = {"east": 0.0, "north": 90.0, "west": 180.0, "south": 270.0}  # each wall's outward normal, as a heading
+
+
+def against_walls(end: np.ndarray, before: np.ndarray, half: float, body_radius: float) -> dict[str, np.ndarray]:
+    """Poses (N, 3) at the table's 60 s (`end`) and STILL_S earlier (`before`): for each wall, which stand within
+    WALL_GAP_M of touching it; "facing": which of those head within FACING_DEG of its outward normal (pushing
+    into it); "still": which moved less than STILL_M in those seconds."""
+    limit = half - body_radius - WALL_GAP_M
+    x, y, heading = end[:, 0], end[:, 1], np.degrees(end[:, 2])
+    at = {"east": x > limit, "north": y > limit, "west": x < -limit, "south": y < -limit}
+    facing = np.zeros(len(end), bool)
+    for wall, normal in WALLS.items():
+        facing |= at[wall] & (np.abs((heading - normal + 180.0) % 360.0 - 180.0) <= FACING_DEG)
+    still = np.linalg.norm(end[:, :2] - before[:, :2], axis=-1) < STILL_M
+    return at | {"facing": facing, "still": still}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -47,12 +64,25 @@ def main(argv: list[str] | None = None) -> int:
             f"{np.median(closest_table[missed]):.2f} m, quartiles "
             f"{np.percentile(closest_table[missed], [25, 75]).round(2)}"
         )
+        _print_where(np.asarray(paths), missed, in_table, args.record_every, env)
     by_run = [100 * (closest_table[:, runs == r] <= TABLE_RADIUS_M).mean() for r in np.unique(runs)]
     print(
         f"per-run success ({TABLE_RADIUS_M} m, {TABLE_S:g} s): mean {np.mean(by_run):.1f} %, runs below 50 %: "
         f"{sum(x < 50 for x in by_run)}, at 100 %: {sum(x == 100 for x in by_run)}"
     )
     return 0
+
+
+def _print_where(paths: np.ndarray, missed: np.ndarray, in_table: int, record_every: int, env) -> None:
+    """One line: where the missed episodes stand at 60 s (`against_walls`)."""
+    earlier = max(in_table - samples_within(STILL_S, record_every, env.cfg.sim.control_period), 0)
+    where = against_walls(paths[..., in_table, :][missed], paths[..., earlier, :][missed], env.cfg.arena.half,
+                          env.cfg.robot.body_radius)  # fmt: skip
+    pct = lambda mask: f"{100 * mask.mean():.0f} %"  # noqa: E731
+    walls = ", ".join(f"{wall} {pct(where[wall])}" for wall in WALLS)
+    pushing = where["facing"] & where["still"]
+    print(f"misses at 60 s: against a wall {pct(np.any([where[w] for w in WALLS], 0))} ({walls}); facing it and "
+          f"still (moved < {STILL_M * 100:g} cm in the last {STILL_S:g} s) {pct(pushing)}")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -75,3 +75,20 @@ def test_fitness_vs_success_judges_a_chosen_member_on_episodes_it_was_not_chosen
     tied = fitness_vs_success.spearman(np.array([1.0, 2.0, 3.0]), np.array([3.0, 2.0, 2.0]))
     assert tied == pytest.approx(-np.sqrt(3) / 2)  # ranks (0, 1, 2) against (2, 0.5, 0.5)
     assert fitness_vs_success.main([str(tmp_path / "nothing")]) == 2
+
+
+def test_against_walls_names_the_wall_a_miss_presses_into_and_whether_it_moved():
+    from analysis.phototaxis_misses import against_walls
+
+    half, radius = 0.5, 0.0285  # touching the east wall: x = 0.4715
+    end = np.array([[0.4715, 0.2, np.radians(3.0)],  # pressed into the east wall, facing it
+                    [0.4715, 0.2, np.radians(90.0)],  # against it, heading north along it
+                    [0.0, 0.4715, np.radians(-85.0)],  # against the north wall, facing away
+                    [0.0, 0.0, 0.0]])  # fmt: skip  # in the open
+    before = end.copy()
+    before[1, 1] -= 0.2  # the one moving along the wall
+    where = against_walls(end, before, half, radius)
+    assert where["east"].tolist() == [True, True, False, False]
+    assert where["north"].tolist() == [False, False, True, False]
+    assert where["facing"].tolist() == [True, False, False, False]
+    assert where["still"].tolist() == [True, False, True, True]
