@@ -65,8 +65,7 @@ def _text(text: str) -> np.ndarray:
 
 def read_record(arrays) -> dict | None:
     """The record of an opened checkpoint (`np.load`'s mapping): format, config, versions, git_commit, model_code
-    (since it was recorded); None for
-    a checkpoint of an earlier version, which kept none."""
+    (since it was recorded); None for a checkpoint of an earlier version, which kept none."""
     if "record" not in arrays.files:
         return None
     record = json.loads(bytes(arrays["record"]).decode("utf-8"))
