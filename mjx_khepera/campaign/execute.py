@@ -31,7 +31,7 @@ from pathlib import Path
 from mjx_khepera.campaign.plan import TABLES, Campaign, Step
 from mjx_khepera.config import ConfigError
 from mjx_khepera.files import process_alive, write_json, write_text
-from mjx_khepera.provenance import git_commit
+from mjx_khepera.provenance import git_commit, model_code
 from mjx_khepera.reporting.result_files import read_summary
 
 STATE, SUMMARY, LOCK, LOGS, CACHES = "campaign.json", "campaign.md", ".campaign.lock", "logs", ".caches"
@@ -74,7 +74,7 @@ def run_campaign(
     with _locked(out), _stopping(stop, time_limit):
         state = read_state(out, campaign)
         device = probe_device()
-        state["calls"].append({"started": now(), "device": device, "commit": git_commit()})
+        state["calls"].append(made_here(device))
         for step in campaign.steps:
             if only and step.name not in only:
                 continue
@@ -114,7 +114,7 @@ def _step(campaign, step: Step, state: dict, out: Path, cache: Path, device: str
     _wait_for(record)
     argv = command(step, out, target)
     print(f"[{step.name}] {' '.join(argv[2:])}", flush=True)
-    attempt = {"started": now(), "device": device, "commit": git_commit(), "command": argv[2:]}
+    attempt = made_here(device) | {"command": argv[2:]}
     record |= {"status": "running", "attempts": [*record["attempts"], attempt]}
     write_state(out, campaign, state)
     tick = time.monotonic()
@@ -297,6 +297,11 @@ def read_state(out: Path, campaign: Campaign) -> dict:
     return state
 
 
+def made_here(device: str) -> dict:
+    """When, on which device and by which code (git commit and model code) a call or an attempt starts."""
+    return {"started": now(), "device": device, "commit": git_commit(), "model_code": model_code()}
+
+
 def write_state(out: Path, campaign: Campaign, state: dict) -> None:
     state["description"] = campaign.description
     write_json(out / STATE, state)
@@ -305,8 +310,8 @@ def write_state(out: Path, campaign: Campaign, state: dict) -> None:
 
 def summary_markdown(campaign: Campaign, state: dict) -> str:
     rows = [
-        "| step | kind | status | wall (s) | attempts | device | commit | output |",
-        "|---|---|---|---:|---:|---|---|---|",
+        "| step | kind | status | wall (s) | attempts | device | commit | model code | output |",
+        "|---|---|---|---:|---:|---|---|---|---|",
     ]
     for step in campaign.steps:
         record = state["steps"][step.name]
@@ -315,14 +320,16 @@ def summary_markdown(campaign: Campaign, state: dict) -> str:
         last = attempts[-1] if attempts else {}
         rows.append(
             f"| {step.name} | {step.kind} | {record['status']} | {wall:.0f} | {len(attempts)} | "
-            f"{last.get('device', '')} | {(last.get('commit') or '')[:12]} | `{step.out}` |"
+            f"{last.get('device', '')} | {(last.get('commit') or '')[:12]} | {last.get('model_code', '')} | "
+            f"`{step.out}` |"
         )
     calls = state["calls"]
     head = [f"# Campaign {campaign.path.stem}", "", campaign.description.strip(), ""]
     tail = [
         "",
         f"Calls: {len(calls)}" + (f", the last at {calls[-1]['started']} on {calls[-1]['device']}" if calls else ""),
-        f"Logs: `{LOGS}/STEP.log`. Each step's own files (summary.json, tables) name their device and commit.",
+        f"Logs: `{LOGS}/STEP.log`. Each step's own files (summary.json, tables) name their device, commit and model "
+        "code (`provenance.model_code`: the code that ran, where a machine's git metadata is not that of its files).",
         "",
     ]
     return "\n".join(head + rows + tail)

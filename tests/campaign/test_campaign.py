@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mjx_khepera import provenance
 from mjx_khepera.campaign import estimate, execute, plan
 from mjx_khepera.cli.campaign import main
 from mjx_khepera.config import ConfigError
@@ -141,6 +142,10 @@ def test_a_smoke_campaign_stopped_twice_resumes_to_the_same_bytes(tmp_path):
     assert pid is None or not execute.process_alive(pid)
     _same_results(whole, stopped)
     assert "| a | run | done |" in (stopped / execute.SUMMARY).read_text()
+    code = provenance.model_code()  # each call and attempt names the code that ran it
+    attempts = state["steps"]["a"]["attempts"]
+    assert {c["model_code"] for c in state["calls"]} == {a["model_code"] for a in attempts} == {code}
+    assert f"| {code} | `a` |" in (stopped / execute.SUMMARY).read_text()
 
     again = subprocess.run(_argv(path, stopped), cwd=ROOT, capture_output=True, text=True)
     assert again.returncode == 0 and again.stdout.count("already: skipped") == 3
