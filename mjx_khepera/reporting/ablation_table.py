@@ -7,12 +7,13 @@ success over the repeats with a 95 % interval (percentile bootstrap over the rep
 since a run's episodes are not independent), the success of the other tested set (front or population), the
 robustness averages, the global front's hidden units and the evolution's time.
 
-`decide` applies the rule declared before the runs (results/ablation_notes.md) to those rows: a setting departs
-from its default only if its variant's mean success is higher than the base's in every behaviour it was run in
-(both, for a setting both read; phototaxis alone for its lamp) and its 95 % interval lies above the base's mean in
-at least one. A change that both read stays undecided while one of its two rows is missing. What counts as success (the success radius, the stay) is a definition, not a model choice: its rows
-are reported, never adopted. A row that combines two changes that each passed keeps both only if it does at least
-as well as the better of them (the notes' addendum).
+`decide` applies the rule declared before the runs (results/ablation_notes.md) to those rows: a setting departs from
+its default only if its variant's mean success is higher than the base's in every behaviour it was run in (both, for
+a setting both read; phototaxis alone for its lamp) and its 95 % interval lies above the base's mean in at least
+one. A change that both read stays undecided while one of its two rows is missing. What counts as success (the
+success radius, the stay) is a definition, not a model choice: its rows are reported, never adopted. A row that
+combines two changes that each passed keeps both only if it does at least as well as the better of them (the notes'
+addendum).
 """
 
 from __future__ import annotations
@@ -122,13 +123,14 @@ def row(summary: Summary, runs: list[int], choice: dict, source: str) -> Row:
 
 
 def rows_of(folder: Path, references: dict) -> list[Row]:
-    """The rows of one experiment folder; `references` maps a behaviour to its first sweep's base config."""
+    """The rows of one experiment folder; `references` maps a behaviour to the config of its first folder, the base
+    every later folder's one change is read against (a sweep's variants carry their own changes)."""
     summary = read_summary(folder / "summary.json")
     config, repeats = summary.config, summary.config["optimiser"]["repeats"]
+    reference = references.setdefault(summary.behaviour, config)
     if summary.sweep:
-        references.setdefault(summary.behaviour, config)
         return [row(summary, list(v.runs), dict(v.overrides), str(folder)) for v in summary.sweep]
-    choice = config_difference(config, references.get(summary.behaviour, config))
+    choice = config_difference(config, reference)
     return [row(summary, list(range(repeats)), choice, str(folder))]
 
 

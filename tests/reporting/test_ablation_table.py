@@ -119,3 +119,17 @@ def test_a_change_both_behaviours_read_waits_for_its_second_row():
     assert f"--set {wheels}=0.0075" not in adopted_flags(decide(rows))
     alone = {"phototaxis": [ROWS["phototaxis"][0], _row({wheels: 0.0075}, 95.0, (90.0, 99.0))]}
     assert adopted_flags(decide(alone)) == [f"--set {wheels}=0.0075"]  # an ablation of one behaviour decides on it
+
+
+def test_the_first_folder_of_a_behaviour_is_its_base_sweep_or_not():
+    """Two single runs (committed): the first is the base, the second's one change is read against it."""
+    from pathlib import Path
+
+    from mjx_khepera.reporting.ablation_table import rows_of
+
+    results, references = Path(__file__).parents[2] / "results" / "ablation", {}
+    base = rows_of(results / "phototaxis_control_32ms", references)
+    wheels = rows_of(results / "phototaxis_proto_wheels", references)
+    assert [r.choice for r in base] == [{}]
+    proto = {"env.robot.wheel_radius": 0.0075, "env.robot.axle_length": 0.052, "env.sim.control_period": 0.064}
+    assert wheels[0].choice == proto  # the proto wheels ran at the earlier 64 ms period
