@@ -74,9 +74,10 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _print_where(paths: np.ndarray, missed: np.ndarray, in_table: int, record_every: int, env) -> None:
-    """One line: where the missed episodes stand at 60 s (`against_walls`)."""
-    earlier = max(in_table - samples_within(STILL_S, record_every, env.cfg.sim.control_period), 0)
-    where = against_walls(paths[..., in_table, :][missed], paths[..., earlier, :][missed], env.cfg.arena.half,
+    """One line: where the missed episodes stand at 60 s, or at their end if shorter (`against_walls`)."""
+    at = min(in_table, paths.shape[-2] - 1)
+    earlier = max(at - samples_within(STILL_S, record_every, env.cfg.sim.control_period), 0)
+    where = against_walls(paths[..., at, :][missed], paths[..., earlier, :][missed], env.cfg.arena.half,
                           env.cfg.robot.body_radius)  # fmt: skip
     pct = lambda mask: f"{100 * mask.mean():.0f} %"  # noqa: E731
     walls = ", ".join(f"{wall} {pct(where[wall])}" for wall in WALLS)

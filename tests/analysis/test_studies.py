@@ -42,7 +42,8 @@ def test_a_study_prints_its_table_for_a_run_named_on_the_command_line(study, beh
     run = fake_run(tmp_path / "run", behaviour, key)
     assert study.main([str(run), "--episode-s", "1.28", *flags]) == 0
     out = capsys.readouterr().out
-    assert "controllers" in out and ("CO:" in out if study is rf_start_poses else "| 0.15 |" in out), out
+    expected = ["CO:"] if study is rf_start_poses else ["| 0.15 |", "misses at 60 s: against a wall"]
+    assert "controllers" in out and all(words in out for words in expected), out
 
 
 @pytest.mark.slow  # one compile of the tests' evaluator
