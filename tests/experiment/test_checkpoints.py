@@ -75,28 +75,32 @@ def _rewrite(path: Path, change) -> None:
     write_npz(path, arrays)
 
 
+def _rewrite_record(path: Path, change) -> None:
+    """The checkpoint at `path` with `change` applied to its record (a dict) in place."""
+
+    def edit(arrays):
+        record = json.loads(bytes(arrays["record"]).decode())
+        change(record)
+        arrays["record"] = np.frombuffer(json.dumps(record).encode(), np.uint8)
+
+    _rewrite(path, edit)
+
+
 def test_resume_refuses_a_checkpoint_of_other_code_or_of_no_record(tmp_path, capsys):
     out = tmp_path / "run"
     interrupted_run(out, [])
     path = out / outdir.CHECKPOINT
 
-    def other_jax(arrays):
-        record = json.loads(bytes(arrays["record"]).decode())
-        record["versions"]["jax"] = "0.0.1"
-        arrays["record"] = np.frombuffer(json.dumps(record).encode(), np.uint8)
-
-    _rewrite(path, other_jax)
+    _rewrite_record(path, lambda record: record["versions"].update(jax="0.0.1"))
     code, line, _ = resume(out, capsys)
     assert code == 2 and "written by other code (jax 0.0.1 wrote it, this is jax" in line, line
     interrupted_run(out, [])
 
-    def other_model(arrays):
-        record = json.loads(bytes(arrays["record"]).decode())
+    def other_model(record):
         assert record["model_code"] == provenance.model_code()
         record["model_code"] = "0123456789ab"
-        arrays["record"] = np.frombuffer(json.dumps(record).encode(), np.uint8)
 
-    _rewrite(path, other_model)
+    _rewrite_record(path, other_model)
     code, line, _ = resume(out, capsys)
     assert code == 2 and f"(model code 0123456789ab wrote it, this is model code {provenance.model_code()})" in line
     _rewrite(path, lambda arrays: arrays.pop("record"))
