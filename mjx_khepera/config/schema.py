@@ -48,7 +48,7 @@ ALL_SENSORS = (0, 1, 2, 3, 4, 5, 6, 7)
 
 WALL_CONTACTS = ("slide", "stop", "solver")
 ACTIVATIONS = ("sigmoid", "tanh")
-SPEED_READINGS = ("command", "encoders")
+SPEED_READINGS = ("command", "encoders", "motion")
 WHEEL_DRIVES = ("signed", "forward")
 
 
@@ -355,10 +355,13 @@ class TaskConfig:
     # Formula (1)'s L, "the value of the proximity sensor with the highest activity", over these light sensors
     # (choice: all eight, as the paper says "the" sensor with the highest activity; see results/ablation_earlier.md).
     light_sensors: tuple[int, ...] = traced(ALL_SENSORS, encode=lambda on: [i in on for i in ALL_SENSORS])  # a mask
-    # V, DV, W_L, W_R of formulas (1) and (2) from "command" (the speeds the controller set) or "encoders" (the
+    # V, DV, W_L, W_R of formulas (1) and (2) from "command" (the speeds the controller set), "encoders" (the
     # wheels' actual speeds after the acceleration ramp and slip noise; 0 while a wall blocks the robot, as the
-    # Webots manual says of kinematic encoders). Choice: see results/ablation_earlier.md.
-    speed_reading: str = traced("command", encode=equals("encoders"))
+    # Webots manual says of kinematic encoders) or "motion" (the wheel speeds that would roll the body from its
+    # pose before the control step to its pose after it: a robot pressed into a wall moves, and so reads, only
+    # what the wall lets through). The paper says only "V is the average speed of wheels". Choice: see
+    # results/ablation_earlier.md and results/ablation_notes.md.
+    speed_reading: str = traced("command", encode=SPEED_READINGS.index)
 
     def validate(self, path: str) -> None:
         if not isinstance(self.behaviour, str) or not self.behaviour:

@@ -22,6 +22,7 @@ from mjx_khepera.config import EnvConfig
 from mjx_khepera.episode.model_params import ModelParams
 from mjx_khepera.sim.arena import World, schedule_index
 from mjx_khepera.sim.env import Readings
+from mjx_khepera.sim.kinematics import rolling_speeds
 from mjx_khepera.tasks import StepTerms, task_of, terms
 from pde.genome import MaskedNetwork
 
@@ -77,19 +78,27 @@ def observed(xp: Any, physics: Any, world: World, readings: Readings, params: Mo
     """The State at `physics` sensing `readings`, before any step: reward and metrics zero, of the shapes a step
     gives them (computed by the step's own `score`, so a new term needs nothing here)."""
     still = xp.zeros(readings.ir.shape[:-1] + (2,), readings.ir.dtype)
-    reward, metrics = score(xp, readings, still, still, physics, params, cfg)
+    reward, metrics = score(xp, readings, still, still, still, physics, params, cfg)
     zero = lambda x: xp.zeros_like(x)  # noqa: E731
     obs = task_of(cfg).observe(xp, readings, params.world)
     return State(physics, world, readings, obs, zero(reward), physics.diverged, jax.tree.map(zero, metrics))
 
 
 def score(
-    xp: Any, readings: Readings, action: Any, encoders: Any, physics: Any, params: ModelParams, cfg: EnvConfig
+    xp: Any,
+    readings: Readings,
+    action: Any,
+    encoders: Any,
+    motion: Any,
+    physics: Any,
+    params: ModelParams,
+    cfg: EnvConfig,
 ) -> tuple[Any, Metrics]:
     """A step's reward and metrics: the task's score of the readings taken before the move and the wheel speeds
-    during it (commanded or measured), and whether the moved robot (`physics`) is within the success radius."""
+    during it (commanded, measured, or implied by the body's motion), and whether the moved robot (`physics`) is
+    within the success radius."""
     step_terms = terms.step_terms(
-        xp, action, encoders, readings.ir, readings.light, readings.rf_strength, params.world, params.task
+        xp, action, encoders, motion, readings.ir, readings.light, readings.rf_strength, params.world, params.task
     )
     live = ~physics.diverged
     distance2 = xp.sum((physics.pose[..., :2] - readings.source) ** 2, axis=-1)
@@ -109,7 +118,9 @@ def transition(
     """One control period: hold `action` (..., 2) (wheel commands in [-1, 1]) through `drive`, score the step,
     then `sense` the new physics."""
     physics, encoders = drive(state.physics, action)
-    reward, metrics = score(xp, state.readings, action, encoders, physics, params, cfg)
+    motion = rolling_speeds(xp, state.physics.pose, physics.pose, cfg.robot, cfg.sim.control_period)
+    motion = motion / xp.asarray(params.world.max_wheel_speed)[..., None]
+    reward, metrics = score(xp, state.readings, action, encoders, motion, physics, params, cfg)
     readings = sense(physics)
     obs = task_of(cfg).observe(xp, readings, params.world)
     done = physics.diverged | (xp.asarray(physics.step) >= cfg.sim.num_control_steps)

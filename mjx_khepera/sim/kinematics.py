@@ -36,3 +36,16 @@ def displacement(xp: Any, heading: Any, wheels: Any, robot: RobotConfig, dt: flo
     advance = robot.wheel_radius * (left + right) * dt / 2
     mid = heading + turn / 2
     return xp.stack([advance * xp.cos(mid), advance * xp.sin(mid), turn], axis=-1)
+
+
+def rolling_speeds(xp: Any, before: Any, after: Any, robot: RobotConfig, period: float) -> Any:
+    """The wheel speeds (..., 2) in rad/s that would carry the body from pose `before` to `after` (..., 3) in
+    `period` s by rolling without slipping: `displacement` inverted (one midpoint step). What encoders on wheels
+    that cannot spin on the floor would read: a robot held by a wall reads only the part of its move that the wall
+    lets through (nothing under "stop", as the Webots manual says of a blocked kinematic robot's encoders)."""
+    turn = xp.arctan2(xp.sin(after[..., 2] - before[..., 2]), xp.cos(after[..., 2] - before[..., 2]))
+    mid = before[..., 2] + turn / 2
+    step = after[..., :2] - before[..., :2]
+    advance = step[..., 0] * xp.cos(mid) + step[..., 1] * xp.sin(mid)
+    spin = turn * robot.axle_length / 2
+    return xp.stack([advance - spin, advance + spin], axis=-1) / (robot.wheel_radius * period)

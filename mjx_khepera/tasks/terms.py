@@ -8,8 +8,8 @@ Both behaviour scores are accumulated over the robot's life and divided by its l
 the mean of the per-step value over its control steps (choice: steps, not seconds; the paper's Table 2-3 scores
 exceed the per-step bound of its own formulas, so absolute scores cannot be compared with it, success rates and
 times can). Readings of the terms (choices, the paper gives only their ranges):
-- w_L, w_R in [-1, 1]: each wheel's speed as a fraction of the maximum, as commanded or as the encoders measured
-  it (`task.speed_reading`, traced: `TaskParams.speed_reading`);
+- w_L, w_R in [-1, 1]: each wheel's speed as a fraction of the maximum, as commanded, as the encoders measured
+  it, or as the body's motion over the step implies (`task.speed_reading`, traced: `TaskParams.speed_reading`);
 - W_L, W_R in [0, 1]: their forward part, clip(w, 0, 1);
 - V in [0, 1]: the mean of W_L and W_R (standing still or reversing scores 0);
 - DV in [0, 1]: |w_L - w_R| / 2, the algebraic difference of the signed speeds, normalised (clipped at 1);
@@ -44,11 +44,21 @@ class StepTerms(NamedTuple):
 
 
 def step_terms(
-    xp: Any, command: Any, encoders: Any, ir: Any, light: Any, signal: Any, world: WorldParams, task: TaskParams
+    xp: Any,
+    command: Any,
+    encoders: Any,
+    motion: Any,
+    ir: Any,
+    light: Any,
+    signal: Any,
+    world: WorldParams,
+    task: TaskParams,
 ) -> StepTerms:
-    """Terms from the wheel command and the encoders' speeds (..., 2) in [-1, 1], IR (..., 8), light (..., 8) and
-    RF strength (...), under the world's tables and the task's settings (`base.TaskParams`)."""
-    speeds = xp.where(xp.asarray(task.speed_reading)[..., None], encoders, command)
+    """Terms from the wheel command, the encoders' speeds and the speeds the body's motion implies (..., 2, about
+    [-1, 1]), IR (..., 8), light (..., 8) and RF strength (...), under the world's tables and the task's settings
+    (`base.TaskParams`; speed_reading indexes `config.SPEED_READINGS`)."""
+    reading = xp.asarray(task.speed_reading)[..., None]
+    speeds = xp.where(reading == 1, encoders, xp.where(reading == 2, motion, command))
     forward = xp.clip(speeds, 0.0, 1.0)
     ir_max = xp.max(world.ir_table[..., 1], axis=-1)
     dark = world.light_table[..., 0, 1]

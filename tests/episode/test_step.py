@@ -72,3 +72,26 @@ def test_a_robot_stepped_by_hand_scores_as_its_episode_in_evaluate():
     stats, _ = env.evaluate(jax.random.key(5), jax.tree.map(lambda x: x[None], genome))
     np.testing.assert_allclose(np.mean(rewards), stats.fitness[0], rtol=1e-5)
     np.testing.assert_allclose(state.physics.pose, stats.final_pose[0], atol=1e-5)
+
+
+@pytest.mark.parametrize(
+    ("heading", "motion_speed"),
+    [(np.pi / 2, 0.0), (np.pi / 4, 0.5), (-np.pi / 2, 1.0)],
+    ids=["into the wall", "glancing off it", "away from it"],
+)
+def test_the_motion_reading_scores_only_the_move_a_wall_lets_through(heading, motion_speed):
+    """A robot at the north wall driven at full speed: the command reads V = 1 whatever the wall does; the motion
+    reading reads the move projected on the heading, nothing while it pushes straight in, cos^2 45 degrees = 0.5
+    while it glides along the wall at 45 degrees, all of it driving away."""
+    speeds = {}
+    for reading in ("command", "motion"):
+        env = mjx_khepera.make("phototaxis", sim__episode_s=0.64, sim__noise=False, task__speed_reading=reading)
+        state = env.reset(jax.random.key(0), env.world(start="CO"))
+        y = 0.5 - env.cfg.robot.body_radius  # touching the wall's inner face
+        data = state.physics.data.replace(qpos=jnp.array([0.0, y, heading]))
+        state = state._replace(physics=state.physics._replace(data=data))
+        for i in range(3):
+            state = env.step(jax.random.key(i), state, jnp.ones(2))
+        speeds[reading] = float(state.metrics.terms.speed)
+    assert speeds["command"] == pytest.approx(1.0)
+    assert speeds["motion"] == pytest.approx(motion_speed, abs=0.02)

@@ -122,7 +122,8 @@ def test_trace_is_the_episode_the_rollout_runs(episode):
     np.testing.assert_allclose(poses, paths[:, : poses.shape[1]], atol=1e-4)
     r = traces.readings
     command, encoders = np.asarray(traces.command), np.asarray(traces.encoders)
-    terms = tasks.step_terms(np, command, encoders, r.ir, r.light, r.rf_strength, *model_params(CFG)[:2])
+    unread = np.zeros_like(command)  # the motion reading, which CFG's command reading ignores
+    terms = tasks.step_terms(np, command, encoders, unread, r.ir, r.light, r.rf_strength, *model_params(CFG)[:2])
     mean = tasks.task_of(CFG).score(np, terms).mean(axis=-1)
     np.testing.assert_allclose(mean, stats.fitness, rtol=1e-4, atol=1e-6)
 

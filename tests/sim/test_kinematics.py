@@ -218,3 +218,15 @@ def test_bad_drive_settings_name_the_key(name):
 
     with pytest.raises(ConfigError, match=f"env.robot.{name}"):
         dataclasses.replace(EnvConfig(), robot=RobotConfig(**{name: -1.0})).validate()
+
+
+def test_rolling_speeds_invert_a_steps_displacement():
+    """The motion reading's wheel speeds: the speeds that roll the body from one pose to the next, Webots'
+    midpoint step undone, whatever the heading (across the +-pi seam too)."""
+    rng = np.random.default_rng(0)
+    heading, wheels = rng.uniform(-np.pi, np.pi, 64), rng.uniform(-15.0, 15.0, (64, 2))
+    heading[0], wheels[0] = np.pi - 0.01, (-2.0, 2.0)  # a turn across the seam
+    before = np.stack([rng.uniform(-0.4, 0.4, 64), rng.uniform(-0.4, 0.4, 64), heading], axis=-1)
+    after = before + kinematics.displacement(np, heading, wheels, ROBOT, DT)
+    after[:, 2] = np.arctan2(np.sin(after[:, 2]), np.cos(after[:, 2]))  # headings wrapped, as MuJoCo's hinge is not
+    np.testing.assert_allclose(kinematics.rolling_speeds(np, before, after, ROBOT, DT), wheels, rtol=1e-9, atol=1e-9)
