@@ -44,12 +44,17 @@ DEFINITIONS = ("env.task.success_radius", "evaluation.stay_s")  # what counts as
 # both read every other setting, so the rule judges a change to one of those on both behaviours' rows.
 READ_BY_ONE = {"env.sensors.light_": "phototaxis", "env.sensors.rf_range": "rf_localization",
                "env.sensors.signal_": "rf_localization"}  # fmt: skip
+# Settings each behaviour's config sets for its own world (where its source stands, which named starts it tests):
+# a change to them is that behaviour's alone, judged on the rows that make it.
+OWN_WORLD = ("env.arena.source", "evaluation.start_positions")
 
 
 def readers(choice: dict, behaviours) -> set[str]:
-    """The behaviours (of `behaviours`, those the ablation holds) that read every setting `choice` changes."""
-    read = set(behaviours)
-    for key in choice:
+    """The behaviours (of `behaviours`, those the ablation holds) that read every setting `choice` changes (none
+    where it changes only a behaviour's own world, `OWN_WORLD`: the rows that change it are all it needs)."""
+    shared = [key for key in choice if not key.startswith(OWN_WORLD)]
+    read = set(behaviours) if shared else set()
+    for key in shared:
         read &= {one for prefix, one in READ_BY_ONE.items() if key.startswith(prefix)} or read
     return read
 

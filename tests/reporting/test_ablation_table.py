@@ -121,6 +121,16 @@ def test_a_change_both_behaviours_read_waits_for_its_second_row():
     assert adopted_flags(decide(alone)) == [f"--set {wheels}=0.0075"]  # an ablation of one behaviour decides on it
 
 
+def test_a_change_to_one_behaviours_own_world_is_decided_on_its_rows_alone():
+    """Where phototaxis' lamp stands is phototaxis' own (RF's config places its emitter itself)."""
+    lamp = {"env.arena.source": ["TR"], "evaluation.start_positions": ["TL", "BL", "BR", "CO"]}
+    rows = {**ROWS, "phototaxis": [*ROWS["phototaxis"], _row(lamp, 95.0, (90.0, 99.0))]}
+    assert next(d["verdict"] for d in decide(rows) if d["choice"] == lamp) == "adopt"
+    wheels = {**lamp, "env.robot.wheel_radius": 0.0075}  # with a setting both read, it waits for RF's row again
+    rows = {**ROWS, "phototaxis": [*ROWS["phototaxis"], _row(wheels, 95.0, (90.0, 99.0))]}
+    assert next(d["verdict"] for d in decide(rows) if d["choice"] == wheels).startswith("undecided")
+
+
 def test_the_first_folder_of_a_behaviour_is_its_base_sweep_or_not():
     """Two single runs (committed): the first is the base, the second's one change is read against it."""
     from pathlib import Path
