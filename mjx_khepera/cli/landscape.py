@@ -67,7 +67,13 @@ def _landscape(args: argparse.Namespace, argv: list[str]) -> int:
     hooks.say_device()
     enable_compilation_cache()
     results = landscape(cfg, runs, args.members, args.episodes, args.seed)
-    panel = f"Evolved members: each run's {args.members} of {', '.join(map(str, runs))}." if runs else ""
+    panel = (
+        f"Evolved members: each run's {args.members} of {', '.join(map(str, runs))}, evolved under that run's own "
+        "settings, not each row's: a row says what its setting rewards in them, not what a search under it finds "
+        "(measured: two lamps that lifted them evolved worse than the base, results/ablation_notes.md)."
+        if runs
+        else ""
+    )
     context = {"command": shlex.join(["mjx-khepera", "landscape", *argv]), "episodes": args.episodes,
                "seed": args.seed, "panel": panel}  # fmt: skip
     if args.out is None:

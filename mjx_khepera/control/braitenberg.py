@@ -6,6 +6,8 @@ is written into a `MaskedNetwork` (Chin & Teo 2008, Section II, Fig. 1), so a ha
 rollout an evolved controller runs through. The network has no biases: hidden unit 0 gets no input weights and so
 sits at sigmoid(0) = 0.5, a constant that sets the resting wheel speeds. Every other unit's output weights act on its
 departure from its value at rest (no obstacle in sight, darkness), so at rest the vehicle cruises at `cruise`.
+`one_unit_seeker` is the exception: the smallest network the paper's fronts hold, one hidden unit, with the output
+biases setting its cruise.
 """
 
 from __future__ import annotations
@@ -103,3 +105,29 @@ def light_seeker(
         Unit(contrast(front, REAR_IR), (turn, -turn)),  # front darker than rear: spin clockwise
     ]
     return vehicle(cfg, units, cruise, rest=np.ones(task_of(cfg).num_inputs))
+
+
+def one_unit_seeker(
+    cfg: EnvConfig, gain: float = 10.0, turn: float = 6.0, cruise: tuple[float, float] = (0.6, 0.6)
+) -> MaskedNetwork:
+    """phototaxis inputs: a light seeker of ONE hidden unit, the size of most of the paper's Pareto solutions
+    ("in most of the cases, only a hidden neuron is involved", Section VI.A). The unit sees left minus right
+    (Braitenberg's vehicle 2b, crossed) and the output biases set the cruise, so it needs `controller.biases`;
+    with the light behind it, both sides read alike and it drives straight on until the light comes round."""
+    controller = cfg.controller
+    if not controller.biases:
+        raise ValueError("one_unit_seeker: needs output biases (env.controller.biases) to set its cruise")
+    if (controller.hidden_activation, controller.output_activation) != ("sigmoid", "sigmoid"):
+        raise ValueError("one_unit_seeker: needs logistic hidden and output units (env.controller)")
+    num_in, num_hidden = task_of(cfg).num_inputs, controller.num_hidden
+    left, right = LEFT_IR + FRONT_IR[:1], FRONT_IR[1:] + RIGHT_IR
+    w_in, w_out = np.zeros((num_in, num_hidden), np.float32), np.zeros((num_hidden, NUM_OUTPUTS), np.float32)
+    w_in[list(right), 0], w_in[list(left), 0] = gain / len(right), -gain / len(left)
+    w_out[0] = (-turn, turn)  # right darker than left: speed up the right wheel, turn left
+    at_rest = 0.5  # the unit's activation when both sides read alike (dark everywhere: a zero contrast)
+    b_out = _logit_drive(cruise, controller.wheel_drive == "forward") - at_rest * w_out[0]
+    mask = np.arange(num_hidden) < 1
+    return MaskedNetwork(
+        jnp.asarray(w_in), jnp.asarray(w_out), jnp.asarray(mask), jnp.zeros(num_hidden, jnp.float32), jnp.asarray(b_out)
+    )
+

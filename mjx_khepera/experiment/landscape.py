@@ -4,8 +4,8 @@ they are for?
 A panel of reference controllers is scored under the very episodes evolution scores with (the evolution world,
 random starts, noise), every controller from the same starts and noise (one key per episode, shared):
 - hand-wired Braitenberg vehicles (`control.braitenberg`) over a small grid of cruise speed, gain and turn: the
-  light seekers for phototaxis, the wall followers for RF-localization; they show what a controller that homes in
-  scores;
+  light seekers for phototaxis (two units, and one unit, the size of most of the paper's solutions), the wall
+  followers for RF-localization; they show what a controller that homes in scores;
 - simple exploiters: a straight dash and a wide curve at full speed, which home in only by chance;
 - optionally the evolved members of finished runs (`runs`): what the search found under its own objective.
 
@@ -61,6 +61,11 @@ def hand_wired(env: EnvConfig) -> list[Controller]:
             panel.append(
                 Controller(f"light seeker (cruise {cruise:g}, gain {gain:g}, turn {turn:g})", "hand-wired", genome)
             )
+        if env.controller.biases:  # the one-unit seeker sets its cruise with the output biases
+            for cruise, turn in ((0.6, 6.0), (0.9, 6.0), (0.9, 12.0)):
+                genome = braitenberg.one_unit_seeker(env, 10.0, turn, (cruise, cruise))
+                name = f"one-unit light seeker (cruise {cruise:g}, gain 10, turn {turn:g})"
+                panel.append(Controller(name, "hand-wired", genome))
     elif env.task.behaviour == "rf_localization":
         for cruise in ((0.75, 0.9), (0.5, 0.7)):
             for gain in (4.0, 8.0):

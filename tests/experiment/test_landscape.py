@@ -27,9 +27,11 @@ def test_each_setting_scores_the_whole_panel_and_seekers_beat_the_dash(results):
     for r in results:
         rows = {row["controller"]: row for row in r["rows"]}
         seekers = [row for row in r["rows"] if row["kind"] == "hand-wired"]
-        assert len(seekers) == 10 and {"straight dash", "wide curve"} <= set(rows)
+        assert len(seekers) == 13 and {"straight dash", "wide curve"} <= set(rows)  # 10 two-unit, 3 one-unit
         best = max(s["success_rate"] for s in seekers)
         assert best >= 50.0 and best > rows["straight dash"]["success_rate"]
+        one_unit = [s for s in seekers if s["controller"].startswith("one-unit")]
+        assert len(one_unit) == 3 and max(s["success_rate"] for s in one_unit) > rows["straight dash"]["success_rate"]
         assert all(0.0 <= row["fitness"] <= 1.0 for row in r["rows"])
         assert r["saturation_radius_m"] == pytest.approx(math.sqrt(0.04 / 0.2), rel=1e-6)
         assert -1.0 <= r["spearman_rho"] <= 1.0 and isinstance(r["points_at_source"], bool)

@@ -186,6 +186,21 @@ def test_vehicles_cruise_at_rest_and_use_only_their_units(behaviour, drive):
     assert int(hidden_units_used(genome)) == (5 if behaviour != "phototaxis" else 3)
 
 
+def test_the_one_unit_seeker_cruises_in_the_dark_and_turns_towards_the_brighter_side():
+    cfg = EnvConfig(task=TaskConfig(behaviour="phototaxis")).validate()
+    genome, params = jax.tree.map(np.asarray, braitenberg.one_unit_seeker(cfg, cruise=(0.6, 0.6))), model_params(cfg)
+    assert int(hidden_units_used(genome)) == 1
+    dark = cfg.sensors.light_dark_value
+    drive = lambda light: control(np, genome, np.asarray(light) / dark, params.controller)  # noqa: E731
+    np.testing.assert_allclose(drive(np.full(8, dark)), [0.6, 0.6], atol=1e-5)
+    lit_left, lit_right = np.full(8, dark), np.full(8, dark)
+    lit_left[[0, 1, 2]], lit_right[[3, 4, 5]] = 50.0, 50.0  # bright reads low
+    assert drive(lit_left)[0] < drive(lit_left)[1] and drive(lit_right)[0] > drive(lit_right)[1]
+    without = EnvConfig(task=TaskConfig(behaviour="phototaxis"), controller=ControllerConfig(biases=False)).validate()
+    with pytest.raises(ValueError, match="biases"):
+        braitenberg.one_unit_seeker(without)
+
+
 def test_wall_follower_turns_away_from_walls_and_stops_at_the_emitter():
     genome, params = jax.tree.map(np.asarray, braitenberg.wall_follower(CFG)), model_params(CFG)
     drive = lambda ir, rf: control(np, genome, np.append(np.asarray(ir) / 1023.0, rf), params.controller)
