@@ -130,4 +130,3 @@ def one_unit_seeker(
     return MaskedNetwork(
         jnp.asarray(w_in), jnp.asarray(w_out), jnp.asarray(mask), jnp.zeros(num_hidden, jnp.float32), jnp.asarray(b_out)
     )
-

@@ -86,7 +86,9 @@ def _steady(calls: list[tuple[float, int]]) -> float:
     return float(np.median([s / n for s, n in calls[1:]])) if len(calls) > 1 else 0.0
 
 
-def _sittings(earlier: checkpoint.Sittings, calls: list[tuple[float, int]], t0: float, t1: float) -> checkpoint.Sittings:
+def _sittings(
+    earlier: checkpoint.Sittings, calls: list[tuple[float, int]], t0: float, t1: float
+) -> checkpoint.Sittings:
     """The evolution's seconds over every sitting so far: the earlier ones' (from the checkpoint) and this one's,
     whose first call compiles (unless this process compiled the same config before) and later ones do not."""
     first_compile = max(0.0, calls[0][0] - _steady(calls) * calls[0][1]) if calls else 0.0

@@ -228,5 +228,5 @@ def test_rolling_speeds_invert_a_steps_displacement():
     heading[0], wheels[0] = np.pi - 0.01, (-2.0, 2.0)  # a turn across the seam
     before = np.stack([rng.uniform(-0.4, 0.4, 64), rng.uniform(-0.4, 0.4, 64), heading], axis=-1)
     after = before + kinematics.displacement(np, heading, wheels, ROBOT, DT)
-    after[:, 2] = np.arctan2(np.sin(after[:, 2]), np.cos(after[:, 2]))  # headings wrapped, as MuJoCo's hinge is not
+    after[:, 2] = np.arctan2(np.sin(after[:, 2]), np.cos(after[:, 2]))  # wrapped, as MuJoCo's hinge angle is not
     np.testing.assert_allclose(kinematics.rolling_speeds(np, before, after, ROBOT, DT), wheels, rtol=1e-9, atol=1e-9)
