@@ -61,15 +61,16 @@ class StepInfo(NamedTuple):
 
 
 def parent_cap(num_members: int, params: PDEParams) -> jax.Array:
-    """max(3, floor(max_parent_fraction * num_members)), never above num_members."""
+    """max(min_parents, floor(max_parent_fraction * num_members)), never above num_members."""
     cap = jnp.floor(jnp.asarray(params.max_parent_fraction) * num_members).astype(jnp.int32)
-    return jnp.clip(cap, MIN_PARENTS, num_members)
+    return jnp.clip(cap, jnp.asarray(params.min_parents, jnp.int32), num_members)
 
 
-def label_parents(ranks: jax.Array) -> jax.Array:
-    """(pop,) ranks -> (pop,) bool: the first front, plus whole next layers until at least three (3.2)."""
-    third_best_rank = jnp.sort(ranks)[MIN_PARENTS - 1]
-    return ranks <= third_best_rank
+def label_parents(ranks: jax.Array, min_parents: jax.Array | int = MIN_PARENTS) -> jax.Array:
+    """(pop,) ranks -> (pop,) bool: the first front, plus whole next layers until at least `min_parents` (3.2:
+    three)."""
+    floor_rank = jnp.sort(ranks)[jnp.asarray(min_parents, jnp.int32) - 1]
+    return ranks <= floor_rank
 
 
 def _scaled(objectives: jax.Array, where: jax.Array) -> jax.Array:
@@ -124,7 +125,7 @@ def selection_layers(objectives: jax.Array, parent_selection: jax.Array | int) -
 def select_parents(objectives: jax.Array, params: PDEParams) -> tuple[jax.Array, jax.Array, jax.Array]:
     """Steps 3.1-4.0: (pop, m) objectives -> (parent_mask, ranks, num_pruned)."""
     ranks = selection_layers(objectives, params.parent_selection)
-    labelled = label_parents(ranks)
+    labelled = label_parents(ranks, params.min_parents)
     parent_mask = prune_crowded(objectives, labelled, ranks, parent_cap(ranks.shape[0], params))
     return parent_mask, ranks, jnp.sum(labelled) - jnp.sum(parent_mask)
 

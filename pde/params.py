@@ -33,6 +33,9 @@ class PDEParams(NamedTuple):
             apply the same definition to the members not yet labelled. NaN rows are optimal in nothing while a
             valid member is left (see `pde.pareto`).
         Both are capped by max_parent_fraction in the same way.
+    min_parents: step 3.2's floor on the parent set: whole next layers are labelled until at least this many
+        members are (3, the paper's, "since the Differential Evolution algorithm requires at least three parents").
+        A higher floor breeds from more members than the paper's algorithm does: a diagnostic, not a reading.
     """
 
     crossover_rate: float = 0.7
@@ -40,3 +43,4 @@ class PDEParams(NamedTuple):
     max_parent_fraction: float = 0.5
     min_hidden: int = 1
     parent_selection: int = 0
+    min_parents: int = 3

@@ -142,6 +142,14 @@ def _even_population(optimiser: OptimiserConfig, params: Any, path: str) -> None
         raise ConfigError(f"{path}.population: ES uses antithetic pairs, so it must be even")
 
 
+def _parent_floor(optimiser: OptimiserConfig, params: Any, path: str) -> None:
+    if isinstance(params.min_parents, bool) or not 3 <= params.min_parents <= optimiser.population:
+        raise ConfigError(
+            f"{path}.params.min_parents: DE needs three parents and a population holds {optimiser.population}; "
+            f"give an integer in [3, {optimiser.population}], got {params.min_parents}"
+        )
+
+
 UNIT_RATES = {"crossover_rate": "unit", "mutation_rate": "unit"}
 register(
     AlgorithmEntry(
@@ -150,6 +158,7 @@ register(
         "PDE-EMO",
         choices={"parent_selection": PARENT_SELECTIONS},
         bounds=UNIT_RATES | {"max_parent_fraction": "unit"},
+        check=_parent_floor,
     )
 )
 # Baselines on the same genome, objectives and budget. OpenAI-ES on fitness alone with every hidden unit on

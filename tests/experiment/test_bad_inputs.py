@@ -65,6 +65,7 @@ BAD_SETTINGS = [
     (["env.task.light_sensors=[]"], ["env.task.light_sensors", "0..7"]),
     (["env.task.success_radius=-1"], ["env.task.success_radius", "positive"]),
     (["env.task.speed_reading=odometer"], ["env.task.speed_reading", "odometer"]),
+    (["optimiser.params={min_parents: 2}"], ["optimiser.params.min_parents", "three parents"]),
     (["evaluation.moving_source_period_s=.nan"], ["evaluation.moving_source_period_s", "positive"]),
     (["evaluation.test_controllers=all"], ["evaluation.test_controllers", "all"]),
     (["evaluation.robustness=[flying]"], ["evaluation.robustness", "flying"]),

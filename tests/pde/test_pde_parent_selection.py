@@ -95,3 +95,11 @@ def test_a_step_keeps_exactly_the_selected_parents(selection: str) -> None:
     if selection == "extremes":  # every parent is optimal in an objective, or from a top-up layer
         layers = np.asarray(extreme_layers(jnp.asarray(objectives)))
         assert layers[expected].max() <= np.sort(layers)[2]
+
+
+def test_a_higher_parent_floor_labels_whole_next_layers_until_it_is_reached():
+    """Step 3.2 adds layers until three parents; `min_parents` raises that floor (a diagnostic of the breeding)."""
+    ranks = jnp.array([0, 0, 1, 2, 2, 2, 3, 4, 5, 6])
+    np.testing.assert_array_equal(label_parents(ranks), ranks <= 1)  # the paper's three: the front and layer 1
+    np.testing.assert_array_equal(label_parents(ranks, 5), ranks <= 2)  # five: layer 2 comes whole (six members)
+    assert int(parent_cap(30, PDEParams(min_parents=15))) == 15 and int(parent_cap(30, PDEParams(min_parents=20))) == 20
