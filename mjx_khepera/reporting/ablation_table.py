@@ -40,6 +40,7 @@ from mjx_khepera.reporting.tables import (
 
 FAMILIES = ("start_positions", "obstacles", "moving_source")
 DEFINITIONS = ("env.task.success_radius", "evaluation.stay_s")  # what counts as success: reported, never adopted
+DIAGNOSTICS = ("optimiser.params.min_parents",)  # departures from the paper's algorithm: reported, never adopted
 # The settings only one behaviour reads (tasks/phototaxis.py, tasks/rf_localization.py: its inputs and its score);
 # both read every other setting, so the rule judges a change to one of those on both behaviours' rows.
 READ_BY_ONE = {"env.sensors.light_": "phototaxis", "env.sensors.rf_range": "rf_localization",
@@ -209,9 +210,12 @@ def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> dict:
     higher = comparable and all(mean[b] > base_mean[b] for b in by)
     clear = comparable and any(low[b] is not None and low[b] > base_mean[b] for b in by)
     definition = any(key.startswith(DEFINITIONS) for key in choice)
+    diagnostic = any(key.startswith(DIAGNOSTICS) for key in choice)
     missing = sorted(readers(choice, base) - set(by))
     if definition:
         verdict = "reported only"
+    elif diagnostic:
+        verdict = "reported only (a diagnostic: not the paper's algorithm)"
     elif missing:
         verdict = f"undecided (its {' and '.join(missing)} row has not run)"
     else:

@@ -131,6 +131,13 @@ def test_a_change_to_one_behaviours_own_world_is_decided_on_its_rows_alone():
     assert next(d["verdict"] for d in decide(rows) if d["choice"] == wheels).startswith("undecided")
 
 
+def test_a_departure_from_the_papers_algorithm_is_reported_never_adopted():
+    floor = {"optimiser.params.min_parents": 15}
+    rows = {"phototaxis": [ROWS["phototaxis"][0], _row(floor, 99.0, (97.0, 100.0))]}
+    decisions = decide(rows)
+    assert decisions[0]["verdict"].startswith("reported only") and adopted_flags(decisions) == []
+
+
 def test_the_first_folder_of_a_behaviour_is_its_base_sweep_or_not():
     """Two single runs (committed): the first is the base, the second's one change is read against it."""
     from pathlib import Path
