@@ -41,6 +41,8 @@ from mjx_khepera.reporting.tables import (
 FAMILIES = ("start_positions", "obstacles", "moving_source")
 DEFINITIONS = ("env.task.success_radius", "evaluation.stay_s")  # what counts as success: reported, never adopted
 DIAGNOSTICS = ("optimiser.params.min_parents",)  # departures from the paper's algorithm: reported, never adopted
+# Settings newer than some committed runs, with their defaults: a config that predates one ran at its default.
+ADDED_LATER = {"optimiser.params.min_parents": 3}
 # The settings only one behaviour reads (tasks/phototaxis.py, tasks/rf_localization.py: its inputs and its score);
 # both read every other setting, so the rule judges a change to one of those on both behaviours' rows.
 READ_BY_ONE = {"env.sensors.light_": "phototaxis", "env.sensors.rf_range": "rf_localization",
@@ -73,7 +75,7 @@ def config_difference(config: dict, reference: dict) -> dict:
     which judge a run but never change it, left out)."""
     ignore = ("name", "seed", "sweep", "devices", "validity")
     a, b = _flat(config), _flat(reference)
-    return {k: v for k, v in a.items() if not k.startswith(ignore) and b.get(k) != v}
+    return {k: v for k, v in a.items() if not k.startswith(ignore) and b.get(k, ADDED_LATER.get(k)) != v}
 
 
 @dataclasses.dataclass(frozen=True)

@@ -138,6 +138,16 @@ def test_a_departure_from_the_papers_algorithm_is_reported_never_adopted():
     assert decisions[0]["verdict"].startswith("reported only") and adopted_flags(decisions) == []
 
 
+def test_a_setting_newer_than_the_base_counts_as_a_change_only_away_from_its_default():
+    from mjx_khepera.reporting.ablation_table import config_difference
+
+    old = {"optimiser": {"params": {"crossover_rate": 0.7}}}
+    assert config_difference({"optimiser": {"params": {"crossover_rate": 0.7, "min_parents": 3}}}, old) == {}
+    assert config_difference({"optimiser": {"params": {"crossover_rate": 0.7, "min_parents": 15}}}, old) == {
+        "optimiser.params.min_parents": 15
+    }
+
+
 def test_the_first_folder_of_a_behaviour_is_its_base_sweep_or_not():
     """Two single runs (committed): the first is the base, the second's one change is read against it."""
     from pathlib import Path
