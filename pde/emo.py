@@ -12,8 +12,8 @@ Objectives are TO MINIMISE, shape (pop, m): negate what is maximised (the robot 
 - NaN objectives are worst (see `pde.pareto`): such members are dominated by every valid member.
 - Ties: equal objective vectors do not dominate each other, so duplicates are all non-dominated.
 - Every member non-dominated (ties, or late in a run on ZDT): the parent set is capped at
-  max(3, floor(max_parent_fraction * pop)) (default half the population) and, beyond the cap, the most
-  crowded parent is pruned one at a time, as Abbass (2001) does: the one whose average distance (in objective
+  max(min_parents, floor(max_parent_fraction * pop)) (defaults 3 and half the population) and, beyond the cap,
+  the most crowded parent is pruned one at a time, as Abbass (2001) does: the one whose average distance (in objective
   space, each objective scaled by its range over the labelled set) to its two nearest fellow parents is least.
   Members of added layers (rank > 0) are pruned before any of the first front, so the first front is kept
   whole whenever it fits under the cap, and within a layer exact duplicates go first, which leaves the
