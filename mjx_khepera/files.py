@@ -139,17 +139,28 @@ def clean(value):
 
 
 def write_csv(path: str | os.PathLike, rows: list[dict]) -> Path:
-    """Rows of one set of keys as CSV (a header, then a line a row; None as an empty cell)."""
+    """Rows of one set of keys as CSV (a header, then a line a row; None as an empty cell; a float that a float32
+    holds exactly, as the device's values are, in float32's shortest digits, which read back to the same float32)."""
     buffer = io.StringIO()
     if rows:
         writer = csv.DictWriter(buffer, fieldnames=list(rows[0]))
         writer.writeheader()
-        writer.writerows([{k: ("" if v is None else v) for k, v in r.items()} for r in rows])
+        writer.writerows([{k: _cell(v) for k, v in r.items()} for r in rows])
     return write_text(path, buffer.getvalue())
 
 
-def write_json(path: str | os.PathLike, data) -> Path:
-    return write_text(path, json.dumps(clean(data), indent=1, allow_nan=False) + "\n")
+def _cell(value):
+    if value is None:
+        return ""
+    if isinstance(value, float) and math.isfinite(value) and float(np.float32(value)) == value:
+        return str(np.float32(value))
+    return value
+
+
+def write_json(path: str | os.PathLike, data, compact: bool = False) -> Path:
+    """JSON without NaN; `compact` (no indentation) for data files read by tools, which are much the larger."""
+    text = json.dumps(clean(data), allow_nan=False, **({"separators": (",", ":")} if compact else {"indent": 1}))
+    return write_text(path, text + "\n")
 
 
 def write_npz(path: str | os.PathLike, arrays: dict, compressed: bool = False) -> Path:

@@ -80,7 +80,7 @@ def _landscape(args: argparse.Namespace, argv: list[str]) -> int:
         print(summary_table(results))
         return 0
     write_text(args.out, landscape_markdown(results, context) + "\n")
-    write_json(Path(args.out).with_suffix(".json"), {"context": context, "settings": results})
+    write_json(Path(args.out).with_suffix(".json"), {"context": context, "settings": results}, compact=True)
     print(f"done: {args.out}, {Path(args.out).with_suffix('.json')}")
     return 0
 

@@ -340,6 +340,6 @@ def ablate(runs: list[str], out: str, notes: str | None = None, left_out: dict[s
         "adopted": adopted_flags(decisions),
         "left_out": left_out or {},
     }
-    write_json(Path(out).with_suffix(".json"), saved)
+    write_json(Path(out).with_suffix(".json"), saved, compact=True)
     print(text)
     return 0

@@ -230,6 +230,6 @@ def compare(runs: list[str], out: str | None, left_out: dict[str, str] | None = 
     if out is not None:
         write_text(out, text)
         write_json(Path(out).with_suffix(".json"), {"rows": [dataclasses.asdict(r) for r in rows],
-                                                    "left_out": left_out or {}})  # fmt: skip
+                                                    "left_out": left_out or {}}, compact=True)  # fmt: skip
     print(text)
     return 0

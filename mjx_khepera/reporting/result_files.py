@@ -49,7 +49,7 @@ TIMING = ("compile_s", "generation_s", "evolution_s", "tests_s", "total_s", "dev
 
 
 def write_summary(path: str | Path, summary: Summary) -> Path:
-    return write_json(path, summary_json(summary))
+    return write_json(path, summary_json(summary), compact=True)
 
 
 def read_summary(path: str | Path) -> Summary:
@@ -133,7 +133,7 @@ def results_from_json(data: Mapping) -> TestResults:
 
 def write_results(path: str | Path, results: TestResults) -> Path:
     """replay.json: the tests' tables of a replay, as summary.json holds them."""
-    return write_json(path, results_json(results))
+    return write_json(path, results_json(results), compact=True)
 
 
 def _rate_json(rate: Rate) -> dict:
