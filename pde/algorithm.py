@@ -7,7 +7,8 @@ vmapped over repeats (leading axis) by the caller:
 
 `init` takes the P-member initial population (Chin & Teo 2008, step 2.0) and returns the first one to evaluate;
 `step` takes the evaluated population with its (P, 2) objectives TO MINIMISE (-fitness, hidden units) and returns
-the next one. State and info are NamedTuples of arrays (no keys); every info has `num_parents`, () int32.
+the next one. A step that scores candidates of its own (PDE's acceptance "dominates") also takes
+`evaluate=evaluate(key, population) -> (P, 2) objectives`, on the run's own episodes. State and info are NamedTuples of arrays (no keys); every info has `num_parents`, () int32.
 `default_params()` is the params NamedTuple at its defaults; an experiment sets fields of it by name
 (`optimiser.params`). `PDE` is the elitist PDE-EMO (Abbass, Sarker & Newton 2001) in this shape.
 """
@@ -18,10 +19,12 @@ from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import jax
+import jax.numpy as jnp
 
+from pde.emo import Placement, full_placement, members_only
 from pde.emo import step as pde_step
 from pde.genome import MaskedNetwork
-from pde.params import PDEParams
+from pde.params import ACCEPTANCES, PDEParams
 
 
 class Algorithm(NamedTuple):
@@ -34,18 +37,40 @@ class Algorithm(NamedTuple):
 
 
 class PDEState(NamedTuple):
-    """The elitist PDE-EMO keeps nothing beyond its population: an empty state."""
+    """What the elitist PDE-EMO keeps beyond its population: which slots of the population to evaluate hold
+    members (`pde.emo.Placement`), and which slots of the one last evaluated did (`members`, (P,) bool)."""
+
+    placement: Placement
+    members: jax.Array
 
 
 def _pde_init(key: jax.Array, population: MaskedNetwork, params: PDEParams) -> tuple[PDEState, MaskedNetwork]:
     del key, params
-    return PDEState(), population
+    num_members = jax.tree.leaves(population)[0].shape[0]
+    return PDEState(full_placement(num_members), jnp.ones((num_members,), bool)), population
 
 
-def _pde_step(key: jax.Array, state: PDEState, population: MaskedNetwork, objectives: jax.Array, params: PDEParams):
+def _pde_step(
+    key: jax.Array,
+    state: PDEState,
+    population: MaskedNetwork,
+    objectives: jax.Array,
+    params: PDEParams,
+    evaluate=None,
+):
     """`pde.step` with the paper's operator (following `params`), as an `Algorithm` step; info is `pde.StepInfo`."""
-    population, info = pde_step(key, population, objectives, params)
-    return state, population, info
+    population, info = pde_step(key, population, objectives, params, evaluate=evaluate, placement=state.placement)
+    return PDEState(info.placement, info.members), population, info
+
+
+def pde_members(state: PDEState, evaluated: MaskedNetwork, objectives: jax.Array) -> tuple[MaskedNetwork, jax.Array]:
+    """The last evaluated population with its vacant slots' objectives NaN (no member there: never tested)."""
+    return evaluated, members_only(objectives, state.members)
+
+
+def pde_evaluates(params: PDEParams) -> bool:
+    """Whether these params' step scores children of its own (acceptance "dominates")."""
+    return int(params.acceptance) == ACCEPTANCES.index("dominates")
 
 
 PDE = Algorithm(_pde_init, _pde_step, PDEParams)

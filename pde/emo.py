@@ -24,21 +24,55 @@ Objectives are TO MINIMISE, shape (pop, m): negate what is maximised (the robot 
   min_hidden repair (default 1) keeps every child at one unit or more, and `init_population(min_hidden=1)`
   can do the same for step 2.0. A zero-unit network that does enter the population has the least possible
   complexity, so it stays non-dominated (an elite) until a zero-unit network with a better behaviour appears.
+
+When a child is placed (`PDEParams.acceptance`; Section III: the trial vector replaces the base vector "only if it
+is better [25]"): every child (the default), Abbass's rule within the generation ("dominates", which needs an
+`evaluate` function), or judged at the next generation ("dominates_next"). Readings made here:
+- "Better" is Pareto dominance over both objectives, as Abbass's step 2(d)iv says ("if the child dominates the main
+  parent"); the main parent's objectives are those of this generation's step 3.1. A member with a NaN objective
+  dominates nothing, so a diverged child is never placed.
+- "dominates" breeds, each round, as many children as the population holds, spread over the vacant slots in turn
+  (slot order), every child from its own three random parents: a slot takes the first of its children that is
+  accepted. Children are independent trials from the same parent set, so the accepted ones are distributed as in
+  Abbass's one-child-at-a-time loop, in fewer rounds; the evaluations spent are counted (`StepInfo.evaluations`).
+- A vacant slot (`Placement.vacant`) holds no member: its objectives are read as NaN, so it is never a parent
+  and never tested, and the next generation breeds it again.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
 
 from pde.genome import MaskedNetwork
-from pde.params import PARENT_SELECTIONS, PDEParams
-from pde.pareto import extreme_layers, nondominated_ranks
+from pde.params import ACCEPTANCES, ON_BOUND, PARENT_SELECTIONS, TRIAL_EPISODES, PDEParams
+from pde.pareto import extreme_layers, nondominated_ranks, valid_rows
 from pde.variation import VariationFn, masked_network_variation, real_vector_variation
 
 MIN_PARENTS = 3  # DE needs a main parent and two supporting ones (step 3.2).
+# evaluate(key, population, episodes_of) -> (pop, m) objectives; episodes_of (pop,) int32: for each member, the slot
+# whose episodes of the last evaluation it replays (the same starts and noise), -1 for episodes of its own.
+EvaluateFn = Callable[[jax.Array, object, jax.Array], jax.Array]
+
+
+class Placement(NamedTuple):
+    """Which slots of a population hold members (`PDEParams.acceptance`), carried from one step to the next.
+
+    vacant: (pop,) bool, True for a slot with no member (its child was not accepted).
+    main_parent: (pop,) int32, for "dominates_next", the slot of the main parent of a child still to be judged
+        (the parent keeps its slot); -1 elsewhere.
+    """
+
+    vacant: jax.Array
+    main_parent: jax.Array
+
+
+def full_placement(num_members: int) -> Placement:
+    """Every slot a member, none to judge: a new population's placement."""
+    return Placement(jnp.zeros((num_members,), bool), jnp.full((num_members,), -1, jnp.int32))
 
 
 class StepInfo(NamedTuple):
@@ -51,6 +85,10 @@ class StepInfo(NamedTuple):
         the slot kept its elite.
     num_parents: () int32, the size of the parent set.
     num_pruned: () int32, labelled members removed by the cap on the parent set.
+    placement: the new population's `Placement`.
+    members: (pop,) bool, the slots of the incoming population that held members once judged (False: vacant).
+    evaluations: () int32, children evaluated within the step ("dominates"' refill rounds; 0 otherwise).
+    rounds: () int32, refill rounds run.
     """
 
     parent_mask: jax.Array
@@ -58,6 +96,28 @@ class StepInfo(NamedTuple):
     parent_indices: jax.Array
     num_parents: jax.Array
     num_pruned: jax.Array
+    placement: Placement
+    members: jax.Array
+    evaluations: jax.Array
+    rounds: jax.Array
+
+
+def dominates(a: jax.Array, b: jax.Array) -> jax.Array:
+    """(..., m), (..., m) -> (...) bool: a dominates b (minimised; a row with a NaN dominates nothing)."""
+    return valid_rows(a) & jnp.all(a <= b, axis=-1) & jnp.any(a < b, axis=-1)
+
+
+def judged(objectives: jax.Array, placement: Placement, params: PDEParams) -> jax.Array:
+    """(pop,) bool: the slots that hold members once "dominates_next" has judged the children placed last step
+    (each against its main parent, both scored in this evaluation)."""
+    on_trial = (placement.main_parent >= 0) & (jnp.asarray(params.acceptance) == ACCEPTANCES.index("dominates_next"))
+    parent = objectives[jnp.maximum(placement.main_parent, 0)]
+    return ~placement.vacant & ~(on_trial & ~dominates(objectives, parent))
+
+
+def members_only(objectives: jax.Array, members: jax.Array) -> jax.Array:
+    """Objectives with every vacant slot's row NaN (worst: never a parent, never on a front)."""
+    return jnp.where(members[..., None], objectives, jnp.nan)
 
 
 def parent_cap(num_members: int, params: PDEParams) -> jax.Array:
@@ -137,22 +197,92 @@ def sample_parents(key: jax.Array, parent_mask: jax.Array, num_children: int) ->
     return jax.lax.top_k(jnp.where(parent_mask, scores, -1.0), MIN_PARENTS)[1].astype(jnp.int32)
 
 
-def breed(
+def offspring(
     key: jax.Array, population: object, parent_mask: jax.Array, params: PDEParams, variation_fn: VariationFn
 ) -> tuple[object, jax.Array]:
-    """Steps 4.1-4.2: the parents stay in their slots, every other slot takes a child of three distinct random
-    parents (`sample_parents`). Returns the new population and the (pop, 3) parents drawn for each slot."""
+    """Step 4.1: one child a slot, each of three distinct random parents (`sample_parents`). Returns the children
+    (the population's shapes) and the (pop, 3) parents drawn for each."""
     num_members = parent_mask.shape[0]
     k_parents, k_children = jax.random.split(key)
     indices = sample_parents(k_parents, parent_mask, num_members)
     members = [jax.tree.map(lambda leaf, i=i: leaf[indices[:, i]], population) for i in range(MIN_PARENTS)]
     children = jax.vmap(variation_fn, (0, None, 0, 0, 0))(jax.random.split(k_children, num_members), params, *members)
+    return jax.tree.map(lambda old, new: new.astype(old.dtype), population, children), indices
 
-    def keep_parents(old: jax.Array, new: jax.Array) -> jax.Array:
-        keep = parent_mask.reshape((num_members,) + (1,) * (old.ndim - 1))
-        return jnp.where(keep, old, new.astype(old.dtype))
 
-    return jax.tree.map(keep_parents, population, children), indices
+def place(population: object, children: object, where: jax.Array, source: jax.Array | None = None) -> object:
+    """`population` with slot s replaced by child `source[s]` (default s) wherever `where[s]`."""
+    source = jnp.arange(where.shape[0]) if source is None else source
+
+    def one(old: jax.Array, new: jax.Array) -> jax.Array:
+        return jnp.where(where.reshape(where.shape + (1,) * (old.ndim - 1)), new[source], old)
+
+    return jax.tree.map(one, population, children)
+
+
+def breed(
+    key: jax.Array, population: object, parent_mask: jax.Array, params: PDEParams, variation_fn: VariationFn
+) -> tuple[object, jax.Array]:
+    """Steps 4.1-4.2: the parents stay in their slots, every other slot takes a child of three distinct random
+    parents (`sample_parents`). Returns the new population and the (pop, 3) parents drawn for each slot."""
+    children, indices = offspring(key, population, parent_mask, params, variation_fn)
+    return place(population, children, ~parent_mask), indices
+
+
+class _Refill(NamedTuple):
+    rounds: jax.Array
+    key: jax.Array
+    population: object
+    vacant: jax.Array
+    last_child: object  # a child bred for each slot in the last round it was vacant (placed by "last_child")
+    parents: jax.Array  # (pop, 3) the parents of the child each slot holds (or last bred for it)
+    evaluations: jax.Array
+
+
+def refill(
+    key: jax.Array,
+    population: object,
+    objectives: jax.Array,
+    parent_mask: jax.Array,
+    params: PDEParams,
+    variation_fn: VariationFn,
+    evaluate: EvaluateFn,
+) -> tuple[object, jax.Array, jax.Array, jax.Array, jax.Array]:
+    """Abbass's loop (step 2(d)): every slot but the parents' is vacant; a round breeds one child for each slot
+    of the population, the children spread over the vacant slots in turn, evaluates them in one call, and fills
+    each vacant slot with its first child that dominates that child's main parent. Rounds repeat while a slot is
+    vacant, at most `max_rounds`; what a slot vacant at the bound holds follows `on_bound`. Returns (population,
+    (pop, 3) parents of each slot's child, vacant, evaluations, rounds)."""
+    num_members = parent_mask.shape[0]
+    slots = jnp.arange(num_members)
+
+    def more(r: _Refill) -> jax.Array:
+        return (r.rounds < jnp.asarray(params.max_rounds)) & jnp.any(r.vacant)
+
+    def one_round(r: _Refill) -> _Refill:
+        key, k_breed, k_eval = jax.random.split(r.key, 3)
+        order = jnp.argsort(~r.vacant, stable=True)  # the vacant slots first, in slot order
+        num_vacant = jnp.sum(r.vacant)
+        target = order[slots % jnp.maximum(num_vacant, 1)]  # the slot each child is bred for
+        children, indices = offspring(k_breed, population, parent_mask, params, variation_fn)
+        paired = jnp.asarray(params.trial_episodes) == TRIAL_EPISODES.index("parents")
+        scores = evaluate(k_eval, children, jnp.where(paired, indices[:, 0], -1))
+        accepted = r.vacant[target] & dominates(scores, objectives[indices[:, 0]])
+        first = jnp.full(num_members, num_members).at[target].min(jnp.where(accepted, slots, num_members))
+        filled = first < num_members
+        source = jnp.where(filled, first, jnp.argsort(order))  # the child placed, else the one bred for the slot
+        new_population = place(r.population, children, filled, source)
+        last_child = place(r.last_child, children, r.vacant & ~filled, source)
+        parents = jnp.where(r.vacant[:, None], indices[jnp.minimum(source, num_members - 1)], r.parents)
+        spent = r.evaluations + jnp.where(num_vacant > 0, num_members, 0)
+        return _Refill(r.rounds + 1, key, new_population, r.vacant & ~filled, last_child, parents, spent)
+
+    unset = jnp.full((num_members, MIN_PARENTS), -1, jnp.int32)
+    start = _Refill(jnp.int32(0), key, population, ~parent_mask, population, unset, jnp.int32(0))
+    end = jax.lax.while_loop(more, one_round, start)
+    placed_anyway = end.vacant & (jnp.asarray(params.on_bound) == ON_BOUND.index("last_child"))
+    final = place(end.population, end.last_child, placed_anyway)
+    return final, end.parents, end.vacant & ~placed_anyway, end.evaluations, end.rounds
 
 
 def default_variation(population: object, bounds: tuple[float, float] | None = None) -> VariationFn:
@@ -184,25 +314,49 @@ def step(
     params: PDEParams | None = None,
     variation_fn: VariationFn | None = None,
     bounds: tuple[float, float] | None = None,
+    evaluate: EvaluateFn | None = None,
+    placement: Placement | None = None,
 ) -> tuple[object, StepInfo]:
     """One generation: keep the parents in their slots, fill every other slot with a child.
 
     population: any pytree whose leaves have leading axis pop (a `MaskedNetwork` or a (pop, d) array).
     objectives: (pop, m) of that population, TO MINIMISE. variation_fn(key, params, main, support_1, support_2)
-    makes one child (default: `default_variation(population, bounds)`). Returns the new population (same shapes)
-    and `StepInfo`.
+    makes one child (default: `default_variation(population, bounds)`). evaluate (`EvaluateFn`) scores the refill
+    rounds of acceptance "dominates" (None: that rule cannot run, and is not traced).
+    placement: which slots hold members (the last step's `StepInfo.placement`; default: all). Returns the new
+    population (same shapes) and `StepInfo`.
     """
     _check_shapes(population, objectives)
     params = PDEParams() if params is None else params
     variation_fn = default_variation(population, bounds) if variation_fn is None else variation_fn
+    num_members = objectives.shape[0]
+    placement = full_placement(num_members) if placement is None else placement
+    members = judged(objectives, placement, params)
+    objectives = members_only(objectives, members)
     parent_mask, ranks, num_pruned = select_parents(objectives, params)
 
     new_population, indices = breed(key, population, parent_mask, params, variation_fn)
+    vacant, evaluations, rounds = jnp.zeros((num_members,), bool), jnp.int32(0), jnp.int32(0)
+    acceptance = jnp.asarray(params.acceptance)
+    if evaluate is not None:
+        refilled = refill(jax.random.fold_in(key, 1), population, objectives, parent_mask, params, variation_fn, evaluate)
+        use = acceptance == ACCEPTANCES.index("dominates")
+        ours = (new_population, indices, vacant, evaluations, rounds)
+        new_population, indices, vacant, evaluations, rounds = jax.tree.map(
+            lambda a, b: jnp.where(use, a, b), refilled, ours
+        )
+    elif not isinstance(acceptance, jax.core.Tracer) and int(acceptance) == ACCEPTANCES.index("dominates"):
+        raise ValueError('acceptance "dominates" evaluates children within the step: pass evaluate=')
+    on_trial = (acceptance == ACCEPTANCES.index("dominates_next")) & ~parent_mask
     info = StepInfo(
         parent_mask=parent_mask,
         ranks=ranks,
         parent_indices=jnp.where(parent_mask[:, None], -1, indices),
         num_parents=jnp.sum(parent_mask).astype(jnp.int32),
         num_pruned=num_pruned.astype(jnp.int32),
+        placement=Placement(vacant, jnp.where(on_trial, indices[:, 0], -1).astype(jnp.int32)),
+        members=members,
+        evaluations=evaluations,
+        rounds=rounds,
     )
     return new_population, info

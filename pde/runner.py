@@ -13,7 +13,7 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
-from pde.emo import step
+from pde.emo import Placement, full_placement, judged, members_only, step
 from pde.params import PDEParams
 from pde.pareto import hypervolume, nondominated_mask
 from pde.variation import VariationFn
@@ -21,13 +21,20 @@ from pde.variation import VariationFn
 EvaluateFn = Callable[[jax.Array, object], jax.Array]
 
 
+def _within_step(evaluate_fn: EvaluateFn):
+    """`evaluate_fn` as the step's refill rounds call it (a problem without episodes has none to replay)."""
+    return lambda key, population, episodes_of: evaluate_fn(key, population)
+
+
 class RunState(NamedTuple):
-    """key: PRNG key for the next generation; population and its (pop, m) objectives; generation: () int32."""
+    """key: PRNG key for the next generation; population and its (pop, m) objectives; generation: () int32;
+    placement: which slots hold members (`pde.emo.Placement`: all but those PDE's acceptance left vacant)."""
 
     key: jax.Array
     population: object
     objectives: jax.Array
     generation: jax.Array
+    placement: Placement
 
 
 class RunHistory(NamedTuple):
@@ -40,7 +47,8 @@ class RunHistory(NamedTuple):
 
 
 class RunResult(NamedTuple):
-    """The final population, its (pop, m) objectives, and the per-generation `RunHistory`."""
+    """The final population, its (pop, m) objectives (NaN in a slot PDE's acceptance left without a member), and
+    the per-generation `RunHistory`."""
 
     population: object
     objectives: jax.Array
@@ -51,7 +59,7 @@ def init_state(key: jax.Array, population: object, evaluate_fn: EvaluateFn) -> R
     """Evaluate the initial population (step 2.0 made it) and start the generation count at 0."""
     key, k_eval = jax.random.split(key)
     objectives = evaluate_fn(k_eval, population)
-    return RunState(key, population, objectives, jnp.int32(0))
+    return RunState(key, population, objectives, jnp.int32(0), full_placement(objectives.shape[0]))
 
 
 def advance(
@@ -68,15 +76,18 @@ def advance(
 
     def generation(carry: RunState, _) -> tuple[RunState, RunHistory]:
         key, k_step, k_eval = jax.random.split(carry.key, 3)
-        population, info = step(k_step, carry.population, carry.objectives, params, variation_fn, bounds)
+        population, info = step(
+            k_step, carry.population, carry.objectives, params, variation_fn, bounds, _within_step(evaluate_fn), carry.placement
+        )
         objectives = evaluate_fn(k_eval, population)
-        front = nondominated_mask(objectives)
+        members = members_only(objectives, judged(objectives, info.placement, params or PDEParams()))
+        front = nondominated_mask(members)
         if reference is None:
             volume = jnp.full((), jnp.nan, objectives.dtype)
         else:
-            volume = hypervolume(objectives, reference, front)
+            volume = hypervolume(members, reference, front)
         record = RunHistory(volume, jnp.sum(front).astype(jnp.int32), info.num_parents)
-        return RunState(key, population, objectives, carry.generation + 1), record
+        return RunState(key, population, objectives, carry.generation + 1, info.placement), record
 
     return jax.lax.scan(generation, state, None, length=num_generations)
 
@@ -97,4 +108,5 @@ def run(
     and vmappable over keys (runs)."""
     state = init_state(key, init_population, evaluate_fn)
     state, history = advance(state, evaluate_fn, params, num_generations, variation_fn, reference, bounds)
-    return RunResult(state.population, state.objectives, history)
+    members = judged(state.objectives, state.placement, params or PDEParams())
+    return RunResult(state.population, members_only(state.objectives, members), history)

@@ -18,8 +18,8 @@ import pde
 from mjx_khepera.config import ConfigError, ExperimentConfig, OptimiserConfig
 from mjx_khepera.registry import Registry
 from pde import baselines
-from pde.algorithm import PDE, Algorithm
-from pde.params import PARENT_SELECTIONS
+from pde.algorithm import PDE, Algorithm, pde_evaluates, pde_members
+from pde.params import ACCEPTANCES, ON_BOUND, PARENT_SELECTIONS, TRIAL_EPISODES
 
 # The bounds a param may be held to (`AlgorithmEntry.bounds`), each a test and the words of its error.
 BOUNDS = {
@@ -41,7 +41,9 @@ class AlgorithmEntry:
     BOUNDS; check(optimiser, params, path) raises ConfigError for settings it cannot run;
     population_of(state, evaluated, objectives) -> (population, objectives): the run's population after a
     generation, the members to test (every leaf with the leading repeat axis): the evaluated members for most
-    algorithms; for NSGA-II, whose evaluated members are offspring still to be judged, its survivors."""
+    algorithms; for NSGA-II, whose evaluated members are offspring still to be judged, its survivors; for PDE, the
+    evaluated members with the slots its acceptance left vacant NaN. evaluates(params) -> bool: whether a step with
+    these params scores candidates of its own (it then takes `evaluate=`, on the run's own episodes)."""
 
     name: str
     algorithm: Algorithm
@@ -50,6 +52,7 @@ class AlgorithmEntry:
     bounds: Mapping[str, str] = dataclasses.field(default_factory=dict)
     check: Callable[[OptimiserConfig, Any, str], None] = lambda optimiser, params, path: None
     population_of: Callable[[Any, pde.MaskedNetwork, Any], tuple[pde.MaskedNetwork, Any]] = _evaluated
+    evaluates: Callable[[Any], bool] = lambda params: False
 
     def fields(self) -> tuple[str, ...]:
         """The params a config may set: every field of the defaults but min_hidden (optimiser.min_hidden)."""
@@ -123,7 +126,7 @@ def check_entry(entry: AlgorithmEntry) -> None:
     wrong = {k: v for k, v in entry.bounds.items() if v not in BOUNDS}
     if wrong:
         raise ValueError(f"{where}: bounds {wrong} not among {sorted(BOUNDS)}")
-    for name in ("check", "population_of"):
+    for name in ("check", "population_of", "evaluates"):
         if not callable(getattr(entry, name)):
             raise TypeError(f"{where}: {name} must be callable, got {getattr(entry, name)!r}")
 
@@ -142,12 +145,20 @@ def _even_population(optimiser: OptimiserConfig, params: Any, path: str) -> None
         raise ConfigError(f"{path}.population: ES uses antithetic pairs, so it must be even")
 
 
-def _parent_floor(optimiser: OptimiserConfig, params: Any, path: str) -> None:
+def _pde_checks(optimiser: OptimiserConfig, params: Any, path: str) -> None:
     if isinstance(params.min_parents, bool) or not 3 <= params.min_parents <= optimiser.population:
         raise ConfigError(
             f"{path}.params.min_parents: DE needs three parents and a population holds {optimiser.population}; "
             f"give an integer in [3, {optimiser.population}], got {params.min_parents}"
         )
+    if isinstance(params.max_rounds, bool) or not 1 <= params.max_rounds <= MAX_REFILL_ROUNDS:
+        raise ConfigError(
+            f"{path}.params.max_rounds: refill rounds a generation, each one evaluation of the population; give an "
+            f"integer in [1, {MAX_REFILL_ROUNDS}], got {params.max_rounds}"
+        )
+
+
+MAX_REFILL_ROUNDS = 100  # each round costs an evaluation of the population: 100 is 100 times step 3.1's cost
 
 
 UNIT_RATES = {"crossover_rate": "unit", "mutation_rate": "unit"}
@@ -156,9 +167,16 @@ register(
         "pde",
         PDE,
         "PDE-EMO",
-        choices={"parent_selection": PARENT_SELECTIONS},
+        choices={
+            "parent_selection": PARENT_SELECTIONS,
+            "acceptance": ACCEPTANCES,
+            "on_bound": ON_BOUND,
+            "trial_episodes": TRIAL_EPISODES,
+        },
         bounds=UNIT_RATES | {"max_parent_fraction": "unit"},
-        check=_parent_floor,
+        check=_pde_checks,
+        population_of=pde_members,
+        evaluates=pde_evaluates,
     )
 )
 # Baselines on the same genome, objectives and budget. OpenAI-ES on fitness alone with every hidden unit on

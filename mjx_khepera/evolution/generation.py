@@ -10,6 +10,7 @@ can log and checkpoint between them.
 from __future__ import annotations
 
 import functools
+import math
 from typing import NamedTuple
 
 import jax
@@ -23,7 +24,7 @@ from mjx_khepera.config import EnvConfig, ExperimentConfig, static_part
 from mjx_khepera.control.network import NUM_OUTPUTS
 from mjx_khepera.episode.rollout import device_mesh, evaluate_with_keys
 from mjx_khepera.evolution.algorithms import ALGORITHMS, algorithm_of
-from mjx_khepera.evolution.settings import RunPlan, RunSettings, algorithm_params, evolution_worlds
+from mjx_khepera.evolution.settings import RunPlan, RunSettings, algorithm_params, evolution_worlds, run_plan
 from mjx_khepera.sim.arena import mjx_model
 from mjx_khepera.tasks import task_of
 
@@ -71,6 +72,26 @@ def objectives_from(fitness: jax.Array, episode_weight: jax.Array, population: p
     return jnp.stack([-mean, pde.hidden_units_used(population).astype(mean.dtype)], axis=-1)
 
 
+class GenerationLog(NamedTuple):
+    """A generation's log, (repeats,) leaves: the hypervolume and front size of the run's population, the parent
+    set's size, the evaluations made (step 3.1's and any the step made itself: PDE's acceptance "dominates") and
+    which evaluated slots held members ((repeats, pop) bool: PDE's acceptance leaves a slot vacant)."""
+
+    hypervolume: jax.Array
+    front_size: jax.Array
+    num_parents: jax.Array
+    evaluations: jax.Array
+    members: jax.Array
+
+
+class Episodes(NamedTuple):
+    """A generation's step-3.1 episodes, (repeats, pop, episodes) leaves: what a child replays to be scored as
+    its main parent was (PDE's trial_episodes "parents")."""
+
+    keys: jax.Array
+    worlds: object
+
+
 def objectives(
     keys: jax.Array,
     model: mjx.Model,
@@ -78,26 +99,63 @@ def objectives(
     settings: RunSettings,
     env_cfg: EnvConfig,
     mesh=None,
-) -> jax.Array:
+) -> tuple[jax.Array, Episodes]:
     """Every repeat's population scored at once (paper step 3.1): one batched rollout, split across the mesh's
-    devices if given; see `objectives_from`."""
+    devices if given; see `objectives_from`. Also returns the episodes it ran."""
     episode_keys, genomes, worlds = evaluation_batch(keys, population, settings, env_cfg)
     stats, _ = evaluate_with_keys(episode_keys, model, genomes, worlds, settings.model, env_cfg, mesh=mesh)
-    return objectives_from(stats.fitness, settings.episode_weight, population)
+    return objectives_from(stats.fitness, settings.episode_weight, population), Episodes(episode_keys, worlds)
+
+
+def trial_evaluator(model: mjx.Model, settings: RunSettings, episodes: Episodes, env_cfg: EnvConfig, mesh=None):
+    """For ONE repeat (settings and episodes without the repeat axis): `pde.emo.EvaluateFn`, its candidates (pop,)
+    scored on the repeat's evolution worlds, each on the episodes of the member `episodes_of` names (-1: episodes
+    of its own, from `key`)."""
+
+    def evaluate(key: jax.Array, candidates: pde.MaskedNetwork, episodes_of: jax.Array) -> jax.Array:
+        shape = episodes.keys.shape  # (pop, episodes)
+        fresh = jax.random.key_data(jax.random.split(key, math.prod(shape)).reshape(shape))
+        replayed = jax.random.key_data(episodes.keys)[jnp.maximum(episodes_of, 0)]
+        own = (episodes_of < 0).reshape(shape[:1] + (1,) * (fresh.ndim - 1))
+        keys = jax.random.wrap_key_data(jnp.where(own, fresh, replayed))
+        genomes = jax.tree.map(lambda x: jnp.broadcast_to(x[:, None], shape + x.shape[1:]), candidates)
+        stats, _ = evaluate_with_keys(keys, model, genomes, episodes.worlds, settings.model, env_cfg, mesh=mesh)
+        one = lambda x: x[None]  # noqa: E731  (objectives_from takes a repeat axis)
+        return objectives_from(stats.fitness[None], settings.episode_weight[None], jax.tree.map(one, candidates))[0]
+
+    return evaluate
 
 
 def advance(
-    keys: jax.Array, e: Evolution, scores: jax.Array, settings: RunSettings, algorithm_name: str, num_hidden: int
-) -> tuple[Evolution, pde.RunHistory]:
+    keys: jax.Array,
+    e: Evolution,
+    scores: jax.Array,
+    settings: RunSettings,
+    algorithm_name: str,
+    num_hidden: int,
+    evaluator=None,
+    episodes: Episodes | None = None,
+) -> tuple[Evolution, GenerationLog]:
     """The algorithm's step for every repeat (PDE: steps 3.2-4.2) from the evaluated population's scores, and the
-    generation's log (hypervolume, front size, parents). keys: (repeats,) the step's keys."""
+    generation's log. keys: (repeats,) the step's keys. evaluator(settings, episodes) -> `pde.emo.EvaluateFn` for
+    one repeat (`trial_evaluator`), given to a step that scores candidates itself (None: no such step)."""
     entry = ALGORITHMS[algorithm_name]
     reference = hypervolume_reference(num_hidden)
-    state, children, info = jax.vmap(entry.algorithm.step)(keys, e.state, e.population, scores, settings.algorithm)
+    if evaluator is None:
+        state, children, info = jax.vmap(entry.algorithm.step)(keys, e.state, e.population, scores, settings.algorithm)
+    else:
+
+        def one(key, state, population, scores, settings, episodes):
+            return entry.algorithm.step(key, state, population, scores, settings.algorithm, evaluate=evaluator(settings, episodes))
+
+        state, children, info = jax.vmap(one)(keys, e.state, e.population, scores, settings, episodes)
     _, kept = entry.population_of(state, e.population, scores)  # the run's population (NSGA-II: its survivors)
     front = jax.vmap(pde.nondominated_mask)(kept)
     volume = jax.vmap(lambda s, mask: pde.hypervolume(s, reference, mask))(kept, front)
-    history = pde.RunHistory(volume, jnp.sum(front, axis=-1), info.num_parents)
+    num_members = scores.shape[1]
+    evaluations = num_members + getattr(info, "evaluations", jnp.zeros_like(info.num_parents))
+    members = getattr(info, "members", jnp.ones(scores.shape[:2], bool))
+    history = GenerationLog(volume, jnp.sum(front, axis=-1), info.num_parents, evaluations, members)
     return Evolution(e.key, children, e.population, scores, e.generation + 1, state), history
 
 
@@ -132,23 +190,30 @@ def init_evolution(plan: RunPlan, params=None) -> Evolution:
 
 
 def make_generation(cfg: ExperimentConfig):
-    """The jitted generation of all repeats, (Evolution, RunSettings) -> (Evolution, pde.RunHistory): evaluate
+    """The jitted generation of all repeats, (Evolution, RunSettings) -> (Evolution, GenerationLog): evaluate
     every member (step 3.1), then one step of the algorithm (PDE: 3.2-4.2) makes the next population. Compiled
-    for the static part of the experiment only (the env's static part, the algorithm, the device count), so one
-    compiled function serves every generation and every setting of the traced values: a resumed run repeats the
-    uninterrupted one exactly."""
-    return _generation(static_part(cfg.env), cfg.optimiser.algorithm, cfg.devices)
+    for the static part of the experiment only (the env's static part, the algorithm, the device count, and
+    whether any run's step scores candidates itself), so one compiled function serves every generation and every
+    setting of the traced values: a resumed run repeats the uninterrupted one exactly."""
+    return _generation(static_part(cfg.env), cfg.optimiser.algorithm, cfg.devices, evaluates_within_step(cfg))
 
 
-def _generation_body(env_static: EnvConfig, algorithm_name: str, devices: int):
-    """One generation of all repeats, not jitted: (Evolution, RunSettings) -> (Evolution, pde.RunHistory)."""
+def evaluates_within_step(cfg: ExperimentConfig) -> bool:
+    """Whether any run of the experiment (any variant of a sweep) has a step that scores candidates of its own
+    (PDE's acceptance "dominates"): only then is that evaluation compiled into the generation."""
+    return any(algorithm_of(v).evaluates(p) for v, p in zip(run_plan(cfg).runs, run_plan(cfg).algorithm_params))
+
+
+def _generation_body(env_static: EnvConfig, algorithm_name: str, devices: int, within_step: bool):
+    """One generation of all repeats, not jitted: (Evolution, RunSettings) -> (Evolution, GenerationLog)."""
     model, mesh = mjx_model(env_static), device_mesh(devices)
     num_hidden = env_static.controller.num_hidden
+    evaluator = functools.partial(trial_evaluator, model, env_cfg=env_static, mesh=mesh) if within_step else None
 
-    def generation(e: Evolution, settings: RunSettings) -> tuple[Evolution, pde.RunHistory]:
+    def generation(e: Evolution, settings: RunSettings) -> tuple[Evolution, GenerationLog]:
         key, k_eval, k_step = split_keys(e)
-        scores = objectives(k_eval, model, e.population, settings, env_static, mesh)
-        new, history = advance(k_step, e, scores, settings, algorithm_name, num_hidden)
+        scores, episodes = objectives(k_eval, model, e.population, settings, env_static, mesh)
+        new, history = advance(k_step, e, scores, settings, algorithm_name, num_hidden, evaluator, episodes)
         return new._replace(key=key), history
 
     return generation
@@ -165,13 +230,13 @@ def _on_devices(call, devices: int):
 
 
 @functools.lru_cache(maxsize=8)
-def _generation(env_static: EnvConfig, algorithm_name: str, devices: int):
-    return _on_devices(jax.jit(_generation_body(env_static, algorithm_name, devices)), devices)
+def _generation(env_static: EnvConfig, algorithm_name: str, devices: int, within_step: bool):
+    return _on_devices(jax.jit(_generation_body(env_static, algorithm_name, devices, within_step)), devices)
 
 
 def make_generations(cfg: ExperimentConfig):
     """`optimiser.generations_per_call` (k) generations in one device call, (Evolution, RunSettings, count) ->
-    (Evolution, objectives, pde.RunHistory), the last two with a leading axis of k: generation i's evaluated
+    (Evolution, objectives, GenerationLog), the last two with a leading axis of k: generation i's evaluated
     objectives and log. Only the first `count` (<= k, traced) generations run; the rest leave the state as it is
     and their rows are to be dropped, so a last, shorter call reuses the compiled program. Why: each call costs a
     host round trip (launch, the loop's predicate, the log's fetch), which at the paper's batch is most of a
@@ -185,20 +250,20 @@ def make_generations(cfg: ExperimentConfig):
             return e, np.asarray(e.objectives)[None], jax.tree.map(lambda x: np.asarray(x)[None], history)
 
         return single
-    return _generations(static_part(cfg.env), cfg.optimiser.algorithm, cfg.devices, k)
+    return _generations(static_part(cfg.env), cfg.optimiser.algorithm, cfg.devices, k, evaluates_within_step(cfg))
 
 
 @functools.lru_cache(maxsize=8)
-def _generations(env_static: EnvConfig, algorithm_name: str, devices: int, k: int):
-    one = _generation_body(env_static, algorithm_name, devices)
+def _generations(env_static: EnvConfig, algorithm_name: str, devices: int, k: int, within_step: bool):
+    one = _generation_body(env_static, algorithm_name, devices, within_step)
 
     @jax.jit
     def generations(e: Evolution, settings: RunSettings, count: jax.Array):
-        def step(e: Evolution) -> tuple[Evolution, tuple[jax.Array, pde.RunHistory]]:
+        def step(e: Evolution) -> tuple[Evolution, tuple[jax.Array, GenerationLog]]:
             e, history = one(e, settings)
             return e, (e.objectives, history)
 
-        def skip(e: Evolution) -> tuple[Evolution, tuple[jax.Array, pde.RunHistory]]:
+        def skip(e: Evolution) -> tuple[Evolution, tuple[jax.Array, GenerationLog]]:
             shapes = jax.eval_shape(step, e)[1]
             return e, jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
 

@@ -15,24 +15,26 @@ from mjx_khepera.files import write_npz
 from mjx_khepera.reporting.results import Evolution, FrontMember, GenerationRow, RunEvolution
 
 
-def generation_rows(
-    generation: int, objectives: np.ndarray, history: pde.RunHistory, num_hidden: int
-) -> list[GenerationRow]:
-    """One log row per repeat: best fitness per hidden-unit count, front size, hypervolume, diverged members."""
+def generation_rows(generation: int, objectives: np.ndarray, history, num_hidden: int) -> list[GenerationRow]:
+    """One log row per repeat (history: `evolution.generation.GenerationLog`): best fitness per hidden-unit count
+    over the members, front size, hypervolume, diverged episodes' members, evaluations, vacant slots."""
     rows = []
     for run, obj in enumerate(np.asarray(objectives)):
         fitness, hidden = -obj[:, 0], obj[:, 1].astype(int)
-        finite = np.isfinite(fitness)
+        members = np.asarray(history.members)[run]
+        finite = np.isfinite(fitness) & members
         best = [fitness[(hidden == h) & finite] for h in range(num_hidden + 1)]
         rows.append(
             GenerationRow(
                 generation=generation,
                 run=run + 1,  # runs count from 1 in every file and report
-                best_fitness=float(np.nanmax(fitness)) if finite.any() else None,
+                best_fitness=float(np.max(fitness[finite])) if finite.any() else None,
                 front_size=int(np.asarray(history.front_size)[run]),
                 hypervolume=float(np.asarray(history.hypervolume)[run]),
                 diverged=int(np.isnan(fitness).sum()),
                 best_by_hidden=tuple(float(b.max()) if b.size else None for b in best),
+                evaluations=int(np.asarray(history.evaluations)[run]),
+                vacant=int((~members).sum()),
             )
         )
     return rows

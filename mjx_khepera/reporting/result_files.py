@@ -361,6 +361,7 @@ def _number(text: str) -> int | float | None:
 def _generation_json(row: GenerationRow) -> dict:
     out = {"generation": row.generation, "run": row.run, "best_fitness": row.best_fitness}
     out |= {"front_size": row.front_size, "hypervolume": row.hypervolume, "diverged": row.diverged}
+    out |= {"evaluations": row.evaluations, "vacant": row.vacant}
     return out | {f"best_h{h}": best for h, best in enumerate(row.best_by_hidden)}
 
 
@@ -368,7 +369,7 @@ def _generation(data: Mapping) -> GenerationRow:
     best = tuple(data[f"best_h{h}"] for h in range(sum(k.startswith("best_h") for k in data)))
     return GenerationRow(
         data["generation"], data["run"], data["best_fitness"], data["front_size"], data["hypervolume"],
-        data["diverged"], best,
+        data["diverged"], best, data.get("evaluations"), data.get("vacant") or 0,
     )  # fmt: skip
 
 

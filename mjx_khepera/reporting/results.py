@@ -251,6 +251,8 @@ class GenerationRow:
     hypervolume: float | None
     diverged: int  # members whose world diverged
     best_by_hidden: tuple[float | None, ...]  # the best fitness with h hidden units, h = 0 .. num_hidden
+    evaluations: int | None = None  # controllers evaluated this generation (None: a log of an earlier version)
+    vacant: int = 0  # slots of the evaluated population without a member (PDE's acceptance)
 
 
 class PathPanel(NamedTuple):

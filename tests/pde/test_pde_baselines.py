@@ -237,17 +237,15 @@ def test_jitted_vmap_equals_an_unjitted_loop_over_repeats(name, compiled, key) -
 
 def test_pde_adapter_is_pde_step(key) -> None:
     params = traced(PDEParams())
-    population = MaskedNetwork(
-        jax.ShapeDtypeStruct((POP, NUM_INPUTS, NUM_HIDDEN), jnp.float32),
-        jax.ShapeDtypeStruct((POP, NUM_HIDDEN, NUM_OUTPUTS), jnp.float32),
-        jax.ShapeDtypeStruct((POP, NUM_HIDDEN), bool),
-        jax.ShapeDtypeStruct((POP, NUM_HIDDEN), jnp.float32),
-        jax.ShapeDtypeStruct((POP, NUM_OUTPUTS), jnp.float32),
-    )
-    objectives = jax.ShapeDtypeStruct((POP, 2), jnp.float32)
+    population = init_population(key, POP, NUM_INPUTS, NUM_HIDDEN, NUM_OUTPUTS)
+    objectives = jax.random.normal(jax.random.fold_in(key, 1), (POP, 2))
     state, same = PDE.init(key, population, params)
-    assert state == PDEState() and same is population
-    # The same program (traced, not compiled: cheap): the adapter's outputs are pde.step's, its state empty.
-    adapted = jax.make_jaxpr(lambda *a: PDE.step(a[0], state, *a[1:]))(key, population, objectives, params)
-    direct = jax.make_jaxpr(pde_step)(key, population, objectives, params)
-    assert str(adapted) == str(direct)
+    assert same is population and bool(jnp.all(state.members)) and not bool(jnp.any(state.placement.vacant))
+    assert bool(jnp.all(state.placement.main_parent == -1))  # a new population: every slot a member, none on trial
+    # The adapter's outputs are pde.step's, and its state carries the step's placement and judged members.
+    new_state, adapted, info = PDE.step(key, state, population, objectives, params)
+    direct, direct_info = pde_step(key, population, objectives, params)
+    for a, b in zip(jax.tree.leaves((adapted, info)), jax.tree.leaves((direct, direct_info))):
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+    for a, b in zip(jax.tree.leaves(new_state), jax.tree.leaves(PDEState(info.placement, info.members))):
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))

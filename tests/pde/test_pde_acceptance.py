@@ -1,0 +1,141 @@
+"""PDE's acceptance (Section III: the trial vector replaces the base vector "only if it is better [25]"; Abbass,
+Sarker & Newton 2001: a child is placed only if it dominates its main parent): a child that does not dominate its
+main parent is never placed, the parents are untouched, the evaluations are counted; on ZDT1 and a toy front."""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from pde_testing import DIM, POP, VARIATION, traced_params
+
+from pde.emo import dominates, full_placement, step
+from pde.params import ACCEPTANCES, ON_BOUND, TRIAL_EPISODES
+from pde.problems import get_problem
+
+ZDT1 = get_problem("zdt1")
+
+
+def zdt1(key, population, episodes_of=None):
+    return ZDT1.evaluate(key, population)
+
+
+def params(acceptance: str, on_bound: str = "vacant", max_rounds: int = 8):
+    return traced_params(
+        acceptance=ACCEPTANCES.index(acceptance), on_bound=ON_BOUND.index(on_bound), max_rounds=max_rounds
+    )
+
+
+@jax.jit
+def zdt1_step(key, population, objectives, params, placement):
+    return step(key, population, objectives, params, VARIATION, evaluate=zdt1, placement=placement)
+
+
+def start(seed: int) -> tuple[jax.Array, jax.Array]:
+    population = jnp.asarray(np.random.default_rng(seed).random((POP, DIM), np.float32))
+    return population, zdt1(None, population)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_placed_child_dominates_its_main_parent_and_the_parents_stay(seed: int) -> None:
+    population, objectives = start(seed)
+    new, info = zdt1_step(jax.random.key(seed), population, objectives, params("dominates"), full_placement(POP))
+    kept, vacant = np.asarray(info.parent_mask), np.asarray(info.placement.vacant)
+    np.testing.assert_array_equal(np.asarray(new)[kept], np.asarray(population)[kept])  # parents untouched
+    placed = ~kept & ~vacant
+    main = np.asarray(info.parent_indices)[:, 0]
+    assert np.all(kept[main[placed]]) and np.all(main[kept] == -1)
+    child_scores = np.asarray(zdt1(None, new))
+    assert np.all(np.asarray(dominates(child_scores[placed], np.asarray(objectives)[main[placed]])))
+    assert not np.any(vacant & kept)
+    rounds = int(info.rounds)
+    assert 1 <= rounds <= 8 and int(info.evaluations) == POP * rounds  # every round scores one child a slot
+    assert rounds == 8 or not vacant.any()  # a slot is left vacant only at the bound
+
+
+def test_a_child_not_better_than_its_main_parent_is_never_placed() -> None:
+    """An evaluation under which no child can dominate (every child scores worse than any member): every deleted
+    slot stays vacant after the bound, none takes a child, and `last_child` places one anyway."""
+    population, objectives = start(0)
+    worst = lambda key, x, episodes_of: jnp.full((x.shape[0], 2), 10.0)  # noqa: E731
+    run = jax.jit(lambda p: step(jax.random.key(1), population, objectives, p, VARIATION, evaluate=worst))
+    new, info = run(params("dominates", max_rounds=3))
+    kept = np.asarray(info.parent_mask)
+    np.testing.assert_array_equal(np.asarray(info.placement.vacant), ~kept)
+    assert int(info.rounds) == 3 and int(info.evaluations) == 3 * POP
+    np.testing.assert_array_equal(np.asarray(new)[kept], np.asarray(population)[kept])
+    anyway, info_anyway = run(params("dominates", "last_child", 3))
+    assert not np.asarray(info_anyway.placement.vacant).any()
+    assert np.all(np.asarray(anyway)[~kept] != np.asarray(population)[~kept])  # children, not the old members
+
+
+def test_a_vacant_slot_is_no_member_next_generation() -> None:
+    population, objectives = start(3)
+    worst = lambda key, x, episodes_of: jnp.full((x.shape[0], 2), 10.0)  # noqa: E731
+    p = params("dominates", max_rounds=1)
+    new, info = step(jax.random.key(0), population, objectives, p, VARIATION, evaluate=worst)
+    vacant = np.asarray(info.placement.vacant)
+    assert vacant.any()
+    again, info2 = step(jax.random.key(1), new, zdt1(None, new), p, VARIATION, evaluate=zdt1, placement=info.placement)
+    np.testing.assert_array_equal(np.asarray(info2.members), ~vacant)
+    assert not np.any(np.asarray(info2.parent_mask) & vacant)  # never a parent
+
+
+def test_every_child_evaluates_nothing_and_matches_the_step_without_an_evaluation() -> None:
+    population, objectives = start(1)
+    key, p = jax.random.key(5), params("every_child")
+    with_evaluate, info = step(key, population, objectives, p, VARIATION, evaluate=zdt1)
+    without, _ = step(key, population, objectives, p, VARIATION)
+    np.testing.assert_array_equal(np.asarray(with_evaluate), np.asarray(without))
+    assert int(info.evaluations) == 0 and int(info.rounds) == 0 and not np.asarray(info.placement.vacant).any()
+
+
+def test_dominates_needs_an_evaluation() -> None:
+    population, objectives = start(1)
+    with pytest.raises(ValueError, match="evaluate="):
+        step(jax.random.key(0), population, objectives, params("dominates"), VARIATION)
+
+
+def test_dominates_next_judges_the_children_at_the_next_evaluation() -> None:
+    """Every child is placed; at the next step, a child whose objectives do not dominate its main parent's (both
+    from that step's evaluation) holds no member: never a parent, bred again."""
+    population, objectives = start(2)
+    p = params("dominates_next")
+    new, info = step(jax.random.key(0), population, objectives, p, VARIATION)
+    kept, main = np.asarray(info.parent_mask), np.asarray(info.placement.main_parent)
+    assert np.all(main[kept] == -1) and np.all(kept[main[~kept]])
+    scores = np.asarray(zdt1(None, new))
+    better = np.asarray(dominates(scores, scores[np.maximum(main, 0)]))
+    _, judged = step(jax.random.key(1), new, jnp.asarray(scores), p, VARIATION, placement=info.placement)
+    np.testing.assert_array_equal(np.asarray(judged.members), kept | better)
+    assert not np.any(np.asarray(judged.parent_mask) & ~np.asarray(judged.members))
+
+
+def test_trial_episodes_name_the_main_parent_to_replay() -> None:
+    """"parents": each child is scored on its main parent's episodes (episodes_of its slot); "fresh": on its own
+    (-1). An evaluation that rewards exactly the replayed children tells which was asked for."""
+    population, objectives = start(4)
+
+    def rewards_replays(key, x, episodes_of):
+        replayed = (episodes_of >= 0)[:, None]
+        return jnp.where(replayed, objectives[jnp.maximum(episodes_of, 0)] - 1.0, 10.0)
+
+    for name, filled in (("parents", True), ("fresh", False)):
+        p = traced_params(acceptance=ACCEPTANCES.index("dominates"), trial_episodes=TRIAL_EPISODES.index(name))
+        _, info = step(jax.random.key(0), population, objectives, p, VARIATION, evaluate=rewards_replays)
+        vacant = np.asarray(info.placement.vacant)
+        assert (not vacant.any() and int(info.rounds) == 1) if filled else vacant.any(), name
+
+
+def test_pde_with_acceptance_runs_zdt1_with_members_on_the_front() -> None:
+    from pde import init_real_population, run
+
+    start_population = init_real_population(jax.random.key(0), POP, DIM, 0.0, 1.0)
+    for name in ACCEPTANCES:
+        p = traced_params(acceptance=ACCEPTANCES.index(name))
+        result = jax.jit(lambda k, p=p: run(k, start_population, ZDT1.evaluate, p, 30, None, None, (0.0, 1.0)))(
+            jax.random.key(1)
+        )
+        members = np.all(np.isfinite(np.asarray(result.objectives)), -1)
+        assert members.sum() >= 3, name  # at least the parent set: a vacant slot is no member
