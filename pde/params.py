@@ -54,7 +54,8 @@ class PDEParams(NamedTuple):
             parent scored in the same evaluation: one that does not dominate it leaves its slot vacant (never a
             parent, never tested), to be bred again. No evaluation beyond step 3.1's.
     max_rounds: the bound on "dominates"' refill rounds a generation (Abbass's loop has none: a noisy fitness can
-        keep a slot from ever being filled).
+        keep a slot from ever being filled). Choice: 4, so a generation costs at most five evaluations of the
+        population; a batch of runs pays its slowest run's rounds, so the bound is nearly always what it costs.
     on_bound: an index into ON_BOUND, for "dominates": a slot still vacant after `max_rounds` stays 0 "vacant" (no
         member: never a parent, never tested, bred again at the next generation) or takes 1 "last_child", the last
         child bred for it, as "every_child" would.
@@ -70,6 +71,6 @@ class PDEParams(NamedTuple):
     parent_selection: int = 0
     min_parents: int = 3
     acceptance: int = 0
-    max_rounds: int = 8
+    max_rounds: int = 4
     on_bound: int = 0
     trial_episodes: int = 0

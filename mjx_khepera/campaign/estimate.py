@@ -63,12 +63,17 @@ def profile_for(platform: str, cores: int | None = None) -> Profile:
 
 
 def run_work(cfg: ExperimentConfig) -> list[tuple[int, int]]:
-    """(batch, robot-steps) of a run's two phases: the evolution and the tests."""
-    from mjx_khepera.evolution.settings import run_plan  # noqa: PLC0415 (JAX, only when asked)
+    """(batch, robot-steps) of a run's two phases: the evolution and the tests. A generation whose step scores
+    candidates itself (PDE's acceptance "dominates") is counted at its bound: step 3.1 and every refill round, each
+    an evaluation of the whole batch (the batch's rounds run until its last run's slots are filled)."""
+    from mjx_khepera.evolution.algorithms import algorithm_of  # noqa: PLC0415 (JAX, only when asked)
+    from mjx_khepera.evolution.settings import run_plan  # noqa: PLC0415
 
     opt, ev, sim, plan = cfg.optimiser, cfg.evaluation, cfg.env.sim, run_plan(cfg)
     steps = round(sim.episode_s / sim.timestep)
     episodes = len(plan.seeds) * opt.population * plan.episodes
+    rounds = max((getattr(p, "max_rounds", 0) for v, p in zip(plan.runs, plan.algorithm_params)
+                  if algorithm_of(v).evaluates(p)), default=0)  # fmt: skip
     members = len(plan.seeds) * opt.population
     static = ev.test_trials
     if "start_positions" in ev.robustness:
@@ -78,7 +83,7 @@ def run_work(cfg: ExperimentConfig) -> list[tuple[int, int]]:
     moving = ev.robustness_trials * len(ev.moving_source) if "moving_source" in ev.robustness else 0
     moving_steps = round(ev.moving_source_period_s * len(ev.moving_source) / sim.timestep)
     tests = [(members * static, members * static * steps), (members * moving, members * moving * moving_steps)]
-    return [(episodes, episodes * steps * opt.generations), *[w for w in tests if w[0]]]
+    return [(episodes, episodes * steps * opt.generations * (1 + rounds)), *[w for w in tests if w[0]]]
 
 
 def step_seconds(step: Step, profile: Profile, cold: bool) -> float:
