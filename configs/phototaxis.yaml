@@ -17,6 +17,11 @@ env:
     obstacles:
       - {center: [-0.1, -0.15], half_size: [0.12, 0.025]}
       - {center: [0.2, -0.3], half_size: [0.025, 0.1]}
+  sensors:
+    # Choice (results/ablation.md, the acceptance study: 50 paired selection repeats): a 1/d lamp at intensity
+    # 0.05 (saturating the light table 0.25 m away), adopted with PDE's acceptance; the paper gives neither.
+    light_attenuation: [0.0, 1.0, 0.0]
+    light_intensity: 0.05
   sim:
     episode_s: 60.0
     noise: true
@@ -28,6 +33,9 @@ optimiser:
   params:  # the algorithm's own (pde.PDEParams): Table 1
     crossover_rate: 0.7
     mutation_rate: 0.01
+    # Section III: a child replaces "only if it is better [25]"; Abbass (2001): placed only if it dominates its main
+    # parent, bred again until the population is full (results/ablation.md, the acceptance study)
+    acceptance: dominates
   # Choice (results/ablation_earlier.md): each member scored over 5 random starts, fresh every generation. The paper
   # scores one simulation; from a single random start the score is mostly the start's luck.
   episodes_per_evaluation: 5

@@ -26,6 +26,9 @@ optimiser:
   params:  # the algorithm's own (pde.PDEParams): Table 1
     crossover_rate: 0.7
     mutation_rate: 0.01
+    # Section III: a child replaces "only if it is better [25]"; Abbass (2001): placed only if it dominates its main
+    # parent, bred again until the population is full (results/ablation.md, the acceptance study)
+    acceptance: dominates
   # Choice (results/ablation_earlier.md): each member scored over 3 episodes from its start, averaging the slip and
   # sensor noise (the paper scores one); with it every row of Tables 6-8 was at or above the paper's.
   episodes_per_evaluation: 3

@@ -251,8 +251,8 @@ def _combine(combined: dict, parts: list[dict]) -> None:
     their combination's mean is at least the better one's in every behaviour the combination ran in; otherwise only
     the single change with the higher mean stays adopted."""
     adopted = [d for d in parts if d["verdict"] == "adopt"]
-    if len(adopted) < 2:
-        combined["verdict"] = "reported only (its changes did not both pass)"
+    if len(adopted) < 2 or {k for d in adopted for k in d["choice"]} != set(combined["choice"]):
+        combined["verdict"] = "reported only (its changes did not all pass)"
         return
     ran = combined["behaviours"]
     best = max(adopted, key=lambda d: sum(d["behaviours"][b]["mean"] for b in ran))

@@ -17,6 +17,9 @@ from mjx_khepera.tasks.base import Task, register
 from mjx_khepera.tasks.terms import StepTerms
 
 SUCCESS_RADIUS = 0.15  # m (choice)
+# The lamp (choice, results/ablation.md's acceptance study): 1/d fall-off at intensity 0.05, the light table saturating
+# 0.25 m away; the paper gives neither (configs/phototaxis.yaml).
+LAMP_ATTENUATION, LAMP_INTENSITY = (0.0, 1.0, 0.0), 0.05
 
 
 def observe(xp: Any, readings: Readings, params: WorldParams) -> Any:
@@ -34,7 +37,8 @@ def default_env() -> EnvConfig:
     env = DEFAULT.env
     arena = dataclasses.replace(env.arena, start="random", source=("TR_CORNER",))
     task = dataclasses.replace(env.task, behaviour="phototaxis", success_radius=SUCCESS_RADIUS)
-    return dataclasses.replace(env, arena=arena, task=task)
+    sensors = dataclasses.replace(env.sensors, light_attenuation=LAMP_ATTENUATION, light_intensity=LAMP_INTENSITY)
+    return dataclasses.replace(env, arena=arena, task=task, sensors=sensors)
 
 
 def default_success_radius(sensors: SensorConfig) -> float:

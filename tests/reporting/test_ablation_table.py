@@ -93,8 +93,33 @@ def test_a_combination_of_changes_that_did_not_both_pass_is_reported_only():
     rows["rf_localization"] = [rows["rf_localization"][0], _row({DRIVE: "forward"}, 85.0, (80.0, 90.0))]
     verdicts = {json_key(d["choice"]): d["verdict"] for d in decide(rows)}
     assert verdicts == {DRIVE: "keep the default", LAMP: "adopt",
-                        f"{DRIVE}+{LAMP}": "reported only (its changes did not both pass)"}  # fmt: skip
+                        f"{DRIVE}+{LAMP}": "reported only (its changes did not all pass)"}  # fmt: skip
     assert adopted_flags(decide(rows)) == [f"--set {LAMP}=0.01"]
+
+
+def test_a_combination_holding_a_change_that_failed_is_reported_only_even_beside_two_that_passed():
+    """Three changes, two of which pass (the lamp, acceptance) and one not (the drive, lower in RF): the triple is
+    not adopted, whatever it scores; the pair of the two that passed may be."""
+    accept = "optimiser.params.acceptance"
+    rows = {
+        "phototaxis": [
+            _row({"seed": 0}, 70.0, (60.0, 80.0)),
+            _row({DRIVE: "forward"}, 72.0, (62.0, 82.0)),
+            _row({LAMP: 0.01}, 80.0, (72.0, 88.0)),
+            _row({accept: "dominates"}, 82.0, (75.0, 90.0)),
+            _row({LAMP: 0.01, accept: "dominates"}, 88.0, (82.0, 93.0)),
+            _row({DRIVE: "forward", LAMP: 0.01, accept: "dominates"}, 93.0, (89.0, 96.0)),
+        ],
+        "rf_localization": [
+            _row({"seed": 0}, 90.0, (85.0, 95.0)),
+            _row({DRIVE: "forward"}, 88.0, (84.0, 92.0)),
+            _row({accept: "dominates"}, 99.0, (98.0, 100.0)),
+        ],
+    }
+    verdicts = {json_key(d["choice"]): d["verdict"] for d in decide(rows)}
+    assert verdicts[f"{LAMP}+{accept}"] == "adopt together"
+    assert verdicts[f"{DRIVE}+{LAMP}+{accept}"] == "reported only (its changes did not all pass)"
+    assert adopted_flags(decide(rows)) == [f"--set {LAMP}=0.01", f'--set {accept}="dominates"']
 
 
 def json_key(choice: dict) -> str:
