@@ -5,7 +5,7 @@ brightest) from the same episodes, every start drawn beyond both. A definition o
 rate it gives; this shows how much of a reading's rate the definition carries. Every variant of a sweep runs under
 its own settings, in one program.
 
-    python -m analysis.success_by_radius results/ablation/phototaxis_readings --out results/ablation_radii.md
+    python -m analysis.success_by_radius results/ablation/phototaxis_readings --out results/ablation/radii_64ms.md
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 description: >
-  The declared ablation (results/ablation_notes.md), 20 paired repeats on selection seeds 0-19 per row: the
+  The declared ablation (results/ablation/notes.md), 20 paired repeats on selection seeds 0-19 per row: the
   readings of formula (1) (wheel drive; phototaxis' lamp) and the paper-era world's choices (wheel speed, the
   wedge rule, PDE's parents; RF's success test; wheel geometry and the control period, which change the compiled
   program), then the table with the rule's decisions. Commit the step folders into results/ablation/ and
@@ -47,4 +47,4 @@ steps:
     ablation: [phototaxis_readings, rf_localization_readings, phototaxis_choices, rf_localization_choices,
                phototaxis_proto_wheels, rf_localization_proto_wheels, phototaxis_control_32ms,
                rf_localization_control_32ms]
-    notes: results/ablation_notes.md
+    notes: results/ablation/notes.md

@@ -1,9 +1,9 @@
 description: >
-  The forward wheel drive measured again at the 32 ms model (results/ablation_notes.md, addendum of 2026-12-22,
+  The forward wheel drive measured again at the 32 ms model (results/ablation/notes.md, addendum of 2026-12-22,
   declared before its runs): phototaxis and RF with env.controller.wheel_drive forward, 20 repeats on the selection
   seeds 0-19, paired with results/ablation/*_control_32ms (today's defaults, the same seeds and initial
   populations); then the table by the declared rule. Commit the two step folders into results/ablation/ and the
-  table as results/ablation_32ms.md.
+  table as results/ablation/forward_32ms.md.
 steps:
   - name: phototaxis_forward_32ms
     run: configs/phototaxis.yaml
@@ -14,4 +14,4 @@ steps:
   - name: ablation
     ablation: [results/ablation/phototaxis_control_32ms, results/ablation/rf_localization_control_32ms,
                phototaxis_forward_32ms, rf_localization_forward_32ms]
-    notes: results/ablation_notes.md
+    notes: results/ablation/notes.md

@@ -1,9 +1,9 @@
 description: >
-  Where the lamp stands (results/ablation_notes.md, addendum of 2026-12-22 14:25 UTC, declared before its run):
+  Where the lamp stands (results/ablation/notes.md, addendum of 2026-12-22 14:25 UTC, declared before its run):
   phototaxis with the lamp at the TR spot (0.4, 0.4) instead of the corner itself, the TR start pose left out of its
   start-pose test, 20 repeats on the selection seeds 0-19 paired with results/ablation/phototaxis_control_32ms;
   then the table by the declared rule. Commit the step folder into results/ablation/ and the table as
-  results/ablation_lamp_tr.md.
+  results/ablation/lamp_tr_32ms.md.
 steps:
   - name: phototaxis_lamp_tr_32ms
     run: configs/phototaxis.yaml
@@ -11,4 +11,4 @@ steps:
           "evaluation.start_positions=[TL, BL, BR, CO]"]
   - name: ablation
     ablation: [results/ablation/phototaxis_control_32ms, phototaxis_lamp_tr_32ms]
-    notes: results/ablation_notes.md
+    notes: results/ablation/notes.md

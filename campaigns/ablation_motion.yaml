@@ -1,8 +1,8 @@
 description: >
-  V from the body's motion and the 1/d lamp at 0.03, at the 32 ms model (results/ablation_notes.md, addendum of
+  V from the body's motion and the 1/d lamp at 0.03, at the 32 ms model (results/ablation/notes.md, addendum of
   2026-12-22 14:10 UTC, declared before its runs): 20 repeats on the selection seeds 0-19 per row, paired with
   results/ablation/*_control_32ms (today's defaults, the same seeds and initial populations); then the table by the
-  declared rule. Commit the step folders into results/ablation/ and the table as results/ablation_motion.md.
+  declared rule. Commit the step folders into results/ablation/ and the table as results/ablation/motion_32ms.md.
 steps:
   - name: phototaxis_motion_32ms
     run: configs/phototaxis.yaml
@@ -22,4 +22,4 @@ steps:
     ablation: [results/ablation/phototaxis_control_32ms, results/ablation/rf_localization_control_32ms,
                phototaxis_motion_32ms, rf_localization_motion_32ms, phototaxis_lamp03_32ms,
                phototaxis_motion_lamp03_32ms]
-    notes: results/ablation_notes.md
+    notes: results/ablation/notes.md

@@ -1,5 +1,5 @@
 description: >
-  PDE's acceptance crossed with the readings that interact with it, phototaxis (results/ablation_notes.md, addendum
+  PDE's acceptance crossed with the readings that interact with it, phototaxis (results/ablation/notes.md, addendum
   of 2026-12-23, declared before its runs): 50 repeats on the selection seeds 700-749 per variant, every variant
   from the same initial populations (paired), Table 4 only (robustness tests off: phototaxis is decided on its
   tests). Two sweeps, so that the variants without refill rounds do not pay for them: every child placed (the

@@ -1,5 +1,5 @@
 description: >
-  PDE's acceptance crossed with the wheels, RF-localization (results/ablation_notes.md, addendum of 2026-12-23,
+  PDE's acceptance crossed with the wheels, RF-localization (results/ablation/notes.md, addendum of 2026-12-23,
   declared before its runs): 50 repeats on the selection seeds 700-749 per variant, paired, every table (Tables
   5-8). Every child placed (with the forward drive, and the probe's rule), then Abbass's rule with the same
   crossing, its open choices and the 15-parent floor (reported only). Then the table over both behaviours (the

@@ -1,12 +1,12 @@
 description: >
-  A diagnostic, never adopted (results/ablation_notes.md, declared 2026-12-22 15:31 UTC before its run): phototaxis
+  A diagnostic, never adopted (results/ablation/notes.md, declared 2026-12-22 15:31 UTC before its run): phototaxis
   with PDE-EMO breeding from at least 15 parents (optimiser.params.min_parents=15; the paper's step 3.2 stops at
   three), 20 repeats on the selection seeds 0-19, paired with results/ablation/phototaxis_control_32ms; then the
-  table. Commit the step folder into results/ablation/ and the table as results/diagnostic_parents.md.
+  table. Commit the step folder into results/ablation/ and the table as results/ablation/diagnostic_parents_32ms.md.
 steps:
   - name: phototaxis_parents15_32ms
     run: configs/phototaxis.yaml
     set: [name=phototaxis_parents15_32ms, seed=0, optimiser.repeats=20, "optimiser.params={crossover_rate: 0.7, mutation_rate: 0.01, min_parents: 15}"]
   - name: ablation
     ablation: [results/ablation/phototaxis_control_32ms, phototaxis_parents15_32ms]
-    notes: results/ablation_notes.md
+    notes: results/ablation/notes.md

@@ -1,6 +1,6 @@
 description: >
   Phototaxis on its 40 held-out repeats with the lamp at the TR spot, run only if campaigns/ablation_lamp_tr.yaml's
-  rule adopts it (results/ablation_notes.md): seeds 2000-2009 as the paper command runs them, then 3000-5009 as one
+  rule adopts it (results/ablation/notes.md): seeds 2000-2009 as the paper command runs them, then 3000-5009 as one
   sweep; then the held-out tables of both behaviours (RF reads nothing of the lamp: its committed held-out runs
   stand) with the hand-wired ceiling. Commit phototaxis/ into results/, the sweep into results/heldout/, heldout.md
   into results/.

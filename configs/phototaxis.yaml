@@ -4,7 +4,7 @@
 # Success: within 0.15 m of the lamp (a choice: the paper does not define it). The paper ran robustness tests for
 # RF-localization only; we run them here too (start poses, the same two obstacles, the moving lamp).
 name: phototaxis
-seed: 2000  # held-out: model choices are made on seeds 0-999 (results/ablation_notes.md)
+seed: 2000  # held-out: model choices are made on seeds 0-999 (results/ablation/notes.md)
 env:
   controller:
     num_hidden: 15
@@ -36,7 +36,7 @@ optimiser:
     # Section III: a child replaces "only if it is better [25]"; Abbass (2001): placed only if it dominates its main
     # parent, bred again until the population is full (results/ablation.md, the acceptance study)
     acceptance: dominates
-  # Choice (results/ablation_earlier.md): each member scored over 5 random starts, fresh every generation. The paper
+  # Choice (results/ablation/earlier.md): each member scored over 5 random starts, fresh every generation. The paper
   # scores one simulation; from a single random start the score is mostly the start's luck.
   episodes_per_evaluation: 5
   start_sampling: episode

@@ -3,7 +3,7 @@
 # The robot starts at the centre (CO) facing north, the emitter (range 0.3 m) near the centre of the south wall behind
 # it. The two obstacles are present in the model but parked during evolution; the robustness tests place them.
 name: rf_localization
-seed: 2000  # held-out: model choices are made on seeds 0-999 (results/ablation_notes.md)
+seed: 2000  # held-out: model choices are made on seeds 0-999 (results/ablation/notes.md)
 env:
   controller:
     num_hidden: 15
@@ -29,7 +29,7 @@ optimiser:
     # Section III: a child replaces "only if it is better [25]"; Abbass (2001): placed only if it dominates its main
     # parent, bred again until the population is full (results/ablation.md, the acceptance study)
     acceptance: dominates
-  # Choice (results/ablation_earlier.md): each member scored over 3 episodes from its start, averaging the slip and
+  # Choice (results/ablation/earlier.md): each member scored over 3 episodes from its start, averaging the slip and
   # sensor noise (the paper scores one); with it every row of Tables 6-8 was at or above the paper's.
   episodes_per_evaluation: 3
 evaluation:

@@ -16,7 +16,7 @@
         args: [--cpu-batches, "300"]            # any further flags of the command
       - name: ablation_table
         ablation: [phototaxis_wheels]           # a table over earlier steps (by name) or folders (by path)
-        notes: results/ablation_notes.md
+        notes: results/ablation/notes.md
       - name: landscape
         landscape: configs/phototaxis.yaml      # the landscape check of one config
 

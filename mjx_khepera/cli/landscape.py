@@ -70,7 +70,7 @@ def _landscape(args: argparse.Namespace, argv: list[str]) -> int:
     panel = (
         f"Evolved members: each run's {args.members} of {', '.join(map(str, runs))}, evolved under that run's own "
         "settings, not each row's: a row says what its setting rewards in them, not what a search under it finds "
-        "(measured: two lamps that lifted them evolved worse than the base, results/ablation_notes.md)."
+        "(measured: two lamps that lifted them evolved worse than the base, results/ablation/notes.md)."
         if runs
         else ""
     )

@@ -44,7 +44,7 @@ PAPER_OBSTACLES = (
 class ExperimentConfig:
     name: str = "rf_localization"  # one plain name: letters, digits, - _ . (it names the folder under runs/)
     # Repeat r runs seed + r. Seeds below HELD_OUT_FROM are selection seeds (every model choice is made on them:
-    # results/ablation_earlier.md, results/ablation_notes.md); the figures a reader meets come from held-out
+    # results/ablation/earlier.md, results/ablation/notes.md); the figures a reader meets come from held-out
     # seeds, which chose nothing.
     # 0 <= seed and seed + max(optimiser.repeats - 1, TEST_SEED_OFFSET) < 2**31: the tests run with seed + 10 000,
     # and every key must be a distinct non-negative int32.

@@ -57,7 +57,7 @@ class OptimiserConfig:
     # Where a random start (env.arena.start: random, the phototaxis setup) is drawn: afresh for every "episode";
     # once per "generation", shared by every member (common random numbers); or once per "run", fixed for all
     # its generations and its tests (the paper's "a Khepera robot is positioned randomly", read literally).
-    # Choice: see results/ablation_earlier.md.
+    # Choice: see results/ablation/earlier.md.
     start_sampling: str = "episode"
     # Generations per device call (evolution.generation.make_generations): one call is a host round trip (launch,
     # loop predicate, the log's fetch), most of a generation's time on a GPU at the paper's batch. Results do not

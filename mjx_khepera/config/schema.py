@@ -62,14 +62,14 @@ class RobotConfig:
     # The paper-era Khepera world (khepera.wbt, "Author: Simon Blanchoud", "Date: 01 SEP 2006"): its
     # DifferentialWheels sets `wheelRadius 0.008` and `axleLength 0.053`, the fields Webots' kinematic drive moves
     # the robot by (WbDifferentialWheels.cpp). The modern Khepera1.proto's visual wheels (radius 0.0075 m, 0.052 m
-    # apart) are the alternative; the ablation declared in results/ablation_notes.md compares the two.
+    # apart) are the alternative; the ablation declared in results/ablation/notes.md compares the two.
     wheel_radius: float = 0.008  # m (khepera.wbt, 2006: wheelRadius)
     axle_length: float = 0.053  # m, wheel to wheel (khepera.wbt, 2006: axleLength)
     # rad/s. khepera.wbt sets `maxSpeed 100` in `speedUnit`s; DifferentialWheels worlds older than Webots 6 default
     # speedUnit to 0.1 rad/s (WbDifferentialWheels.cpp), giving 10 rad/s (0.08 m/s at the rim); Webots 6 and later
     # default it to 1 (100 rad/s, 0.8 m/s, which would cross the arena in about 1 s, where the paper's robots take
     # 20-40 s to reach the source: Tables 4-8). Current Webots motors: 10 rad/s (motor.md). Choice: 10, the
-    # pre-6 reading; 5 and 20 rad/s are rows of the ablation declared in results/ablation_notes.md.
+    # pre-6 reading; 5 and 20 rad/s are rows of the ablation declared in results/ablation/notes.md.
     max_wheel_speed: float = traced(10.0)
     # DifferentialWheels.wrl: slipNoise 0.1, each wheel's speed x (1 + U(-0.1, 0.1)) every basic step, independently
     # (WbDifferentialWheels.cpp prePhysicsStep); khepera.wbt leaves it at that default.
@@ -83,12 +83,12 @@ class RobotConfig:
     # collideKinematicRobots; the manual's mode table: "robot slides against obstacles"). "stop": the step's
     # translation cancelled, heading kept (the same manual's text: "will not slide on a wall ... as if obstacles
     # are very rough"). "solver": MuJoCo's frictionless contact solve (mjx.step). Choice: slide, which doubles
-    # phototaxis test success over stop (results/ablation_earlier.md).
+    # phototaxis test success over stop (results/ablation/earlier.md).
     wall_contact: str = "slide"
     # Ours, not Webots': under "slide", a robot pushed by opposed contacts (a gap narrower than its body) keeps its
     # place instead of averaging the pushes and squeezing through (sim/env.py WEDGE_COSINE). Off is Webots'
     # averaged push alone. Choice: on (it stops the 3.5 mm squeeze through Table 7's 50 mm gap:
-    # tests/sim/test_kinematics.py); off is a row of the ablation declared in results/ablation_notes.md.
+    # tests/sim/test_kinematics.py); off is a row of the ablation declared in results/ablation/notes.md.
     wedge_rule: bool = traced(True)
     sensor_poses: tuple[SensorPose, ...] = WEBOTS_SENSOR_POSES
 
@@ -115,7 +115,7 @@ class SensorConfig:
     # The lamp (a Webots PointLight): irradiance E = (ambient + intensity x max(0, cos phi)) / (a1 + a2 d + a3 d^2)
     # for a white lamp (WbLightSensor.cpp: the three colour channels summed, then divided by 3). The paper gives
     # neither; PointLight defaults are intensity 1, attenuation 1 0 0 (no fall-off), which would saturate the
-    # table everywhere (E >= 0.2), leaving no light gradient to follow. Choice (results/ablation_earlier.md): a point
+    # table everywhere (E >= 0.2), leaving no light gradient to follow. Choice (results/ablation/earlier.md): a point
     # lamp's 1/d^2 fall-off (attenuation 0 0 1), the table saturating 0.45 m from the lamp (I = 0.2 x 0.45^2):
     # the best of the lamps measured (1/d at three intensities, 1/d^2), and seen by some sensor, above its
     # noise, from across the arena ("visible from the entire environment", paper Section I).
@@ -279,7 +279,7 @@ class SimConfig:
     timestep: float = 0.032  # s, physics step: Webots WorldInfo.basicTimeStep default (32 ms)
     # s: sense and act every physics step, a controller stepping by WorldInfo.basicTimeStep (32 ms). The paper gives
     # no period; the Khepera sample controllers' TIME_STEP is 64 ms (khepera_bus.c). Choice, by the declared rule on
-    # 20 paired selection repeats (results/ablation.md): 32 ms against 64 ms, test success 74.1 % against 74.0 %
+    # 20 paired selection repeats (results/ablation/study_64ms.md): 32 ms against 64 ms, test success 74.1 % against 74.0 %
     # for phototaxis (paired +0.0 [-17.7, +16.6]: no gain) and 90.0 % [83.5, 95.8] against 82.9 % for RF.
     control_period: float = 0.032
     episode_s: float = 60.0  # s, paper Table 1: "Simulation Time Steps 60s"
@@ -318,7 +318,7 @@ class SimConfig:
 class ControllerConfig:
     """The masked 3-layer feed-forward network (paper Section II, Fig. 1). The paper names no activation and its
     chromosome holds only the two weight matrices and the bits (no biases); the family is a choice, decided by
-    measurement (results/ablation_earlier.md). Biases, when off, are still carried by the genome (so variants share one
+    measurement (results/ablation/earlier.md). Biases, when off, are still carried by the genome (so variants share one
     compiled program) but multiplied by zero."""
 
     num_hidden: int = 15  # paper Table 1: at most 15 hidden neurons
@@ -330,10 +330,10 @@ class ControllerConfig:
     # speed), or "forward" only (onto [0, 1]: the robot cannot reverse). The paper's robots "did not ... directly
     # rotate backwards" (Section VIII, three times) and its RF robots "did not learn to navigate with matching
     # wheel speeds, thus ... performed circular movements"; the paper says no more. Choice: see
-    # results/ablation_notes.md.
+    # results/ablation/notes.md.
     wheel_drive: str = traced("signed", encode=equals("forward"))
     # Fig. 1's chromosome has none; choice: on, which lifts RF's robustness tables from 25-98 % to 62-99 % per start
-    # pose and phototaxis' test success (results/ablation_earlier.md). Off is the paper's literal chromosome.
+    # pose and phototaxis' test success (results/ablation/earlier.md). Off is the paper's literal chromosome.
     biases: bool = traced(True)
 
     def validate(self, path: str) -> None:
@@ -353,14 +353,14 @@ class TaskConfig:
     # (rf_localization: the emitter range, the "signal source area" of Figs 5 and 11; phototaxis: 0.15 m).
     success_radius: float | None = traced(None)
     # Formula (1)'s L, "the value of the proximity sensor with the highest activity", over these light sensors
-    # (choice: all eight, as the paper says "the" sensor with the highest activity; see results/ablation_earlier.md).
+    # (choice: all eight, as the paper says "the" sensor with the highest activity; see results/ablation/earlier.md).
     light_sensors: tuple[int, ...] = traced(ALL_SENSORS, encode=lambda on: [i in on for i in ALL_SENSORS])  # a mask
     # V, DV, W_L, W_R of formulas (1) and (2) from "command" (the speeds the controller set), "encoders" (the
     # wheels' actual speeds after the acceleration ramp and slip noise; 0 while a wall blocks the robot, as the
     # Webots manual says of kinematic encoders) or "motion" (the wheel speeds that would roll the body from its
     # pose before the control step to its pose after it: a robot pressed into a wall moves, and so reads, only
     # what the wall lets through). The paper says only "V is the average speed of wheels". Choice: see
-    # results/ablation_earlier.md and results/ablation_notes.md.
+    # results/ablation/earlier.md and results/ablation/notes.md.
     speed_reading: str = traced("command", encode=SPEED_READINGS.index)
 
     def validate(self, path: str) -> None:

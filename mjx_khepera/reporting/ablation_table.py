@@ -1,4 +1,4 @@
-"""mjx-khepera ablation: the model choices side by side, from experiment folders (results/ablation_earlier.md).
+"""mjx-khepera ablation: the model choices side by side, from experiment folders (results/ablation/earlier.md).
 
 Each folder is one `python -m mjx_khepera.run` output: a sweep (one compiled program, one row per variant: the
 choice it changes and its value) or a single run (one row: the settings in which its config differs from the
@@ -7,7 +7,7 @@ success over the repeats with a 95 % interval (percentile bootstrap over the rep
 since a run's episodes are not independent), the success of the other tested set (front or population), the
 robustness averages, the global front's hidden units and the evolution's time.
 
-`decide` applies the rule declared before the runs (results/ablation_notes.md) to those rows: a setting departs from
+`decide` applies the rule declared before the runs (results/ablation/notes.md) to those rows: a setting departs from
 its default only if its variant's mean success is higher than the base's in every behaviour it was run in (both, for
 a setting both read; phototaxis alone for its lamp) and its 95 % interval lies above the base's mean in at least
 one. A change that both read stays undecided while one of its two rows is missing. What counts as success (the
@@ -247,7 +247,7 @@ def _parts(choice: dict, others: list[dict]) -> list[dict]:
 
 
 def _combine(combined: dict, parts: list[dict]) -> None:
-    """The addendum's rule (results/ablation_notes.md): two changes that each passed are adopted together only if
+    """The addendum's rule (results/ablation/notes.md): two changes that each passed are adopted together only if
     their combination's mean is at least the better one's in every behaviour the combination ran in; otherwise only
     the single change with the higher mean stays adopted."""
     adopted = [d for d in parts if d["verdict"] == "adopt"]

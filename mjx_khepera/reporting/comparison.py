@@ -18,7 +18,7 @@ from typing import Any
 
 from mjx_khepera.evolution.algorithms import ALGORITHMS
 from mjx_khepera.files import clean, write_json, write_text
-from mjx_khepera.reporting.result_files import read_generations, read_summary
+from mjx_khepera.reporting.result_files import generations_file, read_generations, read_summary
 from mjx_khepera.reporting.results import FrontMember, RunRate, Spread, Summary, SweepRow
 from mjx_khepera.reporting.tables import (
     bootstrap_interval,
@@ -111,8 +111,8 @@ def _statistics(stats: RepeatStatistics) -> dict[str, Spread]:
 def hypervolume_at(folder: Path) -> dict[int, float]:
     """Mean over repeats of the population's hypervolume after a quarter, half and all of the run's generations
     (generations.csv; none without a log), by generation."""
-    path = Path(folder) / "generations.csv"
-    if not path.is_file():
+    path = generations_file(folder)
+    if path is None:
         return {}
     rows = [(r.generation, r.hypervolume) for r in read_generations(path) if r.hypervolume is not None]
     last = max((g for g, _ in rows), default=0)

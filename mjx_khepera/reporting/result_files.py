@@ -11,6 +11,7 @@ neither `checks`, `validity` nor `provenance`. Every committed summary under res
 from __future__ import annotations
 
 import csv
+import gzip
 import json
 from collections.abc import Mapping
 from pathlib import Path
@@ -348,9 +349,20 @@ def write_generations(path: str | Path, rows: list[GenerationRow]) -> Path:
     return write_csv(path, log_json(rows))
 
 
+def generations_file(folder: str | Path) -> Path | None:
+    """A run folder's generation log: generations.csv, or generations.csv.gz where a study kept it deflated
+    (results/README.md); None without one."""
+    for name in ("generations.csv", "generations.csv.gz"):
+        if (Path(folder) / name).is_file():
+            return Path(folder) / name
+    return None
+
+
 def read_generations(path: str | Path) -> list[GenerationRow]:
-    """generations.csv's rows (an empty cell: no value)."""
-    with open(path, newline="", encoding="utf-8") as f:
+    """generations.csv's rows (an empty cell: no value); a .gz file is read deflated."""
+    path = Path(path)
+    opener = gzip.open if path.suffix == ".gz" else open
+    with opener(path, "rt", newline="", encoding="utf-8") as f:
         return [_generation({k: _number(v) for k, v in row.items()}) for row in csv.DictReader(f)]
 
 

@@ -33,4 +33,4 @@ def test_webots_time_stepping():
     sim = EnvConfig().sim
     assert sim.timestep == 0.032  # WorldInfo.basicTimeStep's default, 32 ms
     assert sim.control_period == sim.timestep  # a controller stepping by basicTimeStep (chosen over khepera_bus.c's
-    # 64 ms TIME_STEP by the ablation, results/ablation.md)
+    # 64 ms TIME_STEP by the ablation, results/ablation/study_64ms.md)

@@ -1,4 +1,4 @@
-"""The ablation's declared rule (results/ablation_notes.md) on rows of known statistics: a default departs only
+"""The ablation's declared rule (results/ablation/notes.md) on rows of known statistics: a default departs only
 where the variant is higher in every behaviour it ran in and clearly so (its interval above the base's mean) in
 one; a definition of success is reported, never adopted."""
 
@@ -181,7 +181,6 @@ def test_the_first_folder_of_a_behaviour_is_its_base_sweep_or_not():
 
     results, references = Path(__file__).parents[2] / "results" / "ablation", {}
     base = rows_of(results / "phototaxis_control_32ms", references)
-    wheels = rows_of(results / "phototaxis_proto_wheels", references)
+    forward = rows_of(results / "phototaxis_forward_32ms", references)
     assert [r.choice for r in base] == [{}]
-    proto = {"env.robot.wheel_radius": 0.0075, "env.robot.axle_length": 0.052, "env.sim.control_period": 0.064}
-    assert wheels[0].choice == proto  # the proto wheels ran at the earlier 64 ms period
+    assert [r.choice for r in forward] == [{"env.controller.wheel_drive": "forward"}]
