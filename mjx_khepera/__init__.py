@@ -31,7 +31,7 @@ from pde.lazy import attach
 
 quiet.install()  # before MJX is imported: its notice that the optional Warp backend is absent stays off stdout
 
-__version__ = "0.1.0"  # pyproject.toml reads it from here
+__version__ = "0.2.0"  # pyproject.toml reads it from here
 
 if TYPE_CHECKING:
     from mjx_khepera.environment import Environment, make

@@ -33,7 +33,7 @@ def test_each_setting_scores_the_whole_panel_and_seekers_beat_the_dash(results):
         one_unit = [s for s in seekers if s["controller"].startswith("one-unit")]
         assert len(one_unit) == 3 and max(s["success_rate"] for s in one_unit) > rows["straight dash"]["success_rate"]
         assert all(0.0 <= row["fitness"] <= 1.0 for row in r["rows"])
-        assert r["saturation_radius_m"] == pytest.approx(math.sqrt(0.04 / 0.2), rel=1e-6)
+        assert r["saturation_radius_m"] == pytest.approx(0.05 / 0.2, rel=1e-6)  # the 1/d lamp at 0.05
         assert -1.0 <= r["spearman_rho"] <= 1.0 and isinstance(r["points_at_source"], bool)
 
 

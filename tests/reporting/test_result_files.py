@@ -21,7 +21,10 @@ from mjx_khepera.reporting.result_files import (
 )
 
 ROOT = Path(__file__).parents[2]
-SUMMARIES = sorted(p for p in (ROOT / "results").rglob("summary.json") if p.parent.name != "paper")
+# Every committed run's summary, and one of format 1 (an earlier model's run, kept in the repository's history at
+# 47b6607:results/baselines/earlier/rf_localization_es) so that reading it stays tested.
+FORMAT_1 = Path(__file__).parent / "data" / "summary_format1.json"
+SUMMARIES = sorted(p for p in (ROOT / "results").rglob("summary.json") if p.parent.name != "paper") + [FORMAT_1]
 # The keys of summary.json's results: `x["success_rate"]` in another module would read the file's structure
 # rather than the typed value. The benchmark's files and the landscape check's rows are other formats.
 RESULT_KEYS = (
