@@ -30,6 +30,7 @@ from mujoco import mjx
 
 import pde
 from mjx_khepera.config import EnvConfig, apply_overrides, from_dict, static_part, to_dict
+from mjx_khepera.config.checks import did_you_mean
 from mjx_khepera.config.serialise import yaml_text
 from mjx_khepera.control.network import NUM_OUTPUTS, control
 from mjx_khepera.episode import rollout
@@ -117,13 +118,35 @@ def make(task: str, **overrides: Any) -> Environment:
     if not isinstance(task, str):
         raise TypeError(f"make: task must be a registered task's name (a str), got {type(task).__name__} {task!r}")
     spec = get(task, "make: task")
+    default = spec.default_env()
+    _check_override_names(task, default, overrides)
     settings = [f"task.behaviour={_text(task)}"] + [f"{k.replace('__', '.')}={_text(v)}" for k, v in overrides.items()]
-    data = apply_overrides(to_dict(spec.default_env()), settings)
+    data = apply_overrides(to_dict(default), settings)
     cfg = from_dict(EnvConfig, data, "env").validate()
     get(cfg.task.behaviour)
     evaluator = functools.lru_cache(maxsize=4)(lambda every: make_evaluator(cfg, every))
     reset, step = (jax.jit(functools.partial(f, cfg=static_part(cfg))) for f in (rollout.reset, rollout.transition))
     return Environment(cfg, get(cfg.task.behaviour), mjx_model(cfg), model_params(cfg), reset, step, evaluator)
+
+
+def _check_override_names(task: str, default: EnvConfig, overrides: dict) -> None:
+    """A ValueError for an override that names no section of the env (with the section that has such a setting:
+    episode_s -> sim__episode_s), or that would make this task another (task__behaviour)."""
+    sections = {
+        f.name: {g.name for g in dataclasses.fields(getattr(default, f.name))} for f in dataclasses.fields(default)
+    }
+    for name in overrides:
+        first = name.split("__")[0]
+        if first not in sections:
+            owners = [s for s, fields in sections.items() if first in fields]
+            hint = f" (did you mean {owners[0]}__{first}?)" if owners else did_you_mean(first, sections)
+            raise ValueError(f"make: {name!r} is not a setting{hint}; a setting is SECTION__NAME, SECTION one of "
+                             f"{sorted(sections)}")  # fmt: skip
+    behaviour = overrides.get("task__behaviour", task)
+    if behaviour != task:
+        raise ValueError(
+            f"make: task__behaviour={behaviour!r} would swap the task {task!r}; make({behaviour!r}) makes it"
+        )
 
 
 def _text(value: Any) -> str:

@@ -40,7 +40,8 @@ class Registry(dict):
 
     def lookup(self, name: str, key: str | None = None) -> Any:
         if not isinstance(name, str) or name not in self:
-            hint = did_you_mean(name, self)
+            begun = [k for k in self if isinstance(name, str) and len(name) >= 2 and k.startswith(name)]
+            hint = did_you_mean(name, self) or (f" (did you mean {begun[0]!r}?)" if len(begun) == 1 else "")
             raise ConfigError(
                 f"{key or self.key}: {name!r} is not a registered {self.kind}{hint}; known: {sorted(self)}"
             )

@@ -8,7 +8,9 @@ vmapped over repeats (leading axis) by the caller:
 `init` takes the P-member initial population (Chin & Teo 2008, step 2.0) and returns the first one to evaluate;
 `step` takes the evaluated population with its (P, 2) objectives TO MINIMISE (-fitness, hidden units) and returns
 the next one. A step that scores candidates of its own (PDE's acceptance "dominates") also takes
-`evaluate=evaluate(key, population) -> (P, 2) objectives`, on the run's own episodes. State and info are NamedTuples of arrays (no keys); every info has `num_parents`, () int32.
+`evaluate=` (`pde.emo.EvaluateFn`), which scores a population of children on the run's own episodes. State and
+info are NamedTuples of arrays (no keys); every info has `num_parents`, () int32, and may have `evaluations` (the
+evaluations the step made itself) and `members` ((P,) bool: the evaluated slots that held members).
 `default_params()` is the params NamedTuple at its defaults; an experiment sets fields of it by name
 (`optimiser.params`). `PDE` is the elitist PDE-EMO (Abbass, Sarker & Newton 2001) in this shape.
 """

@@ -339,7 +339,9 @@ def step(
     vacant, evaluations, rounds = jnp.zeros((num_members,), bool), jnp.int32(0), jnp.int32(0)
     acceptance = jnp.asarray(params.acceptance)
     if evaluate is not None:
-        refilled = refill(jax.random.fold_in(key, 1), population, objectives, parent_mask, params, variation_fn, evaluate)
+        refilled = refill(
+            jax.random.fold_in(key, 1), population, objectives, parent_mask, params, variation_fn, evaluate
+        )
         use = acceptance == ACCEPTANCES.index("dominates")
         ours = (new_population, indices, vacant, evaluations, rounds)
         new_population, indices, vacant, evaluations, rounds = jax.tree.map(

@@ -77,7 +77,14 @@ def advance(
     def generation(carry: RunState, _) -> tuple[RunState, RunHistory]:
         key, k_step, k_eval = jax.random.split(carry.key, 3)
         population, info = step(
-            k_step, carry.population, carry.objectives, params, variation_fn, bounds, _within_step(evaluate_fn), carry.placement
+            k_step,
+            carry.population,
+            carry.objectives,
+            params,
+            variation_fn,
+            bounds,
+            _within_step(evaluate_fn),
+            carry.placement,
         )
         objectives = evaluate_fn(k_eval, population)
         members = members_only(objectives, judged(objectives, info.placement, params or PDEParams()))

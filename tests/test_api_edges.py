@@ -61,6 +61,13 @@ def calls(env, genomes):
         (lambda: mjx_khepera.make(3), TypeError, ["make: task", "int 3"]),
         (lambda: mjx_khepera.make("dancing"), ValueError, ["make: task", "'dancing'", "phototaxis"]),
         (lambda: mjx_khepera.make("phototaxis", sim__episode_s="long"), ValueError, ["env.sim.episode_s"]),
+        (lambda: mjx_khepera.make("rf"), ValueError, ["did you mean 'rf_localization'?"]),
+        (lambda: mjx_khepera.make("phototaxis", episode_s=3.0), ValueError, ["did you mean sim__episode_s?"]),
+        (
+            lambda: mjx_khepera.make("phototaxis", task__behaviour="rf_localization"),
+            ValueError,
+            ["would swap the task 'phototaxis'", "make('rf_localization')"],
+        ),  # fmt: skip
     ]
 
 
@@ -112,6 +119,15 @@ def test_registries_refuse_a_malformed_entry():
         with pytest.raises(TypeError, match=words):
             mjx_khepera.register_task(dataclasses.replace(task, name="mine", **bad))
     assert "mine" not in mjx_khepera.ALGORITHMS and "mine" not in TASKS
+
+
+def test_read_summary_takes_a_run_folder_or_its_file(tmp_path):
+    folder = "results/ablation/phototaxis_control_32ms"
+    assert mjx_khepera.read_summary(folder) == mjx_khepera.read_summary(f"{folder}/summary.json")
+    with pytest.raises(ValueError, match="no summary.json there"):
+        mjx_khepera.read_summary(tmp_path)
+    with pytest.raises(ValueError, match="not found"):
+        mjx_khepera.read_summary(tmp_path / "nowhere")
 
 
 def test_load_experiment_takes_a_list_of_overrides():

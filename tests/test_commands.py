@@ -30,6 +30,8 @@ def test_each_command_has_its_help_under_both_names(name):
 def test_an_unknown_command_is_exit_code_2_with_the_list(capsys):
     assert main(["dance"]) == 2
     assert "'dance' is not a command" in capsys.readouterr().err
+    assert main(["runn"]) == 2
+    assert "'runn' is not a command (did you mean 'run'?)" in capsys.readouterr().err
 
 
 def test_the_console_script_is_the_dispatcher():
@@ -54,7 +56,7 @@ def test_the_library_is_as_quiet_as_the_commands():
 
 def test_the_dispatcher_lists_the_commands_and_says_its_version():
     done = subprocess.run([sys.executable, "-m", "mjx_khepera"], capture_output=True, text=True, cwd=ROOT)
-    assert done.returncode == 2 and "python -m mjx_khepera COMMAND" in done.stdout
+    assert done.returncode == 0 and "python -m mjx_khepera COMMAND" in done.stdout  # the list, as --help gives it
     assert all(f"  {name} " in done.stdout for name in COMMANDS)
     done = subprocess.run([sys.executable, "-m", "mjx_khepera", "--version"], capture_output=True, text=True, cwd=ROOT)
     version = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["dynamic"]["version"]

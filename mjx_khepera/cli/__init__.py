@@ -10,6 +10,8 @@ from __future__ import annotations
 import importlib
 import sys
 
+from mjx_khepera.config.checks import did_you_mean
+
 COMMANDS = {  # sub-command -> (module, what it does)
     "run": ("mjx_khepera.cli.run", "evolve, test and report one experiment from a YAML config"),
     "paper": ("mjx_khepera.cli.paper", "both experiments at the paper's settings and one report beside its tables"),
@@ -50,17 +52,18 @@ def version() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """`mjx-khepera COMMAND ARGS...`: the command's own exit code; 2 for an unknown command."""
+    """`mjx-khepera COMMAND ARGS...`: the command's own exit code; 2 for an unknown command (with the closest
+    name); 0 for the list of commands (no command, or --help)."""
     argv = sys.argv[1:] if argv is None else list(argv)
-    if not argv or argv[0] in ("-h", "--help"):
+    if not argv or argv[0] in ("-h", "--help"):  # a bare command asks what there is: the list, as --help gives it
         print(usage())
-        return 0 if argv else 2
+        return 0
     if argv[0] in ("-V", "--version"):
         print(version())
         return 0
     name, rest = argv[0], argv[1:]
     if name not in COMMANDS:
-        print(f"error: {name!r} is not a command\n{usage()}", file=sys.stderr)
+        print(f"error: {name!r} is not a command{did_you_mean(name, COMMANDS)}\n{usage()}", file=sys.stderr)
         return 2
     code = importlib.import_module(COMMANDS[name][0]).main(rest)
     return code if isinstance(code, int) else 0  # pde.benchmarks returns what it wrote

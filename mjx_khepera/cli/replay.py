@@ -30,9 +30,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--frames", type=int, default=40,
         help="the GIF's frames at most, evenly spaced over the episode's recorded poses (one every "
-        "output.record_every control steps: a 6.4 s episode holds 13, a 60 s one 118)",
+        "output.record_every control steps: at the 32 ms period a 6.4 s episode holds 26, a 60 s one 235)",
     )  # fmt: skip
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    parser.add_argument(
+        "--no-cache", action="store_true", help="do not keep compiled programs on disk (see MJX_KHEPERA_CACHE)"
+    )
     return parser
 
 
@@ -47,6 +50,10 @@ def main(argv: list[str] | None = None) -> int:
     from mjx_khepera.summaries import one_line_faults  # noqa: PLC0415 (after --help: JAX takes a moment)
 
     def body() -> int:
+        if not args.no_cache:  # the run's tests compiled the same programs: load them
+            from mjx_khepera.cli.run import enable_compilation_cache  # noqa: PLC0415
+
+            enable_compilation_cache()
         hooks.say_device()
         replayed = _guarded(args, out)
         print(f"replayed into {out}: {', '.join(sorted(p.name for p in replayed))}")

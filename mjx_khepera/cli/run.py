@@ -232,7 +232,6 @@ def _run(args: argparse.Namespace, argv: list[str]) -> int:
     hooks.say_device()
     if args.config is None:
         print(f"note: no --config: {PAPER_RUN}", file=sys.stderr)
-    print(f"{cfg.name}: writing to {args.out}", file=sys.stderr)
     from mjx_khepera.experiment.pipeline import run_experiment
 
     summary = run_experiment(cfg, args.out, resume=args.resume, progress=not args.quiet, overwrite=args.overwrite)
@@ -281,7 +280,7 @@ def command(args: argparse.Namespace, argv: list[str], flag: str) -> str:
     kept = [a for a in argv if a not in ("--resume", "--overwrite")]
     if args.out is not None and "--out" not in kept and not any(a.startswith("--out=") for a in kept):
         kept += ["--out", str(args.out)]
-    return shlex.join(["python", "-m", "mjx_khepera.run", *kept, *([flag] if flag else [])])
+    return shlex.join(["mjx-khepera", "run", *kept, *([flag] if flag else [])])  # the form the README teaches
 
 
 def _fix(error: ConfigError, args: argparse.Namespace, argv: list[str]) -> str:

@@ -279,8 +279,9 @@ class SimConfig:
     timestep: float = 0.032  # s, physics step: Webots WorldInfo.basicTimeStep default (32 ms)
     # s: sense and act every physics step, a controller stepping by WorldInfo.basicTimeStep (32 ms). The paper gives
     # no period; the Khepera sample controllers' TIME_STEP is 64 ms (khepera_bus.c). Choice, by the declared rule on
-    # 20 paired selection repeats (results/ablation/study_64ms.md): 32 ms against 64 ms, test success 74.1 % against 74.0 %
-    # for phototaxis (paired +0.0 [-17.7, +16.6]: no gain) and 90.0 % [83.5, 95.8] against 82.9 % for RF.
+    # 20 paired selection repeats (results/ablation/study_64ms.md): 32 ms against 64 ms, test success 74.1 %
+    # against 74.0 % for phototaxis (paired +0.0 [-17.7, +16.6]: no gain) and 90.0 % [83.5, 95.8] against 82.9 %
+    # for RF.
     control_period: float = 0.032
     episode_s: float = 60.0  # s, paper Table 1: "Simulation Time Steps 60s"
     noise: bool = True  # paper Table 1: "Random Noise Feature: Activated"

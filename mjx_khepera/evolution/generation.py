@@ -146,7 +146,9 @@ def advance(
     else:
 
         def one(key, state, population, scores, settings, episodes):
-            return entry.algorithm.step(key, state, population, scores, settings.algorithm, evaluate=evaluator(settings, episodes))
+            return entry.algorithm.step(
+                key, state, population, scores, settings.algorithm, evaluate=evaluator(settings, episodes)
+            )
 
         state, children, info = jax.vmap(one)(keys, e.state, e.population, scores, settings, episodes)
     _, kept = entry.population_of(state, e.population, scores)  # the run's population (NSGA-II: its survivors)

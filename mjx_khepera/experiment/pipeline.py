@@ -9,6 +9,7 @@ result of an uninterrupted one (each generation is the same compiled function of
 from __future__ import annotations
 
 import dataclasses
+import sys
 import threading
 import time
 from pathlib import Path
@@ -120,6 +121,8 @@ def run_experiment(
     with stoppable(), run_folder.claim(out, cfg, resume, overwrite) as held:
         if held.finished:  # resumed after it had finished: its results as they are, nothing rewritten
             return result_files.read_summary(out / "summary.json")
+        if progress:  # said once the folder is this run's, never before a refusal
+            print(f"{cfg.name}: writing to {out}", file=sys.stderr, flush=True)
         return _experiment(cfg, out, held.resume, stop_after, Progress(cfg.optimiser.generations, progress))
 
 

@@ -8,14 +8,20 @@ from __future__ import annotations
 
 import sys
 import time
+import warnings
 from collections.abc import Callable
 
 import numpy as np
-from tqdm.auto import tqdm
+from tqdm import TqdmWarning
+
+with warnings.catch_warnings():  # without ipywidgets, tqdm.auto falls back to a text bar: no warning (nor path)
+    warnings.simplefilter("ignore", TqdmWarning)
+    from tqdm.auto import tqdm
 
 # The estimate waits for this many timed generations (after the compiling one) and this many seconds of them,
 # and takes the median of the later half: the first generations share the machine with the tests' compile.
 ESTIMATE_AFTER, ESTIMATE_SECONDS = 5, 10.0
+REVISE = 0.25  # a final estimate is revised once the time left it measures is off by more than this fraction
 BEST_NOTE = "best = the highest fitness this generation, every member re-scored from fresh random starts"
 
 
@@ -30,6 +36,7 @@ class Progress:
         self.warming = warming
         self.estimates: list[bool] = []  # each estimate given: whether the tests were compiling when it was
         self.since: int | None = None  # the tick a second estimate times from
+        self.predicted_end, self.said_at = 0.0, 0  # the last estimate's end (perf_counter) and its generation
 
     def phase(self, name: str) -> None:
         """A named phase starts: building, compiling, evolving, testing, writing."""
@@ -44,7 +51,9 @@ class Progress:
         if self.bar is None:  # the first generation compiled: start the bar (and its rate) after it
             first = f"generation {done}" if done == self.total else f"generations {done}-{self.total}"
             self.phase(f"evolving ({first} of {self.total}; {BEST_NOTE})")
-            self.bar = tqdm(total=self.total, initial=done, unit="gen", file=sys.stderr, dynamic_ncols=True)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", TqdmWarning)
+                self.bar = tqdm(total=self.total, initial=done, unit="gen", file=sys.stderr, dynamic_ncols=True)
         else:
             self.bar.update(1)
         if last_of_call:
@@ -57,24 +66,38 @@ class Progress:
     def _estimate(self, done: int) -> None:
         """After ESTIMATE_AFTER timed generations and ESTIMATE_SECONDS: the measured time a generation and the
         evolution's end. Given while the tests compile beside it, it says so, and once they are compiled a second
-        estimate times the generations from then on."""
+        estimate times the generations from then on. It learns as it goes: once the estimate is final, a line
+        revises it whenever the time left it now measures differs from the one it predicted by more than REVISE."""
         warming = self.warming()
-        if self.estimates and (not self.estimates[-1] or warming):
-            return  # a final estimate given, or the provisional one still stands
-        if self.estimates and self.since is None:
-            self.since = len(self.ticks) - 1  # the compile has just ended: time from here
+        if self.estimates and self.estimates[-1]:  # the provisional estimate stands while the tests compile
+            if warming:
+                return
+            if self.since is None:
+                self.since = len(self.ticks) - 1  # the compile has just ended: time from here
         per = _per_generation(self.ticks[self.since or 0 :], self.estimate_seconds)
         if per is None or done >= self.total:
             return
         left = per * (self.total - done)
+        revising = bool(self.estimates) and not self.estimates[-1]
+        if revising:
+            predicted = self.predicted_end - time.perf_counter()
+            if done - self.said_at < ESTIMATE_AFTER or abs(left - predicted) <= REVISE * max(predicted, left):
+                return
         end = time.strftime("%H:%M", time.localtime(time.time() + left))
         if warming:
             words = f"{per:.2f} s a generation while the tests compile beside it, so at most about {_duration(left)}"
         else:
-            now = ", now that the tests are compiled" if self.estimates else ""
+            now = (
+                " (revised, from the latest generations)"
+                if revising
+                else ", now that the tests are compiled"
+                if self.estimates
+                else ""
+            )
             words = f"{per:.2f} s a generation{now}, so about {_duration(left)}"
         tqdm.write(f"estimate: {words} more for the evolution (until about {end}), then the tests", file=sys.stderr)
         self.estimates.append(warming)
+        self.predicted_end, self.said_at = time.perf_counter() + left, done
 
     def close(self) -> None:
         if self.bar is not None:

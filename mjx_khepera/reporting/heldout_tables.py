@@ -226,7 +226,11 @@ def heldout(
         text = Path(notes).read_text(encoding="utf-8").rstrip() + "\n\n" + text
     write_text(Path(out), text)
     tables = {b: {r: dataclasses.asdict(t) for r, t in readings.items()} for b, readings in data.items()}
-    write_json(Path(out).with_suffix(".json"), {**tables, "left_out": left_out or {}, "hand_wired_ceiling": ceilings}, compact=True)
+    write_json(
+        Path(out).with_suffix(".json"),
+        {**tables, "left_out": left_out or {}, "hand_wired_ceiling": ceilings},
+        compact=True,
+    )
     return data
 
 

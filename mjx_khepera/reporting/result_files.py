@@ -54,10 +54,15 @@ def write_summary(path: str | Path, summary: Summary) -> Path:
 
 
 def read_summary(path: str | Path) -> Summary:
-    """A run's summary.json, or a ConfigError naming the file and what is wrong with it."""
+    """A run's summary.json, given as the file or the run's folder, or a ConfigError naming the file and what is
+    wrong with it."""
     path = Path(path)
+    if path.is_dir():
+        if not (path / "summary.json").is_file():
+            raise ConfigError(f"{path}: no summary.json there (not a finished run's folder)")
+        path = path / "summary.json"
     if not path.is_file():
-        raise ConfigError(f"{path} not found (not a finished run's folder)")
+        raise ConfigError(f"{path} not found (a finished run's folder, or its summary.json)")
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (ValueError, UnicodeDecodeError):

@@ -293,7 +293,7 @@ def test_finished_results_are_never_overwritten_without_asking(tmp_path, capsys)
     code, err = run(["--config", SMOKE, "--out", str(out)], capsys)
     line = error_line(err)
     assert code == 2 and "holds a finished run's results (summary.json)" in line, line
-    assert line.endswith(f"run: python -m mjx_khepera.run --config {SMOKE} --out {out} --no-cache --overwrite")
+    assert line.endswith(f"run: mjx-khepera run --config {SMOKE} --out {out} --no-cache --overwrite")
     assert (out / "summary.json").read_text() == "{}"
 
 

@@ -208,7 +208,7 @@ def test_a_run_with_a_checkpoint_names_the_one_command_that_continues_it(tmp_pat
     code = run_main(["--config", SMOKE, "--out", str(tmp_path), "--no-cache"])
     line = one_error(capsys.readouterr().err)
     assert code == 2 and "interrupted run (checkpoint at generation 3)" in line
-    assert f"run: python -m mjx_khepera.run --config {SMOKE} --out {tmp_path} --no-cache --resume" in line
+    assert f"run: mjx-khepera run --config {SMOKE} --out {tmp_path} --no-cache --resume" in line
     with run_folder.claim(tmp_path, cfg, resume=True, overwrite=False) as held:
         assert held.resume is True
 
@@ -284,7 +284,7 @@ def test_an_overwrite_the_file_system_refuses_puts_every_file_back_before_it_say
         code = run_main(["--config", SMOKE, "--out", str(out), "--overwrite", "--no-cache"])
         line = one_error(capsys.readouterr().err)
     assert code == 1 and f"{out / 'summary.json'}: Operation not permitted" in line, line
-    assert line.endswith(f"{out} holds what it held before; replace it again with: python -m mjx_khepera.run "
+    assert line.endswith(f"{out} holds what it held before; replace it again with: mjx-khepera run "
                          f"--config {SMOKE} --out {out} --no-cache --overwrite")  # fmt: skip
     assert {name: (out / name).read_bytes() for name in old} == old and not list(out.glob(".previous-*"))
     assert sorted(outdir.read_marker(out)["files"]) == sorted(old) and not (out / outdir.LOCK).exists()

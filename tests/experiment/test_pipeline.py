@@ -396,12 +396,12 @@ def test_ctrl_c_finishes_the_generation_checkpoints_and_prints_the_command_that_
     out = tmp_path / "run"
     argv = ["--config", str(SMOKE), "--out", str(out), "--no-cache"]
     code, err = run_capturing(run_main, argv)
-    command = f"python -m mjx_khepera.run {shlex.join(argv)} --resume"
+    command = f"mjx-khepera run {shlex.join(argv)} --resume"
     assert code == 130 and "Traceback" not in err, err
     assert err.splitlines()[-1] == f"interrupted after generation 1 of 4 (checkpoint written): continue with: {command}"
     assert (out / "checkpoint.npz").is_file() and not (out / "summary.json").exists()
     monkeypatch.setattr(Progress, "generation", shown)
-    code, err = run_capturing(run_main, shlex.split(command)[3:])
+    code, err = run_capturing(run_main, shlex.split(command)[2:])
     assert code == 0 and "evolving (generations 2-4 of 4" in err, err
     assert without_timing(read_summary(out / "summary.json")) == without_timing(summary)
 
@@ -490,7 +490,7 @@ def test_sigterm_mid_evolution_acts_as_ctrl_c(smoke, tmp_path, monkeypatch):
     out = tmp_path / "run"
     argv = ["--config", str(SMOKE), "--out", str(out), "--no-cache"]
     code, err = run_capturing(run_main, argv)
-    command = f"python -m mjx_khepera.run {shlex.join(argv)} --resume"
+    command = f"mjx-khepera run {shlex.join(argv)} --resume"
     assert code == 143 and "Traceback" not in err, err
     assert "SIGTERM: finishing this generation, then writing a checkpoint" in err
     assert (

@@ -64,3 +64,16 @@ def test_an_estimate_made_while_the_tests_compile_is_an_upper_bound_and_a_second
     assert len(lines) == 2, lines
     assert "while the tests compile beside it, so at most about" in lines[0], lines
     assert "now that the tests are compiled" in lines[1] and float(lines[1].split()[1]) < float(lines[0].split()[1])
+
+
+def test_the_estimate_learns_as_it_goes(capsys):
+    """Generations that slow down threefold after the first estimate: a revised estimate follows."""
+    bar = Progress(60)
+    bar.estimate_seconds = 0.02
+    for done in range(1, 40):
+        bar.generation(done, ROWS)
+        time.sleep(0.01 if done < 3 * ESTIMATE_AFTER else 0.03)
+    bar.close()
+    lines = [line for line in capsys.readouterr().err.splitlines() if "estimate:" in line]
+    assert len(lines) >= 2 and "(revised, from the latest generations)" in lines[-1], lines
+    assert float(lines[-1].split()[1]) > 1.5 * float(lines[0].split()[1])

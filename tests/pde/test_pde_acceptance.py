@@ -113,7 +113,7 @@ def test_dominates_next_judges_the_children_at_the_next_evaluation() -> None:
 
 
 def test_trial_episodes_name_the_main_parent_to_replay() -> None:
-    """"parents": each child is scored on its main parent's episodes (episodes_of its slot); "fresh": on its own
+    """ "parents": each child is scored on its main parent's episodes (episodes_of its slot); "fresh": on its own
     (-1). An evaluation that rewards exactly the replayed children tells which was asked for."""
     population, objectives = start(4)
 
