@@ -210,13 +210,15 @@ def broadcast_batch(genomes: MaskedNetwork, worlds: World, genome_axes: int, wor
     leading axes (e.g. trials) become one batch of shape genome_shape + world_shape."""
     g_shape = genomes.hidden_mask.shape[:genome_axes]
     w_shape = jax.tree.leaves(worlds)[0].shape[:world_axes]
+    traced = any(isinstance(x, jax.core.Tracer) for x in jax.tree.leaves((genomes, worlds)))
+    xp = jnp if traced else np  # outside a trace, numpy: no eager program per leaf
 
     def expand_genome(x):
-        x = x.reshape(g_shape + (1,) * world_axes + x.shape[genome_axes:])
-        return jnp.broadcast_to(x, g_shape + w_shape + x.shape[genome_axes + world_axes :])
+        x = xp.asarray(x).reshape(g_shape + (1,) * world_axes + x.shape[genome_axes:])
+        return xp.broadcast_to(x, g_shape + w_shape + x.shape[genome_axes + world_axes :])
 
     def expand_world(x):
-        x = jnp.asarray(x).reshape((1,) * genome_axes + x.shape)
-        return jnp.broadcast_to(x, g_shape + w_shape + x.shape[genome_axes + world_axes :])
+        x = xp.asarray(x).reshape((1,) * genome_axes + x.shape)
+        return xp.broadcast_to(x, g_shape + w_shape + x.shape[genome_axes + world_axes :])
 
     return jax.tree.map(expand_genome, genomes), jax.tree.map(expand_world, worlds)

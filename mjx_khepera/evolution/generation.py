@@ -188,7 +188,7 @@ def init_evolution(plan: RunPlan, params=None) -> Evolution:
         nan = jnp.full((cfg.optimiser.population, 2), jnp.nan, jnp.float32)  # strongly typed: one compile
         return Evolution(k_run, population, population, nan, jnp.int32(0), state)
 
-    return jax.vmap(one)(keys, algorithm_params(plan) if params is None else params)
+    return jax.jit(jax.vmap(one))(keys, algorithm_params(plan) if params is None else params)  # one program
 
 
 def make_generation(cfg: ExperimentConfig):
@@ -203,7 +203,8 @@ def make_generation(cfg: ExperimentConfig):
 def evaluates_within_step(cfg: ExperimentConfig) -> bool:
     """Whether any run of the experiment (any variant of a sweep) has a step that scores candidates of its own
     (PDE's acceptance "dominates"): only then is that evaluation compiled into the generation."""
-    return any(algorithm_of(v).evaluates(p) for v, p in zip(run_plan(cfg).runs, run_plan(cfg).algorithm_params))
+    plan = run_plan(cfg)
+    return any(algorithm_of(v).evaluates(p) for v, p in zip(plan.runs, plan.algorithm_params))
 
 
 def _generation_body(env_static: EnvConfig, algorithm_name: str, devices: int, within_step: bool):

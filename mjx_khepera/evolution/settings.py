@@ -7,6 +7,7 @@ says.
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import jax
@@ -67,7 +68,13 @@ class RunSettings(NamedTuple):
 
 
 def _stack(trees: list):
-    return jax.tree.map(lambda *values: jnp.asarray(np.stack(values)), *trees)
+    """The trees' leaves stacked on a new leading axis, in JAX's dtypes (cast on the host: no eager program)."""
+
+    def stack(*values):
+        stacked = np.stack([np.asarray(v) for v in values])
+        return jnp.asarray(stacked.astype(jax.dtypes.canonicalize_dtype(stacked.dtype)))
+
+    return jax.tree.map(stack, *trees)
 
 
 def run_settings(plan: RunPlan) -> RunSettings:
@@ -90,13 +97,20 @@ def algorithm_params(plan: RunPlan):
 
 def _run_starts(keys: jax.Array, model: ModelParams, cfg: ExperimentConfig, episodes: int) -> jax.Array:
     """(R, E, 3) random start poses drawn once per repeat from its seed (start_sampling "run")."""
-    world = jax.tree.map(jnp.asarray, make_world(cfg.env, obstacles=False))
+    return _run_starts_program(cfg.env, episodes)(keys, model.task.success_radius)
 
-    def one(key: jax.Array, params: ModelParams) -> jax.Array:
+
+@functools.lru_cache(maxsize=8)
+def _run_starts_program(env_cfg: EnvConfig, episodes: int):
+    """`_run_starts` as one compiled program (eager, each of its operations would be one)."""
+    world = make_world(env_cfg, obstacles=False)
+
+    def one(key: jax.Array, success_radius: jax.Array) -> jax.Array:
         keys = jax.random.split(jax.random.fold_in(key, 3), episodes)
-        return jax.vmap(lambda k: env.random_pose(k, world, params.task.success_radius, cfg.env))(keys)
+        here = jax.tree.map(jnp.asarray, world)
+        return jax.vmap(lambda k: env.random_pose(k, here, success_radius, env_cfg))(keys)
 
-    return jax.vmap(one)(keys, model)
+    return jax.jit(jax.vmap(one))
 
 
 def evolution_worlds(key: jax.Array, settings: RunSettings, env_cfg: EnvConfig) -> World:

@@ -109,19 +109,23 @@ def test_plan(plan: RunPlan) -> TestPlan:
 def reading_masks(objectives: np.ndarray) -> dict[str, np.ndarray]:
     """(runs, pop) masks of each reading over the final population's objectives (runs, pop, 2) = (-fitness,
     hidden); a diverged (non-finite) member is in none."""
-    obj = jnp.asarray(objectives)
+    return {name: np.asarray(mask) for name, mask in _reading_masks(jnp.asarray(objectives)).items()}
+
+
+@jax.jit  # one program (eager, each of its operations would be one)
+def _reading_masks(obj: jax.Array) -> dict[str, jax.Array]:
     finite = jnp.all(jnp.isfinite(obj), axis=-1)
     front = jax.vmap(pde.nondominated_mask)(obj) & jax.vmap(pde.first_occurrence_mask)(obj)
     best = jnp.min(jnp.where(finite[..., None], obj, jnp.inf), axis=1, keepdims=True)
     optimal_in_one = jnp.any(obj == best, axis=-1)  # Section III, step 3.2's definition; ties all count
     masks = {"front": front, "paper": optimal_in_one, "population": jnp.ones_like(finite)}
-    return {name: np.asarray(mask & finite) for name, mask in masks.items()}
+    return {name: mask & finite for name, mask in masks.items()}
 
 
 def pick(population: pde.MaskedNetwork, objectives: np.ndarray, mask: np.ndarray) -> Controllers:
-    """The members of mask (runs, pop), flattened in run order."""
+    """The members of mask (runs, pop), flattened in run order (host arrays)."""
     run, member = np.nonzero(np.asarray(mask))
-    genomes = jax.tree.map(lambda x: x[run, member], population)
+    genomes = jax.tree.map(lambda x: np.asarray(x)[run, member], population)
     obj = np.asarray(objectives)[run, member]
     return Controllers(genomes, run, member, -obj[:, 0], obj[:, 1].astype(int))
 
@@ -179,19 +183,19 @@ def static_trials(key, model, controllers: Controllers, settings: RunSettings, t
 
 def trial_batch(controllers: Controllers, envs: tuple[TrialWorld, ...], settings: RunSettings):
     """run_trials' batch: genomes and worlds (K', N) with K padded to a multiple of PAD_TO, each row's params,
-    and each episode column's environment index."""
+    and each episode column's environment index (host arrays: the evaluator's one program takes them)."""
     world_index = np.repeat(np.arange(len(envs)), [e.trials for e in envs])
     trial = np.concatenate([np.arange(e.trials) for e in envs])
     shared = jax.tree.map(lambda x: np.asarray(x)[world_index], stack_worlds([e.world for e in envs]))
     k = controllers.run.shape[0]
     padded = -(-k // PAD_TO) * PAD_TO
-    pad = lambda x: jnp.concatenate([x, jnp.repeat(x[:1], padded - k, axis=0)])  # noqa: E731
+    pad = lambda x: np.concatenate([np.asarray(x), np.repeat(np.asarray(x)[:1], padded - k, axis=0)])  # noqa: E731
     genomes = jax.tree.map(pad, controllers.genomes)
-    run = jnp.asarray(np.concatenate([controllers.run, np.repeat(controllers.run[:1], padded - k)]))
+    run = np.concatenate([controllers.run, np.repeat(controllers.run[:1], padded - k)])
     g, w = broadcast_batch(genomes, shared, 1, 1)
     tests = np.array([envs[i].family == "tests" for i in world_index])
     w = _own_starts(w, run, tests, trial, settings)
-    return g, w, jax.tree.map(lambda x: x[run], settings.model), world_index
+    return g, w, jax.tree.map(lambda x: np.asarray(x)[run], settings.model), world_index
 
 
 def precompile(model, population: pde.MaskedNetwork, settings: RunSettings, tests: TestPlan) -> None:
@@ -208,10 +212,11 @@ def precompile(model, population: pde.MaskedNetwork, settings: RunSettings, test
 
 def _own_starts(worlds: World, run, tests: np.ndarray, trial: np.ndarray, settings: RunSettings) -> World:
     """Worlds (K, N) with each "tests" column of a "run"-sampling controller starting from its run's starts."""
-    starts = settings.run_starts[run][:, trial % settings.run_starts.shape[1]]  # (K, N, 3)
-    own = (settings.sampling[run] == START_SAMPLINGS.index("run"))[:, None] & tests[None, :] & worlds.random_start
+    run_starts, sampling = np.asarray(settings.run_starts), np.asarray(settings.sampling)
+    starts = run_starts[run][:, trial % run_starts.shape[1]]  # (K, N, 3)
+    own = (sampling[run] == START_SAMPLINGS.index("run"))[:, None] & tests[None, :] & worlds.random_start
     return worlds._replace(
-        start_pose=jnp.where(own[..., None], starts, worlds.start_pose), random_start=worlds.random_start & ~own
+        start_pose=np.where(own[..., None], starts, worlds.start_pose), random_start=worlds.random_start & ~own
     )
 
 

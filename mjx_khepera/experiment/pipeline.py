@@ -178,7 +178,7 @@ def precompile_tests(plan: RunPlan, model, settings: RunSettings) -> threading.T
     start: every final member is tested), so the tests start at once. A failure there is left to the tests
     themselves, which compile again and report it."""
     shapes = jax.eval_shape(lambda: init_evolution(plan, settings.algorithm).population)
-    population = jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
+    population = jax.tree.map(lambda s: np.zeros(s.shape, s.dtype), shapes)
     tests = assess.test_plan(plan)
 
     def compile_quietly() -> None:

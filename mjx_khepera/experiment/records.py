@@ -68,7 +68,7 @@ def evolution_section(seeds: tuple[int, ...], controllers: Controllers, log_rows
         volume = tuple(row.hypervolume for row in log_rows if row.run == r + 1)
         runs.append(RunEvolution(seed, tuple(member(i) for i in order), volume))
     obj = np.stack([-controllers.fitness, controllers.hidden.astype(float)], axis=-1)
-    global_mask = np.asarray(pde.global_front_mask(jax.numpy.asarray(obj))) if len(obj) else np.zeros(0, bool)
+    global_mask = np.asarray(jax.jit(pde.global_front_mask)(obj.astype(np.float32))) if len(obj) else np.zeros(0, bool)
     picked = np.nonzero(global_mask)[0]
     picked = picked[np.argsort(controllers.hidden[picked])]
     return Evolution(tuple(runs), tuple(member(i, int(controllers.run[i]) + 1) for i in picked))

@@ -15,6 +15,7 @@ import sys
 import zipfile
 from pathlib import Path
 
+import jax
 import numpy as np
 import pytest
 
@@ -51,6 +52,7 @@ FILES = (
 def smoke(tmp_path_factory):
     cfg = load_experiment(SMOKE)
     out = tmp_path_factory.mktemp("smoke")
+    jax.clear_caches()  # so the run counts every program it needs (compiled, or loaded from the disk cache)
     return cfg, out, run_experiment(cfg, out, progress=False)
 
 
@@ -61,6 +63,12 @@ def without_timing(summary):
 def raw(out: Path) -> dict:
     """summary.json as plain data, to write a changed copy (another folder's, as a test needs it)."""
     return json.loads((out / "summary.json").read_text())
+
+
+def test_an_experiment_needs_a_handful_of_programs(smoke):
+    """Eager work outside the compiled programs is in them or in numpy: the smoke run's evolution and tests need
+    24 programs (271 before), each compiled or loaded once."""
+    assert smoke[2].timing.compiles["programs"] <= 25, smoke[2].timing.compiles
 
 
 def test_smoke_writes_every_file(smoke):
