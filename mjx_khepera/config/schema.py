@@ -389,8 +389,24 @@ class EnvConfig:
     def validate(self, path: str = "env") -> EnvConfig:
         for field in dataclasses.fields(self):
             getattr(self, field.name).validate(f"{path}.{field.name}")
+        self._check_body(path)
         self._check_step_length(path)
         return self
+
+    def _check_body(self, path: str) -> None:
+        """A Khepera-like body: its wheels inside it (axle at most its diameter, wheels at most its radius), and it
+        at most a quarter of the arena's side across (the Khepera is 5.7 cm in the paper's 1 m arena), so random
+        starts, obstacles and their gaps keep their meaning."""
+        r, half = self.robot, self.arena.half
+        if r.axle_length > 2 * r.body_radius:
+            raise ConfigError(f"{path}.robot.axle_length: the wheels sit inside the body, at most its diameter "
+                              f"({2 * r.body_radius} m) apart, got {r.axle_length}")  # fmt: skip
+        if r.wheel_radius > r.body_radius:
+            raise ConfigError(f"{path}.robot.wheel_radius: at most the body's radius ({r.body_radius} m), "
+                              f"got {r.wheel_radius}")  # fmt: skip
+        if 4 * r.body_radius > 2 * half:
+            raise ConfigError(f"{path}.robot.body_radius: at most a quarter of the arena's side across "
+                              f"({half / 4} m for a {2 * half} m arena), got {r.body_radius}")  # fmt: skip
 
     def _check_step_length(self, path: str) -> None:
         """The robot may move at most half its radius in one physics step: a longer step could carry it past a
