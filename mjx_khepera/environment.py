@@ -92,7 +92,7 @@ class Environment:
         """`size` random networks for this task (the paper's step 2.0)."""
         num_hidden = self.cfg.controller.num_hidden
         check_key(key, "init_population")
-        _check_int(size, "init_population: size", 1, None)
+        _check_int(size, "init_population: size", 1, MAX_MEMBERS)
         _check_int(min_hidden, "init_population: min_hidden", 0, num_hidden)
         return pde.init_population(key, size, self.task.num_inputs, num_hidden, NUM_OUTPUTS, min_hidden=min_hidden)
 
@@ -110,6 +110,11 @@ class Environment:
         placed = on_devices_of(genomes, (key, self.model, world, self.params), "evaluate")
         key, model, world, params = placed
         return self._evaluate(record_every)(key, model, genomes, world, params)
+
+
+# The most networks init_population makes at once: 10^6 of the paper's (about 200 floats each) are about 1 GB;
+# larger asks are refused before anything is allocated.
+MAX_MEMBERS = 1_000_000
 
 
 def make(task: str, **overrides: Any) -> Environment:
@@ -194,6 +199,10 @@ def check_genomes(genomes: Any, num_inputs: int, num_hidden: int, where: str) ->
         if _is_array(value) and not jnp.issubdtype(value.dtype, kind):
             words = "booleans" if name == "hidden_mask" else "floating point"
             raise TypeError(f"{where}: genomes.{name} must be {words} (as env.init_population's), got {value.dtype}")
+    for name in ("w_in", "w_out", "b_hidden", "b_out"):  # a NaN weight would score NaN: worst, silently
+        value = getattr(genomes, name)
+        if _is_array(value) and not isinstance(value, jax.core.Tracer) and not np.all(np.isfinite(np.asarray(value))):
+            raise ValueError(f"{where}: genomes.{name} must be finite, got NaN or inf in it")
     leaf = genomes.hidden_mask
     if not _is_array(leaf) or leaf.ndim < 1:
         raise ValueError(f"{where}: genomes.hidden_mask must have shape (..., {num_hidden}), got {_shape(leaf)}")

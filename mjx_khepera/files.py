@@ -191,3 +191,17 @@ def describe(error: OSError) -> str:
         errno.EROFS: " (a read-only file system: choose another --out)",
     }
     return f"{where}{error.strerror or error}{hint.get(error.errno, '')}"
+
+
+def special_file(path: str | os.PathLike) -> str | None:
+    """What `path` is where it exists but is neither a regular file nor a folder ("a device", "a FIFO", "a
+    socket"), else None: such a file is refused by name, not read (a device reads forever)."""
+    import stat  # noqa: PLC0415
+
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return None
+    kinds = ((stat.S_ISCHR, "a device"), (stat.S_ISBLK, "a device"), (stat.S_ISFIFO, "a FIFO"),
+             (stat.S_ISSOCK, "a socket"))  # fmt: skip
+    return next((words for test, words in kinds if test(mode)), None)

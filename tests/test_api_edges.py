@@ -37,6 +37,7 @@ def calls(env, genomes):
     int_genomes = genomes._replace(w_in=genomes.w_in.astype(jnp.int32))
     float_mask = genomes._replace(hidden_mask=genomes.w_out[:, :, 0])
     nan_command, int_command = jnp.array([jnp.nan, 0.5]), jnp.array([1, 0])
+    nan_genomes = genomes._replace(w_in=genomes.w_in.at[0, 0, 0].set(jnp.nan))
     return [
         (lambda: env.evaluate(key, wrong_inputs), ValueError, ["genomes.w_in", "(4, 9, 15)", "(4, 3, 15)"]),
         (lambda: env.evaluate(key, genomes.w_in), TypeError, ["genomes", "MaskedNetwork"]),
@@ -56,7 +57,9 @@ def calls(env, genomes):
         ),  # fmt: skip
         (lambda: env.step(key, {"state": 1}, two), TypeError, ["state", "a State"]),
         (lambda: env.init_population(key, 4, min_hidden=99), ValueError, ["min_hidden", "[0, 15]", "99"]),
-        (lambda: env.init_population(key, 0), ValueError, ["size", ">= 1"]),
+        (lambda: env.init_population(key, 0), ValueError, ["size", "[1, 1000000]"]),
+        (lambda: env.init_population(key, 10**12), ValueError, ["size", "[1, 1000000]", "1000000000000"]),
+        (lambda: env.evaluate(key, nan_genomes), ValueError, ["genomes.w_in", "finite"]),
         (lambda: env.init_population(7, 4), TypeError, ["init_population: key"]),
         (lambda: mjx_khepera.make(3), TypeError, ["make: task", "int 3"]),
         (lambda: mjx_khepera.make("dancing"), ValueError, ["make: task", "'dancing'", "phototaxis"]),

@@ -32,13 +32,16 @@ import json
 import re
 from pathlib import Path
 
+from mjx_khepera.bench import MAX_BATCH
 from mjx_khepera.config import ConfigError
 from mjx_khepera.config.serialise import read_yaml
+from mjx_khepera.files import special_file
 
 TABLES = ("ablation", "heldout", "compare")  # commands that read runs and write one Markdown table
 KINDS = ("run", "paper", "bench", "landscape", *TABLES)
 KEYS = {"name", "out", "set", "args", "notes", "cache", *KINDS}
 NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+OWN = ("campaign.json", "campaign.md", "logs")  # what the campaign itself writes in its folder: no step's out
 
 
 @dataclasses.dataclass(frozen=True)
@@ -84,6 +87,8 @@ class Campaign:
 def load_campaign(path: str | Path) -> Campaign:
     """The campaign in a YAML file, every step checked (one ConfigError line naming the step and key)."""
     path = Path(path)
+    if special_file(path):
+        raise ConfigError(f"campaign {path}: is {special_file(path)}, not a YAML file (campaigns/*.yaml)")
     if not path.is_file():
         raise ConfigError(f"campaign {path}: not found" + (" (a folder)" if path.is_dir() else ""))
     data = read_yaml(path)
@@ -93,8 +98,9 @@ def load_campaign(path: str | Path) -> Campaign:
     if unknown:
         raise ConfigError(f"campaign {path}: unknown key {sorted(unknown)[0]!r} (description, steps)")
     steps: list[Step] = []
+    names = [e.get("name") for e in data["steps"] if isinstance(e, dict)]
     for i, entry in enumerate(data["steps"]):
-        steps.append(_step(entry, f"campaign {path}: steps[{i}]", [s.name for s in steps]))
+        steps.append(_step(entry, f"campaign {path}: steps[{i}]", [s.name for s in steps], names))
     outs = [s.out for s in steps]
     for s in steps:
         if outs.count(s.out) > 1:
@@ -102,7 +108,7 @@ def load_campaign(path: str | Path) -> Campaign:
     return Campaign(path, str(data.get("description", "")), tuple(steps))
 
 
-def _step(entry: object, where: str, earlier: list[str]) -> Step:
+def _step(entry: object, where: str, earlier: list[str], every: list[object]) -> Step:
     if not isinstance(entry, dict):
         raise ConfigError(f"{where}: a step is a mapping (name: ..., run: CONFIG, ...), got {entry!r}")
     unknown = set(entry) - KEYS
@@ -132,13 +138,35 @@ def _step(entry: object, where: str, earlier: list[str]) -> Step:
         raise ConfigError(f"{where}.notes: only a table step ({', '.join(TABLES)}) takes notes")
     if step.sets and kind not in ("run", "paper", "landscape"):
         raise ConfigError(f"{where}.set: only run, paper and landscape steps take overrides")
+    _check_args(step.args, f"{where}.args")
+    _check_reads(step, earlier, every, f"{where}.{kind}")
     return step
+
+
+def _check_args(args: tuple[str, ...], where: str) -> None:
+    """A step writes where the campaign says (its `out`): a flag of its own that moves it is refused."""
+    moved = [a for a in args if a in ("--out", "--configs-out") or a.startswith("--out=")]
+    if moved:
+        raise ConfigError(f"{where}: {moved[0]} is the campaign's to set (a step writes to its 'out' inside the "
+                          "campaign's folder); give the step an 'out' instead")  # fmt: skip
+
+
+def _check_reads(step: Step, earlier: list[str], every: list[object], where: str) -> None:
+    """A table reads earlier steps or existing folders: never itself, never a later step (a cycle, or an order
+    that cannot run), never a name that is neither."""
+    for name in step.reads:
+        if name == step.name:
+            raise ConfigError(f"{where}: reads itself")
+        if name in every and name not in earlier:
+            raise ConfigError(f"{where}: reads {name!r}, a later step: put {name!r} before it")
+        if name not in earlier and not Path(name).exists():
+            raise ConfigError(f"{where}: {name!r} is neither an earlier step nor a folder that exists")
 
 
 def _target(kind: str, value: object, where: str) -> tuple[str, ...]:
     if kind == "bench":
-        if not isinstance(value, list) or not value or not all(_positive_int(b) for b in value):
-            raise ConfigError(f"{where}: a list of MJX batch sizes (positive integers), got {value!r}")
+        if not isinstance(value, list) or not value or not all(_positive_int(b) and b <= MAX_BATCH for b in value):
+            raise ConfigError(f"{where}: a list of MJX batch sizes (integers in [1, {MAX_BATCH}]), got {value!r}")
         return tuple(str(b) for b in value)
     if kind in TABLES:
         return _strings(value, where, least=1)
@@ -173,6 +201,8 @@ def _out(value: object, name: str, kind: str, where: str) -> str:
     out = f"{name}{suffix}" if value is None else value
     if not isinstance(out, str) or not out or Path(out).is_absolute() or ".." in Path(out).parts:
         raise ConfigError(f"{where}: a relative path inside the campaign's folder, got {value!r}")
+    if Path(out).parts[0] in OWN:
+        raise ConfigError(f"{where}: {out!r} is the campaign's own ({', '.join(OWN)}); choose another")
     if suffix and not out.endswith(suffix):
         raise ConfigError(f"{where}: a {kind} step writes a {suffix} file, got {out!r}")
     return out

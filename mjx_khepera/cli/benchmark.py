@@ -24,6 +24,7 @@ import os
 import sys
 from pathlib import Path
 
+from mjx_khepera.bench import MAX_BATCH
 from mjx_khepera.cli import hooks
 from mjx_khepera.cpu.cores import MODES, available_cores
 
@@ -117,8 +118,8 @@ def check_flags(parser: argparse.ArgumentParser, args: argparse.Namespace) -> No
             sizes = [int(b) for b in text.split(",")]
         except ValueError:
             parser.error(f"--{flag.replace('_', '-')}: comma-separated whole numbers, got {text!r}")
-        if not sizes or min(sizes) < 1:
-            parser.error(f"--{flag.replace('_', '-')}: every batch must be >= 1, got {text!r}")
+        if not sizes or min(sizes) < 1 or max(sizes) > MAX_BATCH:
+            parser.error(f"--{flag.replace('_', '-')}: every batch must be in [1, {MAX_BATCH}], got {text!r}")
     for flag in ("reps", "runs", "members", "trials", "generations", "cpu_threads", "xla_cpu_devices"):
         if getattr(args, flag) < 1:
             parser.error(f"--{flag.replace('_', '-')}: must be >= 1, got {getattr(args, flag)}")

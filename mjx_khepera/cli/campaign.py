@@ -11,6 +11,7 @@ OUT/logs/STEP.log. Exit codes: 0 every step finished, 1 a step failed (or a file
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 from pathlib import Path
@@ -48,8 +49,8 @@ def main(argv: list[str] | None = None) -> int:
         unknown = [n for n in args.only if n not in {s.name for s in campaign.steps}]
         if unknown:
             raise ConfigError(f"--only {unknown[0]}: no such step in {args.file}")
-        if args.time_limit is not None and args.time_limit <= 0:
-            raise ConfigError(f"--time-limit: must be positive, got {args.time_limit:g}")
+        if args.time_limit is not None and not 0 < args.time_limit < math.inf:  # NaN fails it too
+            raise ConfigError(f"--time-limit: a positive number of seconds, got {args.time_limit:g}")
         out = Path(args.out or f"runs/campaigns/{campaign.path.stem}")
         if args.dry_run:
             return dry_run(campaign, out, args.only)

@@ -9,12 +9,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
 from mjx_khepera.cli import hooks
-
-REPLAY = "python -m mjx_khepera.replay"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -76,16 +75,22 @@ def _guarded(args: argparse.Namespace, out: Path) -> list[Path]:
     missing = [name for name in ("config.json", "summary.json", "genomes.npz") if not (args.run / name).is_file()]
     if missing:
         raise ConfigError(f"{args.run} is not a finished run's folder (no {', '.join(missing)})")
-    marker = outdir.check_folder(out, REPLAY)
+    marker = outdir.check_folder(out, outdir.REPLAY)
     if marker is None and out.is_dir() and any(out.iterdir()):
         raise ConfigError(f"--out {out}: not empty, and not a replay's folder (no {outdir.MARKER}); choose another")
     earlier = [f for f in (marker or {}).get("files", []) if (out / f).exists()]
     if earlier and not args.overwrite:
         raise ConfigError(f"--out {out}: holds a replay already; pass --overwrite to replace it, or choose another")
-    with outdir.hold(out, REPLAY, marker) as held:
-        if args.overwrite:
-            held.marker = outdir.set_aside(out, held.marker)
-        return _replay(args.run, out, args.gif, args.frames, Progress(0, not args.quiet))
+    run_lock = outdir.Lock(args.run)  # the run folder's one writer while the replay lasts: no --overwrite under it
+    if os.access(args.run, os.W_OK):  # a folder nobody can write (committed results, read-only) needs no lock
+        run_lock.acquire(outdir.REPLAY)
+    try:
+        with outdir.hold(out, outdir.REPLAY, marker) as held:
+            if args.overwrite:
+                held.marker = outdir.set_aside(out, held.marker)
+            return _replay(args.run, out, args.gif, args.frames, Progress(0, not args.quiet))
+    finally:
+        run_lock.release()
 
 
 def _load(run: Path):
@@ -117,17 +122,24 @@ def _load(run: Path):
 
 def _replay(run: Path, out: Path, gif: bool, frames: int, progress) -> list[Path]:
 
+    from mjx_khepera.config import ConfigError  # noqa: PLC0415
     from mjx_khepera.experiment import retest  # noqa: PLC0415
     from mjx_khepera.reporting.report import write_plots  # noqa: PLC0415
-    from mjx_khepera.reporting.result_files import write_results  # noqa: PLC0415
+    from mjx_khepera.reporting.result_files import (
+        run_identity,  # noqa: PLC0415
+        write_results,  # noqa: PLC0415
+    )
 
     progress.phase(f"loading {run}")
+    replayed = run_identity(run)
     cfg, summary, final, tested = _load(run)
     progress.phase(f"testing {final[1].shape[0] * final[1].shape[1]} final members again (compiling the tests first)")
     again = retest.replay(cfg, *final)
     progress.phase("drawing the paths")
     out.mkdir(parents=True, exist_ok=True)
-    write_results(out / "replay.json", again.results)
+    if run_identity(run)["summary_sha256"] != replayed["summary_sha256"]:
+        raise ConfigError(f"{run}: holds another run than the one replayed (its summary.json changed); replay it again")
+    write_results(out / "replay.json", again.results, replayed)
     write_plots(out, summary, again.paths.fittest(cfg.evaluation.num_trajectories), cfg)  # the run's own figures
     if gif:  # the paths come fittest first, as `tested` is sorted
         period = cfg.output.record_every * cfg.env.sim.control_period

@@ -18,6 +18,7 @@ from mjx_khepera.config import (
 )
 from mjx_khepera.config.serialise import EXAMPLE
 from mjx_khepera.evolution import algorithms
+from mjx_khepera.files import special_file
 from mjx_khepera.tasks import get as get_task
 from mjx_khepera.tasks import success_radius
 
@@ -32,6 +33,8 @@ def load_experiment(path: str | Path | None = None, overrides: list[str] | None 
             f"load_experiment: overrides must be a list of 'KEY=VALUE' strings, e.g. [{EXAMPLE!r}], got "
             f"{type(overrides).__name__} {overrides!r}"[:200]
         )
+    if path is not None and special_file(path):
+        raise ConfigError(f"--config {path}: is {special_file(path)}, not a YAML file (configs/*.yaml)")
     data = read_yaml(path) if path is not None else to_dict(DEFAULT)
     return check(with_defaults(apply_overrides(data, overrides or [])))
 

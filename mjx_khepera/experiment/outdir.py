@@ -41,7 +41,8 @@ RUN = "python -m mjx_khepera.run"
 OUTPUTS = ("summary.json", "report.md", "genomes.npz", "generations.csv", "controllers.csv", "config.json", CHECKPOINT)
 # What each command's folder holds, beyond its manifest: the names it will write (a run in progress has not yet
 # written its summary, but compare must not write one into it).
-RESERVED = {RUN: (OUTPUTS, (".png",)), "python -m mjx_khepera.replay": (("replay.json",), (".png", ".gif"))}
+REPLAY = "python -m mjx_khepera.replay"  # the replay's name in its folder's marker (kept: committed markers say it)
+RESERVED = {RUN: (OUTPUTS, (".png",)), REPLAY: (("replay.json",), (".png", ".gif"))}
 
 
 def reserved(command: str, name: str) -> bool:
@@ -59,11 +60,32 @@ def read_marker(folder: Path) -> dict | None:
         return None
     try:
         marker = json.loads(path.read_text(encoding="utf-8"))
-        if isinstance(marker, dict) and isinstance(marker.get("made_by"), str) and isinstance(marker["files"], list):
-            return marker
+        valid = (
+            isinstance(marker, dict) and isinstance(marker.get("made_by"), str) and isinstance(marker["files"], list)
+        )
+        outside = [f for f in _named(marker) if not _inside(f)] if valid else []
     except (OSError, ValueError, KeyError):
-        pass
-    raise ConfigError(f"{path}: the folder's marker is corrupt; delete {path.name} if the folder is yours")
+        valid = False
+    if not valid:
+        raise ConfigError(f"{path}: the folder's marker is corrupt; delete {path.name} if the folder is yours")
+    if outside:  # a hostile or damaged marker: nothing outside the folder is ever moved
+        raise ConfigError(f"{path}: names {outside[0]!r}, outside the folder; delete {path.name} if the folder is "
+                          "yours")  # fmt: skip
+    return marker
+
+
+def _named(marker: dict) -> list:
+    """Every name a marker gives: its files, and those it set aside (with the folder they went to); a malformed
+    record of them is a ValueError (a corrupt marker)."""
+    previous = marker.get("previous") or {}
+    if not isinstance(previous, dict) or not isinstance(previous.get("files", []), list):
+        raise ValueError("its 'previous' is not a record of files set aside")
+    return [*marker["files"], *previous.get("files", []), *([previous["folder"]] if "folder" in previous else [])]
+
+
+def _inside(name: object) -> bool:
+    """A plain relative path that stays in its folder (no absolute path, no "..", no empty name)."""
+    return isinstance(name, str) and bool(name) and not Path(name).is_absolute() and ".." not in Path(name).parts
 
 
 def _write_marker(folder: Path, marker: dict) -> None:

@@ -15,7 +15,6 @@ import time
 from pathlib import Path
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 
 from mjx_khepera.config import HELD_OUT_FROM, ExperimentConfig, to_dict

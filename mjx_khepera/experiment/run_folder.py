@@ -23,10 +23,12 @@ from mjx_khepera.experiment.outdir import (
     LOCK,
     MARKER,
     PREVIOUS,
+    REPLAY,
     RUN,
     Claim,
     check_folder,
     hold,
+    read_marker,
     set_aside,
     unmarked_collisions,
 )
@@ -71,9 +73,15 @@ def claim(out: Path, cfg: ExperimentConfig, resume: bool, overwrite: bool) -> It
         yield held
 
 
+def own_replay(folder: Path) -> list[str]:
+    """["replay"] where the run's default replay folder (RUN_DIR/replay) is a replay's, else []."""
+    marker = read_marker(folder / "replay") if (folder / "replay").is_dir() else None
+    return ["replay"] if marker is not None and marker["made_by"] == REPLAY else []
+
+
 def foreign_files(folder: Path, marker: dict) -> list[str]:
     """The names in `folder` that no command of this toolkit wrote (the user's notes, say): never touched."""
-    ours = {name.split("/")[0] for name in marker["files"]} | {MARKER, LOCK}
+    ours = {name.split("/")[0] for name in marker["files"]} | {MARKER, LOCK} | set(own_replay(folder))
     return sorted(
         p.name for p in folder.iterdir() if p.name not in ours and not p.name.startswith((PREVIOUS, COMMITTED))
     )
@@ -98,8 +106,8 @@ def _mode(out: Path, held: Claim, cfg: ExperimentConfig, resume: bool, overwrite
     naming the flag that works."""
     present = [name for name in held.marker["files"] if (out / name).exists()]
     results = [name for name in present if name != "config.json"]
-    if overwrite:
-        held.marker = set_aside(out, held.marker)
+    if overwrite:  # the old run's own replay goes with it
+        held.marker = set_aside(out, {**held.marker, "files": held.marker["files"] + own_replay(out)})
         return False
     if resume:
         if (out / CHECKPOINT).is_file():

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import gzip
+import hashlib
 import json
 from collections.abc import Mapping
 from pathlib import Path
@@ -137,9 +138,27 @@ def results_from_json(data: Mapping) -> TestResults:
     )
 
 
-def write_results(path: str | Path, results: TestResults) -> Path:
-    """replay.json: the tests' tables of a replay, as summary.json holds them."""
-    return write_json(path, results_json(results), compact=True)
+def write_results(path: str | Path, results: TestResults, replayed: Mapping | None = None) -> Path:
+    """replay.json: the tests' tables of a replay, as summary.json holds them, and which run it replayed
+    (`replayed`: its folder, its summary.json's SHA-256, its git commit and model code)."""
+    return write_json(path, ({"replayed": dict(replayed)} if replayed else {}) | results_json(results), compact=True)
+
+
+def run_identity(folder: str | Path) -> dict:
+    """What names a finished run for a replay of it: its folder, the SHA-256 of its summary.json (a new run there
+    has another), and the commit and model code that made it."""
+    path = Path(folder) / "summary.json"
+    data = path.read_bytes()
+    try:
+        provenance = json.loads(data).get("provenance") or {}
+    except (ValueError, AttributeError):  # read_summary names what is wrong with it
+        provenance = {}
+    return {
+        "run": str(folder),
+        "summary_sha256": hashlib.sha256(data).hexdigest(),
+        "git_commit": provenance.get("git_commit"),
+        "model_code": provenance.get("model_code"),
+    }
 
 
 def _rate_json(rate: Rate) -> dict:

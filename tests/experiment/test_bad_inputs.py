@@ -5,6 +5,7 @@ Each case calls a command's `main` in this process, watching JAX's compile event
 from __future__ import annotations
 
 import json
+import os
 import time
 from pathlib import Path
 
@@ -210,6 +211,12 @@ def test_missing_config_file(tmp_path, capsys):
     assert code == 2 and "not found" in error_line(err)
     code, err = run(["--config", str(tmp_path), "--out", str(tmp_path / "out")], capsys)
     assert code == 2 and f"--config {tmp_path}: is a folder; name a YAML file" in error_line(err)
+    code, err = run(["--config", "/dev/zero", "--out", str(tmp_path / "out")], capsys)
+    assert code == 2 and "--config /dev/zero: is a device, not a YAML file" in error_line(err)
+    fifo = tmp_path / "pipe.yaml"
+    os.mkfifo(fifo)
+    code, err = run(["--config", str(fifo), "--out", str(tmp_path / "out")], capsys)
+    assert code == 2 and "is a FIFO, not a YAML file" in error_line(err) and "did you mean" not in err
 
 
 @pytest.mark.parametrize(
@@ -374,8 +381,9 @@ def test_pde_benchmarks_bad_flags(argv, words, tmp_path, capsys):
 @pytest.mark.parametrize(
     "argv, words",
     [
-        (["--batches", "0"], ["--batches", ">= 1"]),
-        (["--quick", "--batches", "0"], ["--batches", ">= 1"]),  # --quick replaces the sizes, not the check
+        (["--batches", "0"], ["--batches", "[1, 1000000]"]),
+        (["--batches", "100000000000000000000"], ["--batches", "[1, 1000000]"]),
+        (["--quick", "--batches", "0"], ["--batches", "[1, 1000000]"]),  # --quick replaces the sizes, not the check
         (["--batches", "3x"], ["--batches", "whole numbers"]),
         (["--reps", "0"], ["--reps", ">= 1"]),
         (["--out", "FILE/b.json"], ["--out", "not a writable folder"]),

@@ -224,6 +224,22 @@ def test_a_corrupt_marker_is_one_line(tmp_path):
     (tmp_path / outdir.MARKER).write_text("{")
     with pytest.raises(ConfigError, match="marker is corrupt"):
         outdir.read_marker(tmp_path)
+    (tmp_path / outdir.MARKER).write_text(json.dumps({"made_by": RUN, "files": [], "previous": "x"}))
+    with pytest.raises(ConfigError, match="marker is corrupt"):
+        outdir.read_marker(tmp_path)
+
+
+@pytest.mark.parametrize("name", ["../victim.txt", "/etc/passwd", "a/../../b"])
+def test_a_marker_naming_a_file_outside_its_folder_is_refused_and_nothing_moves(tmp_path, capsys, name):
+    out, victim = tmp_path / "run", tmp_path / "victim.txt"
+    old_run(out)
+    victim.write_text("not the run's")
+    marker = json.loads((out / outdir.MARKER).read_text())
+    (out / outdir.MARKER).write_text(json.dumps(marker | {"files": [*marker["files"], name]}))
+    code = run_main(["--config", SMOKE, "--out", str(out), "--overwrite", "--no-cache"])
+    line = one_error(capsys.readouterr().err)
+    assert code == 2 and "outside the folder" in line and name in line, line
+    assert victim.read_text() == "not the run's" and (out / "summary.json").read_text() == "old summary.json\n"
 
 
 def test_a_full_disk_is_one_line(tmp_path, capsys):
@@ -243,8 +259,8 @@ def test_a_full_disk_is_one_line(tmp_path, capsys):
 
 
 def test_replay_replaces_only_its_own_earlier_replay_and_only_when_asked(tmp_path, capsys):
-    from mjx_khepera.cli.replay import REPLAY
     from mjx_khepera.cli.replay import main as replay_main
+    from mjx_khepera.experiment.outdir import REPLAY
 
     run = tmp_path / "run"
     old_run(run, ("summary.json", "config.json", "genomes.npz"))
@@ -332,8 +348,8 @@ with outdir.hold(out, "python -m mjx_khepera.replay", outdir.read_marker(out)) a
 
 
 def test_a_replay_killed_during_overwrite_is_put_back_by_the_next_replay(tmp_path, capsys):
-    from mjx_khepera.cli.replay import REPLAY
     from mjx_khepera.cli.replay import main as replay_main
+    from mjx_khepera.experiment.outdir import REPLAY
 
     run = tmp_path / "run"
     old_run(run, ("summary.json", "config.json", "genomes.npz"))
@@ -379,3 +395,51 @@ def test_every_command_stops_on_sigterm_as_on_ctrl_c(tmp_path, capsys):
         assert capsys.readouterr().err == f"{words}: nothing more was written\n"
         assert not (tmp_path / outdir.LOCK).exists()
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+
+
+def test_a_replay_holds_the_run_folder_for_its_whole_life(tmp_path, capsys, monkeypatch):
+    """While a replay runs, its run's folder is locked (an --overwrite of it waits its turn); afterwards it is
+    free again."""
+    from mjx_khepera.cli import replay
+
+    run = tmp_path / "run"
+    old_run(run, ("summary.json", "config.json", "genomes.npz"))
+    seen = []
+
+    def replaying(run_folder, out, gif, frames, progress):
+        with pytest.raises(ConfigError, match="is in use by"):
+            outdir.Lock(run_folder).acquire("python -m mjx_khepera.run")
+        seen.append(run_folder)
+        return []
+
+    monkeypatch.setattr(replay, "_replay", replaying)
+    assert replay.main([str(run), "--quiet"]) == 0 and seen == [run]
+    lock = outdir.Lock(run)
+    assert lock.acquire("python -m mjx_khepera.run") is None
+    lock.release()
+
+
+def test_replay_json_names_the_run_it_replayed(tmp_path):
+    import hashlib
+
+    from mjx_khepera.reporting.result_files import read_summary, run_identity, write_results
+
+    old_run(tmp_path / "run", ("summary.json",))
+    identity = run_identity(tmp_path / "run")
+    assert identity["summary_sha256"] == hashlib.sha256((tmp_path / "run" / "summary.json").read_bytes()).hexdigest()
+    results = read_summary(ROOT / "results" / "ablation" / "phototaxis_control_32ms").results
+    write_results(tmp_path / "replay.json", results, identity)
+    assert json.loads((tmp_path / "replay.json").read_text())["replayed"] == identity
+
+
+def test_an_overwrite_sets_aside_the_old_runs_replay(tmp_path, capsys):
+    from mjx_khepera.experiment.outdir import REPLAY
+
+    out = tmp_path / "run"
+    argv = ["--config", SMOKE, "--out", str(out), "--quiet", "--set", "optimiser.generations=1"]
+    assert run_main(argv) == 0
+    with outdir.hold(out / "replay", REPLAY, None):
+        write_text(out / "replay" / "replay.json", "the old run's")
+    assert run_main(argv + ["--overwrite"]) == 0
+    err = capsys.readouterr().err
+    assert not (out / "replay").exists() and "did not write" not in err, err
