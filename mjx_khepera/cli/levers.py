@@ -172,6 +172,15 @@ def child(args, flags: str, ks: list[int], baseline: np.ndarray, left_s: float) 
     return [{**r, "xla_flags": env["XLA_FLAGS"]} for r in json.loads(out.read_text(encoding="utf-8"))["variants"]]
 
 
+def step_kernels(args) -> dict:
+    """The kernels of one control step of the config's rollout, at a batch of the paper's 300 (tiny with --quick)."""
+    from mjx_khepera.bench.kernels import control_step_kernels  # noqa: PLC0415
+    from mjx_khepera.experiment import load_experiment  # noqa: PLC0415
+
+    cfg = load_experiment(args.config, args.overrides)
+    return control_step_kernels(cfg.env, 8 if args.quick else 300)
+
+
 @hooks.command
 def main(argv: list[str] | None = None) -> int:
     start, parser = time.perf_counter(), build_parser()
@@ -188,6 +197,10 @@ def main(argv: list[str] | None = None) -> int:
     device = f"{jax.devices()[0].platform}: {jax.devices()[0].device_kind} x{jax.device_count()}"
     print(f"levers on {device}, jax {jax.__version__}, {args.config} {' '.join(args.overrides)}, flags {args.flags}, "
           f"XLA_FLAGS={os.environ.get('XLA_FLAGS', '')!r}", flush=True)  # fmt: skip
+    kernels = step_kernels(args) if args.flags == "default" else None
+    if kernels is not None:
+        print(f"control step: {kernels['kernels']} kernels {kernels['by_opcode']} at batch {kernels['batch']} on "
+              f"{kernels['backend']} (the rollout's loop body in XLA's optimised program)", flush=True)  # fmt: skip
     baseline_file = args.out.with_suffix(".baseline.npy")
     baseline = np.load(baseline_file) if args.flags != "default" and baseline_file.is_file() else None
     pairs = variants(unrolls, ks)
@@ -202,7 +215,7 @@ def main(argv: list[str] | None = None) -> int:
         "device": device, "jax": jax.__version__, "config": args.config, "overrides": args.overrides,
         "flags": args.flags, "xla_flags": os.environ.get("XLA_FLAGS", ""),
         "baseline": "unroll 1, generations_per_call 1, default XLA flags", "wall_s": time.perf_counter() - start,
-        "variants": rows,
+        "control_step_kernels": kernels, "variants": rows,
     }  # fmt: skip
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")

@@ -249,9 +249,9 @@ def _run(args: argparse.Namespace, argv: list[str]) -> int:
 
 
 RUNS = "runs"  # where runs go without --out
-PAPER_RUN = (  # as measured (README's first screen)
-    "the paper's RF-localization experiment at its full settings: about 13 min on 2 CPU cores, under 2 min on one "
-    "H100; --config configs/smoke.yaml tries the whole pipeline in about a minute"
+PAPER_RUN = (  # as measured (README's first screen), before PDE's acceptance, which adds up to five evaluations
+    "the paper's RF-localization experiment at its full settings: hours on 2 CPU cores, a few minutes on one GPU; "
+    "--config configs/smoke.yaml tries the whole pipeline in under a minute"
 )
 
 

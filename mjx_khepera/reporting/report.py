@@ -173,8 +173,9 @@ def robustness_section(summary: Summary) -> str:
     titles = {
         "start_positions": "Different start positions (paper Table 6; Fig. 13)",
         "obstacles": "Two obstacles, moved (paper Table 7; Fig. 15)",
-        "moving_source": "Moving source (paper Table 8: 60 s at each spot; Fig. 17)",
+        "moving_source": "Moving source (paper Table 8, 60 s at each spot; here {period:g} s; Fig. 17)",
     }
+    period = (summary.config.get("evaluation") or {}).get("moving_source_period_s", 60.0)
     robust_in_paper = summary.behaviour in published.ROBUSTNESS_BEHAVIOURS
     reading = summary.robustness_reading
     by_run = summary.readings[reading].robustness_by_run if reading in summary.readings else ()
@@ -200,7 +201,8 @@ def robustness_section(summary: Summary) -> str:
         if family == "moving_source":
             words += _spots_at_the_start(summary.config)
         parts.append(
-            f"## {titles[family]}\n\n{words}\n\n{markdown_table(header, rows)}\n\n![{family}](paths_{family}.png)"
+            f"## {titles[family].format(period=period)}\n\n{words}\n\n{markdown_table(header, rows)}\n\n"
+            f"![{family}](paths_{family}.png)"
         )
     return "\n\n".join(parts)
 
@@ -239,7 +241,7 @@ def header_section(summary: Summary, cfg: ExperimentConfig) -> str:
     radius = success_radius(cfg.env)
     return "\n\n".join(
         [
-            f"# {cfg.name}: {summary.behaviour} with {algorithm.label}\n\n{warning}".rstrip(),
+            f"# {_title(cfg.name, summary.behaviour)} with {algorithm.label}\n\n{warning}".rstrip(),
             f"{o.repeats} repeats x {o.generations} generations x population {o.population}, "
             f"{cfg.env.sim.episode_s:g} s episodes, {_settings(algorithm, algorithm.params(o))}, "
             f"{cfg.env.controller.num_hidden} hidden units at most, noise {'on' if cfg.env.sim.noise else 'off'}. "
@@ -253,6 +255,11 @@ def header_section(summary: Summary, cfg: ExperimentConfig) -> str:
             *_short_run_note(o.generations),
         ]
     )
+
+
+def _title(name: str, behaviour: str) -> str:
+    """The report's title: the run's name and its behaviour, once where they are the same."""
+    return behaviour if name == behaviour else f"{name}: {behaviour}"
 
 
 SHORT_RUN = 50  # generations below which a run checks the pipeline, not the science (the paper runs 100)

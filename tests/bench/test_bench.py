@@ -82,9 +82,10 @@ def test_crossover_outside_the_measured_batches_is_said_so():
     rows = _rows(mjx=(20.0, 30.0, 40.0), xla_cpu=(10.0, 10.0, 10.0), cpu=(5.0, 5.0, 5.0))
     found = crossover(rows)
     assert found["batch"] is None and found["verdict"] == "mjx_faster_throughout"
-    assert "not reached in the measured batches (30, 300, 3 000)" in crossover_sentence(found)
+    assert "below the measured batches (30, 300, 3 000): MJX is faster" in crossover_sentence(found)
     slower = crossover(_rows(mjx=(1.0, 2.0, 3.0), xla_cpu=(10.0,) * 3, cpu=(5.0,) * 3))
     assert slower["batch"] is None and slower["verdict"] == "cpu_faster_throughout"
+    assert "above the measured batches" in crossover_sentence(slower)
 
 
 def test_every_option_has_help_and_its_default_is_shown():

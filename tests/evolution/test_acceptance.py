@@ -50,7 +50,7 @@ def test_a_placed_child_beats_its_main_parent_on_the_parents_episodes():
 
 @pytest.mark.slow
 def test_a_run_with_acceptance_logs_its_evaluations_and_tests_members_only(tmp_path):
-    more = ["optimiser.generations=3", "optimiser.params.max_rounds=1"]
+    more = ["optimiser.generations=2", "optimiser.params.max_rounds=1"]
     cfg = load_experiment("configs/smoke.yaml", TINY + ACCEPT + more)
     summary = run_experiment(cfg, tmp_path / "run", progress=False)
     rows = read_generations(tmp_path / "run" / "generations.csv")

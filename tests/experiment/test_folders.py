@@ -436,10 +436,11 @@ def test_an_overwrite_sets_aside_the_old_runs_replay(tmp_path, capsys):
     from mjx_khepera.experiment.outdir import REPLAY
 
     out = tmp_path / "run"
-    argv = ["--config", SMOKE, "--out", str(out), "--quiet", "--set", "optimiser.generations=1"]
-    assert run_main(argv) == 0
+    old_run(out, ("summary.json", "config.json", "genomes.npz"))
     with outdir.hold(out / "replay", REPLAY, None):
         write_text(out / "replay" / "replay.json", "the old run's")
-    assert run_main(argv + ["--overwrite"]) == 0
+    argv = ["--config", SMOKE, "--out", str(out), "--quiet", "--overwrite", "--set", "optimiser.generations=1"]
+    assert run_main(argv) == 0
     err = capsys.readouterr().err
     assert not (out / "replay").exists() and "did not write" not in err, err
+    assert (out / "summary.json").read_text() != "old summary.json\n"

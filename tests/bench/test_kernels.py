@@ -1,0 +1,31 @@
+"""The control step's kernel count, read from XLA's optimised program: the loop body is found by its trip count,
+free instructions are not counted, and the CPU program's count of the phototaxis step is pinned, so that a change
+that adds kernels to the step shows here."""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+import mjx_khepera
+from mjx_khepera.bench.kernels import control_step_kernels, loop_body_kernels
+
+# Measured on the 2-core development CPU, jax 0.10.2 (2026-12-23): 122 fusions, 30 copies, 8 dots.
+CPU_STEP_KERNELS = 160
+
+
+def test_the_loop_body_is_found_by_its_trip_count_and_its_kernels_counted():
+    def scan(x):
+        return jax.lax.scan(lambda c, _: (jnp.sin(c) @ c + 1.0, None), x, None, length=7)[0]
+
+    hlo = jax.jit(scan).lower(jnp.ones((4, 4))).compile().as_text()
+    counted = loop_body_kernels(hlo, 7)
+    assert sum(counted.values()) >= 1 and not {"parameter", "tuple", "get-tuple-element"} & set(counted)
+    assert loop_body_kernels(hlo, 8) == {}
+
+
+def test_the_cpu_control_step_launches_no_more_kernels_than_measured():
+    env = mjx_khepera.make("phototaxis", sim__episode_s=0.64)
+    found = control_step_kernels(env.cfg, 8)
+    assert found["backend"] == "cpu" and found["batch"] == 8
+    assert 0 < found["kernels"] <= CPU_STEP_KERNELS, found
