@@ -8,16 +8,16 @@ description: >
 steps:
   - name: phototaxis
     run: configs/phototaxis.yaml
-    set: [optimiser.params.acceptance=every_child, "env.sensors.light_attenuation=[0.0, 0.0, 1.0]", env.sensors.light_intensity=0.04]
+    set: [seed=2000, optimiser.params.acceptance=every_child, "env.sensors.light_attenuation=[0.0, 0.0, 1.0]", env.sensors.light_intensity=0.04]
   - name: rf_localization
     run: configs/rf_localization.yaml
     set: [optimiser.params.acceptance=every_child]
   - name: phototaxis_heldout
     run: configs/phototaxis.yaml
-    set: [optimiser.params.acceptance=every_child, "env.sensors.light_attenuation=[0.0, 0.0, 1.0]", env.sensors.light_intensity=0.04, name=phototaxis_heldout, "sweep=[{seed: 3000}, {seed: 4000}, {seed: 5000}]"]
+    set: [seed=2000, optimiser.params.acceptance=every_child, "env.sensors.light_attenuation=[0.0, 0.0, 1.0]", env.sensors.light_intensity=0.04, name=phototaxis_heldout, "sweep=[{seed: 3000}, {seed: 4000}, {seed: 5000}]"]
   - name: rf_localization_heldout
     run: configs/rf_localization.yaml
-    set: [optimiser.params.acceptance=every_child, name=rf_localization_heldout, "sweep=[{seed: 3000}, {seed: 4000}, {seed: 5000}]"]
+    set: [seed=2000, optimiser.params.acceptance=every_child, name=rf_localization_heldout, "sweep=[{seed: 3000}, {seed: 4000}, {seed: 5000}]"]
   - name: heldout
     heldout: [phototaxis, rf_localization, phototaxis_heldout, rf_localization_heldout]
     args: [--ceiling]  # the hand-wired vehicles beside the evolved figures

@@ -8,10 +8,10 @@ description: >
 steps:
   - name: phototaxis
     run: configs/phototaxis.yaml
-    set: [optimiser.params.acceptance=every_child, "env.sensors.light_attenuation=[0.0, 0.0, 1.0]", env.sensors.light_intensity=0.04, "env.arena.source=[TR]", "evaluation.start_positions=[TL, BL, BR, CO]"]
+    set: [seed=2000, optimiser.params.acceptance=every_child, "env.sensors.light_attenuation=[0.0, 0.0, 1.0]", env.sensors.light_intensity=0.04, "env.arena.source=[TR]", "evaluation.start_positions=[TL, BL, BR, CO]"]
   - name: phototaxis_heldout
     run: configs/phototaxis.yaml
-    set: [optimiser.params.acceptance=every_child, "env.sensors.light_attenuation=[0.0, 0.0, 1.0]", env.sensors.light_intensity=0.04, name=phototaxis_heldout, "env.arena.source=[TR]", "evaluation.start_positions=[TL, BL, BR, CO]",
+    set: [seed=2000, optimiser.params.acceptance=every_child, "env.sensors.light_attenuation=[0.0, 0.0, 1.0]", env.sensors.light_intensity=0.04, name=phototaxis_heldout, "env.arena.source=[TR]", "evaluation.start_positions=[TL, BL, BR, CO]",
           "sweep=[{seed: 3000}, {seed: 4000}, {seed: 5000}]"]
   - name: heldout
     heldout: [phototaxis, results/rf_localization, phototaxis_heldout, results/heldout/rf_localization]

@@ -4,7 +4,9 @@
 # Success: within 0.15 m of the lamp (a choice: the paper does not define it). The paper ran robustness tests for
 # RF-localization only; we run them here too (start poses, the same two obstacles, the moving lamp).
 name: phototaxis
-seed: 2000  # held-out: model choices are made on seeds 0-999 (results/ablation/notes.md)
+# Held out: model choices are made on seeds 0-999 (results/ablation/notes.md); 2000-5009 held out the earlier
+# defaults and were then mined for hypotheses, so today's figures come from 6000 on, used by nothing before.
+seed: 6000
 env:
   controller:
     num_hidden: 15

@@ -3,7 +3,9 @@
 # The robot starts at the centre (CO) facing north, the emitter (range 0.3 m) near the centre of the south wall behind
 # it. The two obstacles are present in the model but parked during evolution; the robustness tests place them.
 name: rf_localization
-seed: 2000  # held-out: model choices are made on seeds 0-999 (results/ablation/notes.md)
+# Held out: model choices are made on seeds 0-999 (results/ablation/notes.md); 2000-5009 held out the earlier
+# defaults and were then mined for hypotheses, so today's figures come from 6000 on, used by nothing before.
+seed: 6000
 env:
   controller:
     num_hidden: 15

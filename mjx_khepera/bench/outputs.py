@@ -248,9 +248,7 @@ def crossover_sentence(c: dict) -> str:
     if c["verdict"] == "crossed":
         return f"Crossover (MJX as fast as the best CPU row): batch {_count(c['batch'])}, interpolated log-log."
     if c["verdict"] == "mjx_faster_throughout":
-        return (
-            f"Crossover: below the measured batches ({batches}): MJX is already faster than the best CPU row at each."
-        )
+        return f"Crossover: below the measured batches ({batches}): MJX is faster than the best CPU row at each."
     if c["verdict"] == "cpu_faster_throughout":
         return f"Crossover: above the measured batches ({batches}): the best CPU row is still faster than MJX at each."
     if c["verdict"] == "mixed":
