@@ -66,6 +66,9 @@ def guarded(
     from mjx_khepera.config import ConfigError  # noqa: PLC0415
 
     def checked() -> int:
+        twice = [r for i, r in enumerate(runs) if Path(r).resolve() in {Path(x).resolve() for x in runs[:i]}]
+        if twice:
+            raise ConfigError(f"{twice[0]}: given twice; each run is a row once")
         if out is not None:
             check_outputs(out, writer)
         left_out = {}

@@ -142,6 +142,19 @@ def test_load_experiment_takes_a_list_of_overrides():
     assert cfg.optimiser.generations == 2
 
 
+def test_run_experiment_names_a_wrong_argument(tmp_path):
+    cfg = mjx_khepera.load_experiment("configs/smoke.yaml")
+    for args, words in [
+        (("configs/smoke.yaml", tmp_path / "a"), "cfg must be an ExperimentConfig (load a config file first"),
+        ((cfg, 3), "out must be a folder's path"),
+        ((cfg, tmp_path / "b", "no"), "resume must be True or False, got str 'no'"),
+    ]:
+        with pytest.raises(TypeError, match=None) as raised:
+            mjx_khepera.run_experiment(*args)
+        assert words in str(raised.value)
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
 @pytest.mark.parametrize("stop_after", [0, -1, 1.5, True])
 def test_stop_after_is_a_number_of_generations(stop_after, tmp_path):
     cfg = mjx_khepera.load_experiment("configs/smoke.yaml")

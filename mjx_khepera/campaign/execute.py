@@ -227,7 +227,9 @@ def _interrupt_on_parent_death() -> None:
 def _stopping(stop: Stop, time_limit: float | None) -> Iterator[None]:
     """SIGINT and SIGTERM, and the time limit once reached, stop the campaign (`Stop.request`) instead of raising."""
     handler = lambda signum, frame: stop.request(signal.Signals(signum).name)  # noqa: E731
-    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    from mjx_khepera.experiment.interrupt import SIGNALS  # noqa: PLC0415 (the dry run imports no JAX)
+
+    previous = {s: signal.signal(s, handler) for s in SIGNALS}
     timer = threading.Timer(time_limit, stop.request, ("time limit",)) if time_limit is not None else None
     if timer is not None:
         timer.daemon = True

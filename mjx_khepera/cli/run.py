@@ -163,17 +163,17 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
     hooks.install()
-    previous = {s: signal.getsignal(s) for s in STOPS}
-    signal.signal(signal.SIGTERM, _as_ctrl_c)  # every `finally` runs: the lock released, an overwrite undone
+    from mjx_khepera.experiment.interrupt import SIGNALS  # noqa: PLC0415 (after --help: it imports JAX)
+
+    previous = {s: signal.getsignal(s) for s in SIGNALS}
+    for s in SIGNALS[1:]:  # SIGTERM, SIGHUP, SIGQUIT: every `finally` runs, the lock released, an overwrite undone
+        signal.signal(s, _as_ctrl_c)
     try:
         return _answer(args, argv)
     finally:
         if not owned:
             for s, handler in previous.items():
                 signal.signal(s, handler)
-
-
-STOPS = (signal.SIGINT, signal.SIGTERM)
 
 
 def _as_ctrl_c(signum, frame):
@@ -211,7 +211,9 @@ def _when_finished(out: str) -> None:
         print(f"\n{name}: the run had finished; {out} holds its complete results", file=sys.stderr)
         exit_now(128 + signum)
 
-    for s in STOPS:
+    from mjx_khepera.experiment.interrupt import SIGNALS  # noqa: PLC0415
+
+    for s in SIGNALS:
         signal.signal(s, finished)
 
 

@@ -17,14 +17,18 @@ import sys
 import threading
 from collections.abc import Iterator
 
-SIGNALS = (signal.SIGINT, signal.SIGTERM)
+# Every signal that asks a process to end: Ctrl-C, a scheduler's or kill's SIGTERM, a closed terminal's SIGHUP,
+# Ctrl-\'s SIGQUIT. Each stops a run the same way (SIGINT as KeyboardInterrupt, the others as `Terminated`).
+SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
 _noted: list[int] = []  # the signals received within `stoppable` blocks, in order
 
 
 class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised where Ctrl-C raises KeyboardInterrupt."""
+    """SIGTERM (or SIGHUP, SIGQUIT: `signum`), raised where Ctrl-C raises KeyboardInterrupt."""
 
-    signum = signal.SIGTERM
+    def __init__(self, signum: int = signal.SIGTERM):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
 
 
 class Interrupted(KeyboardInterrupt):
@@ -42,7 +46,7 @@ def name(signum: int) -> str:
 
 def _stop_now(signum, frame):
     _noted.append(signum)
-    raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
+    raise KeyboardInterrupt if signum == signal.SIGINT else Terminated(signum)
 
 
 @contextlib.contextmanager

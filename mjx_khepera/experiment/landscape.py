@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import zipfile
 from pathlib import Path
 
 import jax
@@ -29,7 +30,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import pde
-from mjx_khepera.config import EnvConfig, ExperimentConfig, static_part, variants
+from mjx_khepera.config import ConfigError, EnvConfig, ExperimentConfig, static_part, variants
 from mjx_khepera.control import braitenberg
 from mjx_khepera.episode.model_params import model_params
 from mjx_khepera.episode.rollout import evaluate_with_keys
@@ -85,9 +86,13 @@ def evolved(runs: list[Path], members: str) -> list[Controller]:
     """Each finished run's fittest member, or its step-3.2 set, from its genomes.npz (each run of a sweep)."""
     panel = []
     for folder in runs:
-        with np.load(Path(folder) / "genomes.npz") as f:
-            population = pde.MaskedNetwork(*(f[f"population_{k}"] for k in pde.MaskedNetwork._fields))
-            objectives = f["objectives"]
+        path = Path(folder) / "genomes.npz"
+        try:
+            with np.load(path) as f:
+                population = pde.MaskedNetwork(*(f[f"population_{k}"] for k in pde.MaskedNetwork._fields))
+                objectives = f["objectives"]
+        except (zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError) as error:
+            raise ConfigError(f"{path}: corrupt or incomplete ({type(error).__name__})") from None
         if members == "fittest":
             fitness = np.where(np.isfinite(objectives[..., 0]), -objectives[..., 0], -np.inf)
             mask = np.zeros(fitness.shape, bool)

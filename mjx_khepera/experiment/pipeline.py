@@ -112,6 +112,15 @@ def run_experiment(
     set aside and deleted once this run has finished, put back if it fails): run_folder.claim. Ctrl-C or SIGTERM (or
     `stop_after` generations, >= 1) stops after a checkpoint with `interrupt.Interrupted`; outside the evolution
     they stop at once (`interrupt`). Resuming a run that had finished rewrites nothing and returns its summary."""
+    if not isinstance(cfg, ExperimentConfig):
+        hint = " (load a config file first: mjx_khepera.load_experiment(PATH))" if isinstance(cfg, (str, Path)) else ""
+        got = f"{type(cfg).__name__} {cfg!r}"[:80]
+        raise TypeError(f"run_experiment: cfg must be an ExperimentConfig{hint}, got {got}")
+    if not isinstance(out, (str, Path)):
+        raise TypeError(f"run_experiment: out must be a folder's path (str or Path), got {type(out).__name__}")
+    for flag, value in (("resume", resume), ("progress", progress), ("overwrite", overwrite)):
+        if not isinstance(value, (bool, np.bool_)):
+            raise TypeError(f"run_experiment: {flag} must be True or False, got {type(value).__name__} {value!r}")
     whole = isinstance(stop_after, (int, np.integer)) and not isinstance(stop_after, bool)
     if stop_after is not None and not (whole and stop_after >= 1):
         raise ValueError(f"run_experiment: stop_after must be a whole number of generations >= 1, got {stop_after!r}")

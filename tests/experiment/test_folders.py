@@ -444,3 +444,19 @@ def test_an_overwrite_sets_aside_the_old_runs_replay(tmp_path, capsys):
     err = capsys.readouterr().err
     assert not (out / "replay").exists() and "did not write" not in err, err
     assert (out / "summary.json").read_text() != "old summary.json\n"
+
+
+def test_a_run_given_twice_to_a_table_is_refused(capsys):
+    from mjx_khepera.cli.compare import main as compare_main
+
+    run = str(ROOT / "results" / "ablation" / "phototaxis_control_32ms")
+    assert compare_main([run, run + "/"]) == 2
+    assert "given twice; each run is a row once" in one_error(capsys.readouterr().err)
+
+
+def test_a_truncated_genomes_file_is_one_line_for_the_landscape(tmp_path):
+    from mjx_khepera.experiment.landscape import evolved
+
+    (tmp_path / "genomes.npz").write_bytes(b"PK\x03\x04 cut short")
+    with pytest.raises(ConfigError, match=r"genomes.npz: corrupt or incomplete \(BadZipFile\)"):
+        evolved([tmp_path], "fittest")

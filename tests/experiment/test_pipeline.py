@@ -486,29 +486,31 @@ def test_three_per_call_interrupted_and_resumed_is_the_same_run(one_per_call, tm
     assert_same(results(tmp_path), one_per_call)
 
 
-def test_sigterm_mid_evolution_acts_as_ctrl_c(smoke, tmp_path, monkeypatch):
-    """SIGTERM after generation 1: the generation in hand finishes, a checkpoint at the stop, one line with the
-    command that resumes, exit 143 (128 + SIGTERM), the folder's lock released."""
+@pytest.mark.parametrize("signame", ["SIGTERM", "SIGHUP"])
+def test_a_signal_to_end_mid_evolution_acts_as_ctrl_c(signame, smoke, tmp_path, monkeypatch):
+    """SIGTERM (or a closed terminal's SIGHUP) after generation 1: the generation in hand finishes, a checkpoint at
+    the stop, one line with the command that resumes, exit 128 + the signal, the folder's lock released."""
     import shlex
     import signal
 
     from mjx_khepera.cli.run import main as run_main
 
-    signal_after_generation_1(monkeypatch, signal.SIGTERM)
+    signum = getattr(signal, signame)
+    signal_after_generation_1(monkeypatch, signum)
     out = tmp_path / "run"
     argv = ["--config", str(SMOKE), "--out", str(out), "--no-cache"]
     code, err = run_capturing(run_main, argv)
     command = f"mjx-khepera run {shlex.join(argv)} --resume"
-    assert code == 143 and "Traceback" not in err, err
-    assert "SIGTERM: finishing this generation, then writing a checkpoint" in err
+    assert code == 128 + signum and "Traceback" not in err, err
+    assert f"{signame}: finishing this generation, then writing a checkpoint" in err
     assert (
         err.splitlines()[-1]
-        == f"stopped by SIGTERM after generation 1 of 4 (checkpoint written): continue with: {command}"
+        == f"stopped by {signame} after generation 1 of 4 (checkpoint written): continue with: {command}"
     )
     with np.load(out / "checkpoint.npz") as f:
         assert f["generation"].max() == 1  # the stop's own checkpoint (checkpoint_every is 2)
     assert not (out / ".mjx_khepera.lock").exists() and not (out / "summary.json").exists()
-    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL, "the command gives the process its handlers back"
+    assert signal.getsignal(signum) is signal.SIG_DFL, "the command gives the process its handlers back"
 
 
 @pytest.mark.parametrize("signame, code", [("SIGINT", 130), ("SIGTERM", 143)])
