@@ -204,11 +204,12 @@ def test_heldout_tables_pool_the_runs_of_held_out_folders(smoke, tmp_path):
 
     _, out, typed = smoke
     summary = raw(out)
-    folder = tmp_path / "held_out"
-    shutil.copytree(out, folder)
     relabelled = {**summary, "protocol": {**summary["protocol"], "seeds": "held-out"}}  # as a seed-2000 run says
-    (folder / "summary.json").write_text(json.dumps(relabelled))
-    assert main([str(folder), str(folder), "--out", str(tmp_path / "h.md")]) == 0
+    folders = [tmp_path / "held_out", tmp_path / "held_out_again"]  # two folders (one run given twice is refused)
+    for folder in folders:
+        shutil.copytree(out, folder)
+        (folder / "summary.json").write_text(json.dumps(relabelled))
+    assert main([*map(str, folders), "--out", str(tmp_path / "h.md")]) == 0
     data = json.loads((tmp_path / "h.json").read_text())["rf_localization"]
     assert set(data) == {"front", "paper", "population"}
     rows = data["paper"]["rows"]
