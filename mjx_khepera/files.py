@@ -205,3 +205,8 @@ def special_file(path: str | os.PathLike) -> str | None:
     kinds = ((stat.S_ISCHR, "a device"), (stat.S_ISBLK, "a device"), (stat.S_ISFIFO, "a FIFO"),
              (stat.S_ISSOCK, "a socket"))  # fmt: skip
     return next((words for test, words in kinds if test(mode)), None)
+
+
+def stays_inside(name: object) -> bool:
+    """A plain relative path that stays in the folder it is read against: no absolute path, no "..", not empty."""
+    return isinstance(name, str) and bool(name) and not Path(name).is_absolute() and ".." not in Path(name).parts

@@ -49,7 +49,7 @@ import jax.numpy as jnp
 
 from pde.genome import MaskedNetwork
 from pde.params import ACCEPTANCES, ON_BOUND, PARENT_SELECTIONS, TRIAL_EPISODES, PDEParams
-from pde.pareto import extreme_layers, nondominated_ranks, valid_rows
+from pde.pareto import dominates, extreme_layers, nondominated_ranks
 from pde.variation import VariationFn, masked_network_variation, real_vector_variation
 
 MIN_PARENTS = 3  # DE needs a main parent and two supporting ones (step 3.2).
@@ -100,11 +100,6 @@ class StepInfo(NamedTuple):
     members: jax.Array
     evaluations: jax.Array
     rounds: jax.Array
-
-
-def dominates(a: jax.Array, b: jax.Array) -> jax.Array:
-    """(..., m), (..., m) -> (...) bool: a dominates b (minimised; a row with a NaN dominates nothing)."""
-    return valid_rows(a) & jnp.all(a <= b, axis=-1) & jnp.any(a < b, axis=-1)
 
 
 def judged(objectives: jax.Array, placement: Placement, params: PDEParams) -> jax.Array:
@@ -273,7 +268,7 @@ def refill(
         source = jnp.where(filled, first, jnp.argsort(order))  # the child placed, else the one bred for the slot
         new_population = place(r.population, children, filled, source)
         last_child = place(r.last_child, children, r.vacant & ~filled, source)
-        parents = jnp.where(r.vacant[:, None], indices[jnp.minimum(source, num_members - 1)], r.parents)
+        parents = jnp.where(r.vacant[:, None], indices[source], r.parents)
         spent = r.evaluations + jnp.where(num_vacant > 0, num_members, 0)
         return _Refill(r.rounds + 1, key, new_population, r.vacant & ~filled, last_child, parents, spent)
 

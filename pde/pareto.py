@@ -24,15 +24,18 @@ def valid_rows(objectives: jax.Array) -> jax.Array:
     return jnp.all(jnp.isfinite(objectives), axis=-1)
 
 
+def dominates(a: jax.Array, b: jax.Array) -> jax.Array:
+    """(..., m), (..., m) -> (...) bool: row a dominates row b by its values, a valid (a row with NaN or +-inf
+    dominates nothing; against an invalid b the values decide, and `domination_matrix` ranks every invalid row
+    below every valid one)."""
+    return valid_rows(a) & jnp.all(a <= b, axis=-1) & jnp.any(a < b, axis=-1)
+
+
 def domination_matrix(objectives: jax.Array) -> jax.Array:
     """(n, m) -> (n, n) bool, entry [i, j] True iff row i dominates row j (NaN rows are worst)."""
-    a = objectives[:, None, :]
-    b = objectives[None, :, :]
-    pareto = jnp.all(a <= b, axis=-1) & jnp.any(a < b, axis=-1)
     valid = valid_rows(objectives)
-    # A valid row dominates every invalid one; comparisons involving NaN are False above, so no invalid row
-    # dominates anything.
-    return (pareto & valid[:, None] & valid[None, :]) | (valid[:, None] & ~valid[None, :])
+    # A valid row dominates every invalid one; no invalid row dominates anything.
+    return dominates(objectives[:, None, :], objectives[None, :, :]) | (valid[:, None] & ~valid[None, :])
 
 
 def nondominated_mask(objectives: jax.Array, where: jax.Array | None = None) -> jax.Array:

@@ -17,6 +17,7 @@ from mjx_khepera.config import EnvConfig, static_part
 from mjx_khepera.episode.model_params import model_params
 from mjx_khepera.episode.rollout import _evaluator
 from mjx_khepera.sim.arena import make_world, mjx_model
+from mjx_khepera.tasks import task_of
 from pde.genome import init_population
 
 # Instructions that only name or rearrange values already in memory: no kernel of their own.
@@ -64,7 +65,7 @@ def loop_body_kernels(hlo: str, trip_count: int) -> dict[str, int]:
 def control_step_kernels(cfg: EnvConfig, batch: int) -> dict:
     """The kernels one control step of `cfg`'s rollout launches at this batch on the default backend:
     {"backend", "batch", "kernels" (total), "by_opcode"}. Compiles the rollout once (not run)."""
-    genomes = init_population(jax.random.key(0), batch, _inputs(cfg), cfg.controller.num_hidden, 2)
+    genomes = init_population(jax.random.key(0), batch, task_of(cfg).num_inputs, cfg.controller.num_hidden, 2)
     world = make_world(cfg)
     worlds = jax.tree.map(lambda x: np.broadcast_to(x, (batch,) + np.shape(x)), world)
     lowered = _evaluator(static_part(cfg), 0, None).lower(
@@ -73,9 +74,3 @@ def control_step_kernels(cfg: EnvConfig, batch: int) -> dict:
     by_opcode = loop_body_kernels(lowered.compile().as_text(), cfg.sim.num_control_steps)
     return {"backend": jax.default_backend(), "batch": batch, "kernels": sum(by_opcode.values()),
             "by_opcode": by_opcode}  # fmt: skip
-
-
-def _inputs(cfg: EnvConfig) -> int:
-    from mjx_khepera.tasks import task_of  # noqa: PLC0415
-
-    return task_of(cfg).num_inputs

@@ -35,7 +35,7 @@ from pathlib import Path
 from mjx_khepera.bench import MAX_BATCH
 from mjx_khepera.config import ConfigError
 from mjx_khepera.config.serialise import read_yaml
-from mjx_khepera.files import special_file
+from mjx_khepera.files import special_file, stays_inside
 
 TABLES = ("ablation", "heldout", "compare")  # commands that read runs and write one Markdown table
 KINDS = ("run", "paper", "bench", "landscape", *TABLES)
@@ -199,7 +199,7 @@ def _optional_string(value: object, where: str) -> str | None:
 def _out(value: object, name: str, kind: str, where: str) -> str:
     suffix = {"bench": ".json", "landscape": ".md", **dict.fromkeys(TABLES, ".md")}.get(kind, "")
     out = f"{name}{suffix}" if value is None else value
-    if not isinstance(out, str) or not out or Path(out).is_absolute() or ".." in Path(out).parts:
+    if not stays_inside(out):
         raise ConfigError(f"{where}: a relative path inside the campaign's folder, got {value!r}")
     if Path(out).parts[0] in OWN:
         raise ConfigError(f"{where}: {out!r} is the campaign's own ({', '.join(OWN)}); choose another")

@@ -30,7 +30,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from mjx_khepera.config import ConfigError
-from mjx_khepera.files import atomic, process_alive, require_writable, stale_temporaries, watching
+from mjx_khepera.files import atomic, process_alive, require_writable, stale_temporaries, stays_inside, watching
 
 MARKER = ".mjx_khepera.json"
 LOCK = ".mjx_khepera.lock"
@@ -63,7 +63,7 @@ def read_marker(folder: Path) -> dict | None:
         valid = (
             isinstance(marker, dict) and isinstance(marker.get("made_by"), str) and isinstance(marker["files"], list)
         )
-        outside = [f for f in _named(marker) if not _inside(f)] if valid else []
+        outside = [f for f in _named(marker) if not stays_inside(f)] if valid else []
     except (OSError, ValueError, KeyError):
         valid = False
     if not valid:
@@ -81,11 +81,6 @@ def _named(marker: dict) -> list:
     if not isinstance(previous, dict) or not isinstance(previous.get("files", []), list):
         raise ValueError("its 'previous' is not a record of files set aside")
     return [*marker["files"], *previous.get("files", []), *([previous["folder"]] if "folder" in previous else [])]
-
-
-def _inside(name: object) -> bool:
-    """A plain relative path that stays in its folder (no absolute path, no "..", no empty name)."""
-    return isinstance(name, str) and bool(name) and not Path(name).is_absolute() and ".." not in Path(name).parts
 
 
 def _write_marker(folder: Path, marker: dict) -> None:

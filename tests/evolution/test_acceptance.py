@@ -16,7 +16,7 @@ from mjx_khepera.experiment import load_experiment
 from mjx_khepera.experiment.pipeline import run_experiment
 from mjx_khepera.reporting.result_files import read_generations
 from mjx_khepera.sim.arena import mjx_model
-from pde.emo import dominates
+from pde.pareto import dominates
 
 TINY = ["env.sim.episode_s=1.28", "optimiser.population=8", "optimiser.repeats=2"]
 ACCEPT = ["optimiser.params.acceptance=dominates", "optimiser.params.max_rounds=3"]

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 from pde_testing import DIM, POP, VARIATION, traced_params
 
-from pde.emo import dominates, full_placement, step
+from pde.emo import full_placement, step
 from pde.params import ACCEPTANCES, ON_BOUND, TRIAL_EPISODES
+from pde.pareto import dominates
 from pde.problems import get_problem
 
 ZDT1 = get_problem("zdt1")
