@@ -94,6 +94,8 @@ def step_seconds(step: Step, profile: Profile, cold: bool) -> float:
         return _runs_seconds([_load(step.target[0], step.sets)], profile, cold)
     if step.kind == "landscape":
         return _landscape_seconds(step, profile, cold)
+    if step.kind == "levers":  # no variant starts after its budget; the last one started runs on
+        return float(_flag(step.args, "--budget-s", "190")) + 60.0
     if step.kind == "paper":
         folder = Path(step.target[0])
         configs = [_load(folder / f"{b}.yaml", step.sets) for b in ("phototaxis", "rf_localization")]

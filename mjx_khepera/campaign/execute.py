@@ -157,6 +157,9 @@ def command(step: Step, out: Path, target: Path) -> list[str]:
         return [*base, "--out", str(target), "--batches", ",".join(step.target), *overwrite, *step.args]
     if step.kind == "landscape":
         return [*base, step.target[0], *sets, "--out", str(target), *step.args]
+    if step.kind == "levers":
+        overwrite = ["--overwrite"] if again else []
+        return [*base, "--config", step.target[0], "--out", str(target), *overwrite, *step.args]
     runs = [str(_read_path(name, out, step)) for name in step.reads]
     notes = ["--notes", step.notes] if step.notes else []
     return [*base, *runs, "--out", str(target), *notes, *step.args]

@@ -19,6 +19,8 @@
         notes: results/ablation/notes.md
       - name: landscape
         landscape: configs/phototaxis.yaml      # the landscape check of one config
+      - name: levers
+        levers: configs/phototaxis.yaml         # a generation's time under each host-round-trip lever
 
 A step's output is `out` (default: its name; tables and the benchmark add .md / .json) under the campaign's folder.
 Paths in the file are relative to the directory the command runs in (the repository's root for the committed ones).
@@ -38,7 +40,7 @@ from mjx_khepera.config.serialise import read_yaml
 from mjx_khepera.files import special_file, stays_inside
 
 TABLES = ("ablation", "heldout", "compare")  # commands that read runs and write one Markdown table
-KINDS = ("run", "paper", "bench", "landscape", *TABLES)
+KINDS = ("run", "paper", "bench", "landscape", "levers", *TABLES)
 KEYS = {"name", "out", "set", "args", "notes", "cache", *KINDS}
 NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 OWN = ("campaign.json", "campaign.md", "logs")  # what the campaign itself writes in its folder: no step's out
@@ -197,7 +199,7 @@ def _optional_string(value: object, where: str) -> str | None:
 
 
 def _out(value: object, name: str, kind: str, where: str) -> str:
-    suffix = {"bench": ".json", "landscape": ".md", **dict.fromkeys(TABLES, ".md")}.get(kind, "")
+    suffix = {"bench": ".json", "levers": ".json", "landscape": ".md", **dict.fromkeys(TABLES, ".md")}.get(kind, "")
     out = f"{name}{suffix}" if value is None else value
     if not stays_inside(out):
         raise ConfigError(f"{where}: a relative path inside the campaign's folder, got {value!r}")

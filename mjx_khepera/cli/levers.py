@@ -44,6 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="mjx-khepera levers", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     p.add_argument("--out", required=True, type=Path, help="the JSON file to write")
+    p.add_argument("--overwrite", action="store_true", help="replace --out if it exists")
     p.add_argument(
         "--config", default="configs/phototaxis.yaml", help="the experiment (default: the paper's phototaxis)"
     )
@@ -185,6 +186,8 @@ def step_kernels(args) -> dict:
 def main(argv: list[str] | None = None) -> int:
     start, parser = time.perf_counter(), build_parser()
     args = parser.parse_args(argv)
+    if args.out.exists() and not args.overwrite and args.flags == "default":
+        parser.error(f"{args.out} exists; give --overwrite to replace it, or another --out")
     hooks.install()
     args.overrides = ["devices=1"]
     if args.quick:  # new defaults; what the command line names still wins

@@ -31,3 +31,12 @@ def test_quick_run_names_device_settings_and_the_child_variant(tmp_path, capsys)
         assert row["bitwise_equal_to_baseline"] and row["compared_generations"] == 3
         assert "1 repeats x 6 members x 1 episodes x 1.28 s" in row["batch"]
     assert "cb_loops u1 k1:" in capsys.readouterr().out
+
+
+def test_an_existing_out_is_replaced_only_when_asked(tmp_path, capsys):
+    out = tmp_path / "levers.json"
+    out.write_text("{}")
+    with pytest.raises(SystemExit) as caught:
+        main(["--quick", "--out", str(out)])
+    assert caught.value.code == 2 and "give --overwrite" in capsys.readouterr().err
+    assert out.read_text() == "{}"

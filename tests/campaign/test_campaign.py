@@ -173,3 +173,16 @@ def test_the_archive_leaves_out_plots_caches_and_locks(tmp_path):
     with tarfile.open(archive) as tar:
         names = sorted(tar.getnames())
     assert names == ["c", "c/campaign.json", "c/run", "c/run/summary.json"]
+
+
+def test_a_levers_step_writes_its_json_and_replaces_it_only_when_run_again(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text("steps: [{name: speed, levers: configs/phototaxis.yaml, args: [--budget-s, '100']}]")
+    step = plan.load_campaign(path).steps[0]
+    target = tmp_path / step.out
+    assert step.out == "speed.json"
+    argv = execute.command(step, tmp_path, target)
+    assert argv[3:] == ["levers", "--config", "configs/phototaxis.yaml", "--out", str(target), "--budget-s", "100"]
+    target.write_text("{}")
+    assert "--overwrite" in execute.command(step, tmp_path, target)
+    assert estimate.step_seconds(step, estimate.H100, cold=True) == 160.0
