@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from mjx_khepera.evolution.settings import run_plan, run_settings
-from mjx_khepera.experiment import assess, load_experiment
-from mjx_khepera.experiment.retest import load_final
-from mjx_khepera.sim.arena import arena_boxes, box_distances, mjx_model, stack_worlds
+from mjx_khepera._src.evolution.settings import run_plan, run_settings
+from mjx_khepera._src.experiment import assess, load_experiment
+from mjx_khepera._src.experiment.retest import load_final
+from mjx_khepera._src.sim.arena import arena_boxes, box_distances, mjx_model, stack_worlds
 
 BOXES = ("north wall", "south wall", "east wall", "west wall")  # arena_boxes' order, then the obstacles
 

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mjx_khepera.reporting.result_files import read_controllers
-from mjx_khepera.reporting.tables import bootstrap_interval, markdown_table
+from mjx_khepera._src.reporting.result_files import read_controllers
+from mjx_khepera._src.reporting.tables import bootstrap_interval, markdown_table
 
 
 def spearman(x: np.ndarray, y: np.ndarray) -> float:

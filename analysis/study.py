@@ -9,10 +9,10 @@ import jax
 import jax.numpy as jnp
 
 import mjx_khepera
-from mjx_khepera.config import to_dict
-from mjx_khepera.experiment import load_experiment
-from mjx_khepera.experiment.assess import Controllers
-from mjx_khepera.experiment.retest import load_controllers
+from mjx_khepera._src.config import to_dict
+from mjx_khepera._src.experiment import load_experiment
+from mjx_khepera._src.experiment.assess import Controllers
+from mjx_khepera._src.experiment.retest import load_controllers
 
 
 def parser(doc: str) -> argparse.ArgumentParser:

@@ -19,16 +19,16 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mjx_khepera.config import static_part, variants
-from mjx_khepera.episode.model_params import model_params
-from mjx_khepera.episode.rollout import evaluate_with_keys
-from mjx_khepera.experiment import load_experiment
-from mjx_khepera.experiment.landscape import saturation_radius
-from mjx_khepera.experiment.retest import load_controllers
-from mjx_khepera.files import write_json, write_text
-from mjx_khepera.reporting.tables import bootstrap_interval, markdown_table
-from mjx_khepera.sim.arena import make_world, mjx_model
-from mjx_khepera.tasks import success_radius
+from mjx_khepera._src.config import static_part, variants
+from mjx_khepera._src.episode.model_params import model_params
+from mjx_khepera._src.episode.rollout import evaluate_with_keys
+from mjx_khepera._src.experiment import load_experiment
+from mjx_khepera._src.experiment.landscape import saturation_radius
+from mjx_khepera._src.experiment.retest import load_controllers
+from mjx_khepera._src.files import write_json, write_text
+from mjx_khepera._src.reporting.tables import bootstrap_interval, markdown_table
+from mjx_khepera._src.sim.arena import make_world, mjx_model
+from mjx_khepera._src.tasks import success_radius
 
 
 def variant_rates(folder: Path, trials: int, seed: int) -> list[dict]:

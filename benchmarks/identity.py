@@ -52,12 +52,12 @@ def run_hashes(folder: Path) -> dict[str, str]:
 
 def retest(run_folder: Path, out: Path) -> dict[str, str]:
     """A committed run's tests again from its genomes, as the pipeline ran them."""
-    from mjx_khepera.config import with_defaults
-    from mjx_khepera.evolution.settings import run_plan, run_settings
-    from mjx_khepera.experiment import assess, check, retest
-    from mjx_khepera.files import write_json
-    from mjx_khepera.reporting.result_files import results_json, write_controllers
-    from mjx_khepera.sim.arena import mjx_model
+    from mjx_khepera._src.config import with_defaults
+    from mjx_khepera._src.evolution.settings import run_plan, run_settings
+    from mjx_khepera._src.experiment import assess, check, retest
+    from mjx_khepera._src.files import write_json
+    from mjx_khepera._src.reporting.result_files import results_json, write_controllers
+    from mjx_khepera._src.sim.arena import mjx_model
 
     out.mkdir(parents=True, exist_ok=True)
     cfg = check(with_defaults(json.loads((run_folder / "config.json").read_text(encoding="utf-8"))))
@@ -72,9 +72,9 @@ def retest(run_folder: Path, out: Path) -> dict[str, str]:
 def tables(out: Path) -> dict[str, str]:
     """Every report section and table the committed results give, in one file."""
     import analysis.fitness_vs_success as studies
-    from mjx_khepera.config import with_defaults
-    from mjx_khepera.reporting import comparison, heldout_tables, paper_report, report
-    from mjx_khepera.reporting.result_files import read_summary
+    from mjx_khepera._src.config import with_defaults
+    from mjx_khepera._src.reporting import comparison, heldout_tables, paper_report, report
+    from mjx_khepera._src.reporting.result_files import read_summary
 
     results, text = ROOT / "results", []
     out.mkdir(parents=True, exist_ok=True)

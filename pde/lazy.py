@@ -1,5 +1,5 @@
 """Public names that load on first use, for the packages whose modules import JAX (`pde`, `mjx_khepera`,
-`mjx_khepera.cpu`): importing the package, and so every command's --help, stays fast (JAX takes seconds to import).
+`mjx_khepera._src.cpu`): importing the package, and so every command's --help, stays fast (JAX takes seconds to import).
 Each package also imports the same names under `typing.TYPE_CHECKING`, so editors and type checkers see them as plain
 imports."""
 

@@ -9,9 +9,9 @@ import tempfile
 import jax
 import pytest
 
-from mjx_khepera.cli import hooks
-from mjx_khepera.cli.run import enable_compilation_cache
-from mjx_khepera.config import ArenaConfig, EnvConfig, ObstacleConfig, RobotConfig, SimConfig, TaskConfig
+from mjx_khepera._src.cli import hooks
+from mjx_khepera._src.cli.run import enable_compilation_cache
+from mjx_khepera._src.config import ArenaConfig, EnvConfig, ObstacleConfig, RobotConfig, SimConfig, TaskConfig
 
 # The robustness arena's two obstacles (configs/rf_localization.yaml uses the same).
 TWO_OBSTACLES = (
@@ -19,8 +19,8 @@ TWO_OBSTACLES = (
     ObstacleConfig(center=(0.2, -0.3), half_size=(0.025, 0.1)),
 )
 
-# The commands' compilation cache (mjx_khepera.cli.run.enable_compilation_cache) goes to a folder of this test session,
-# shared by its workers (they inherit the environment) and removed at the end: tests leave ~/.cache alone. A folder
+# The commands' compilation cache (mjx_khepera._src.cli.run.enable_compilation_cache) goes to a folder of this test
+# session, shared by its workers (they inherit the environment) and removed at the end: tests leave ~/.cache alone. A folder
 # the user names in MJX_KHEPERA_CACHE is used as given.
 _OWN_CACHE = "MJX_KHEPERA_CACHE" not in os.environ
 # Tests are compile-bound: at LLVM's lowest optimisation level the fast tier takes 2.6 min instead of 3.4 on 2 cores.

@@ -11,7 +11,7 @@ import jax.numpy as jnp
 import pytest
 
 import mjx_khepera
-from mjx_khepera.tasks import TASKS
+from mjx_khepera._src.tasks import TASKS
 
 COMPILES: list[str] = []
 jax.monitoring.register_event_duration_secs_listener(

@@ -1,4 +1,4 @@
-"""Every command answers under both its names: `mjx-khepera COMMAND` (mjx_khepera.cli) and the old
+"""Every command answers under both its names: `mjx-khepera COMMAND` (mjx_khepera._src.cli) and the old
 `python -m mjx_khepera.COMMAND`; importing the package changes nothing in the process (no JAX, no hooks)."""
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from mjx_khepera.cli import COMMANDS, main
-from mjx_khepera.config import ConfigError
+from mjx_khepera._src.cli import COMMANDS, main
+from mjx_khepera._src.config import ConfigError
 
 ROOT = Path(__file__).parents[1]
 OLD_FORMS = {name: f"mjx_khepera.{name}" for name in COMMANDS} | {"zdt": "pde.benchmarks"}
@@ -20,7 +20,7 @@ OLD_FORMS = {name: f"mjx_khepera.{name}" for name in COMMANDS} | {"zdt": "pde.be
 
 @pytest.mark.parametrize("name", sorted(COMMANDS))
 def test_each_command_has_its_help_under_both_names(name):
-    for module in (OLD_FORMS[name], f"mjx_khepera.cli {name}"):
+    for module in (OLD_FORMS[name], f"mjx_khepera._src.cli {name}"):
         done = subprocess.run(
             [sys.executable, "-m", *module.split(), "--help"], capture_output=True, text=True, cwd=ROOT
         )
@@ -36,12 +36,12 @@ def test_an_unknown_command_is_exit_code_2_with_the_list(capsys):
 
 def test_the_console_script_is_the_dispatcher():
     scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
-    assert scripts == {"mjx-khepera": "mjx_khepera.cli:console"}
+    assert scripts == {"mjx-khepera": "mjx_khepera._src.cli:console"}
 
 
 def test_importing_the_package_imports_no_jax_and_only_quiets_mjx():
     code = (
-        "import sys, mjx_khepera, mjx_khepera.cpu, pde; "
+        "import sys, mjx_khepera, mjx_khepera._src.cpu, pde; "
         "print('jax' in sys.modules, 'mujoco' in sys.modules, sum(type(f).__name__ == '_Quiet' for f in sys.meta_path))"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
@@ -73,8 +73,8 @@ def test_each_commands_usage_names_it_as_mjx_khepera_command(name, capsys):
 
 
 def test_a_command_speaks_in_flags_and_the_library_in_arguments(capsys):
-    from mjx_khepera.cli.run import main as run_main
-    from mjx_khepera.experiment.load import load_experiment
+    from mjx_khepera._src.cli.run import main as run_main
+    from mjx_khepera._src.experiment.load import load_experiment
 
     assert run_main(["--config", "configs/smoke.yaml", "--set", "optimiser.generatoins=3"]) == 2
     assert "(did you mean 'generations'?)" in capsys.readouterr().err

@@ -11,19 +11,19 @@ ROOT = Path(__file__).parents[1]
 # Bottom up, as the README's table lists them. A module belongs to the longest unit that names it.
 LAYERS = (
     ("pde",),
-    ("mjx_khepera.config", "mjx_khepera.files", "mjx_khepera.quiet", "mjx_khepera.registry", "mjx_khepera.provenance"),
-    ("mjx_khepera.sim",),
-    ("mjx_khepera.tasks",),
-    ("mjx_khepera.control",),
-    ("mjx_khepera.episode", "mjx_khepera.environment"),
-    ("mjx_khepera.evolution", "mjx_khepera.cpu"),
-    ("mjx_khepera.reporting",),
-    ("mjx_khepera.experiment",),
-    ("mjx_khepera.bench", "mjx_khepera.campaign"),
-    ("mjx_khepera.cli", "mjx_khepera.summaries"),
+    ("mjx_khepera._src.config", "mjx_khepera._src.files", "mjx_khepera._src.quiet", "mjx_khepera._src.registry",
+     "mjx_khepera._src.provenance"),
+    ("mjx_khepera._src.sim",),
+    ("mjx_khepera._src.tasks",),
+    ("mjx_khepera._src.control",),
+    ("mjx_khepera._src.episode", "mjx_khepera._src.environment"),
+    ("mjx_khepera._src.evolution", "mjx_khepera._src.cpu"),
+    ("mjx_khepera._src.reporting",),
+    ("mjx_khepera._src.experiment",),
+    ("mjx_khepera._src.bench", "mjx_khepera._src.campaign"),
+    ("mjx_khepera._src.cli",),
     ("mjx_khepera", "analysis"),  # the package's face (its __init__: the public API) and the studies
-)
-LIBRARY_AT_THE_ROOT = {"environment", "files", "provenance", "quiet", "registry", "summaries", "__init__"}
+)  # fmt: skip
 
 
 def module_name(path: Path) -> str:
@@ -40,10 +40,9 @@ def layer(name: str) -> int:
 
 
 def entry_point(path: Path) -> bool:
-    """`python -m` entry points: `__main__` modules and the root's `python -m mjx_khepera.COMMAND` aliases, which
-    only call a command's main."""
-    root_alias = path.parent == ROOT / "mjx_khepera" and path.stem not in LIBRARY_AT_THE_ROOT
-    return path.name == "__main__.py" or root_alias
+    """`python -m` entry points, which only call a command's main: `mjx_khepera/__main__.py` and
+    `mjx_khepera/run.py`."""
+    return path.name == "__main__.py" or path == ROOT / "mjx_khepera" / "run.py"
 
 
 def imports(path: Path) -> list[str]:
@@ -110,8 +109,8 @@ def test_no_import_cycle():
 
 
 def as_path(unit: str) -> str:
-    """`mjx_khepera.sim` -> `mjx_khepera/sim/`, `mjx_khepera.files` -> `mjx_khepera/files.py`, the package's face
-    `mjx_khepera` -> `mjx_khepera/__init__.py`."""
+    """`mjx_khepera._src.sim` -> `mjx_khepera/_src/sim/`, `mjx_khepera._src.files` -> `mjx_khepera/_src/files.py`, the
+    package's face `mjx_khepera` -> `mjx_khepera/__init__.py`."""
     path = unit.replace(".", "/")
     if unit == "mjx_khepera":
         return "mjx_khepera/__init__.py"

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from mjx_khepera.provenance import model_code
+from mjx_khepera._src.provenance import model_code
 
 ROOT = Path(__file__).parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))

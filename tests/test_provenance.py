@@ -3,7 +3,7 @@ spacing aside, and from the source's text, so that two Python versions (a GPU ma
 
 from __future__ import annotations
 
-from mjx_khepera import provenance
+from mjx_khepera._src import provenance
 
 
 def _code(tmp_path, text: str) -> str:

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import mjx_khepera
-from mjx_khepera.config import ConfigError
-from mjx_khepera.evolution.settings import run_plan, run_settings
-from mjx_khepera.experiment import load_experiment
+from mjx_khepera._src.config import ConfigError
+from mjx_khepera._src.evolution.settings import run_plan, run_settings
+from mjx_khepera._src.experiment import load_experiment
 from pde.algorithm import Algorithm
 
 

@@ -8,9 +8,9 @@ import pytest
 
 import pde
 from analysis import deepest_penetration, phototaxis_misses, rf_start_poses
-from mjx_khepera.config import to_dict
-from mjx_khepera.experiment import assess, load_experiment, records
-from mjx_khepera.files import write_json
+from mjx_khepera._src.config import to_dict
+from mjx_khepera._src.experiment import assess, load_experiment, records
+from mjx_khepera._src.files import write_json
 
 
 def fake_run(folder, behaviour: str, key: jax.Array, runs: int = 2, members: int = 4):

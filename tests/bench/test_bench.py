@@ -11,9 +11,9 @@ import json
 
 import pytest
 
-from mjx_khepera.bench.measure import cpu_only_notice
-from mjx_khepera.bench.outputs import crossover, crossover_sentence, log_ticks, markdown, ratios
-from mjx_khepera.cli.benchmark import build_parser, main
+from mjx_khepera._src.bench.measure import cpu_only_notice
+from mjx_khepera._src.bench.outputs import crossover, crossover_sentence, log_ticks, markdown, ratios
+from mjx_khepera._src.cli.benchmark import build_parser, main
 
 
 @pytest.fixture(scope="module")

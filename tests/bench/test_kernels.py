@@ -8,7 +8,7 @@ import jax
 import jax.numpy as jnp
 
 import mjx_khepera
-from mjx_khepera.bench.kernels import control_step_kernels, loop_body_kernels
+from mjx_khepera._src.bench.kernels import control_step_kernels, loop_body_kernels
 
 # Measured on the 2-core development CPU, jax 0.10.2 (2026-12-23): 122 fusions, 30 copies, 8 dots.
 CPU_STEP_KERNELS = 160

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from mjx_khepera.cli.levers import main, variants
+from mjx_khepera._src.cli.levers import main, variants
 
 
 def test_the_baseline_and_k_come_first():

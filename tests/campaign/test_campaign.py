@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjx_khepera import provenance
-from mjx_khepera.campaign import estimate, execute, plan
-from mjx_khepera.cli.campaign import main
-from mjx_khepera.config import ConfigError
+from mjx_khepera._src import provenance
+from mjx_khepera._src.campaign import estimate, execute, plan
+from mjx_khepera._src.cli.campaign import main
+from mjx_khepera._src.config import ConfigError
 
 ROOT = Path(__file__).parents[2]
 ONE_CALL_S = 9 * 60  # a lent machine's call is 10 minutes; a campaign must fit one with a minute to spare
@@ -93,7 +93,7 @@ def _smoke_campaign(folder: Path) -> Path:
 
 
 def _argv(path: Path, out: Path) -> list[str]:
-    return [sys.executable, "-m", "mjx_khepera.cli", "campaign", str(path), "--out", str(out), "--quiet"]
+    return [sys.executable, "-m", "mjx_khepera", "campaign", str(path), "--out", str(out), "--quiet"]
 
 
 def _start(path: Path, out: Path) -> subprocess.Popen:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from mjx_khepera.config import ConfigError, EnvConfig, apply_overrides, from_dict, to_dict
+from mjx_khepera._src.config import ConfigError, EnvConfig, apply_overrides, from_dict, to_dict
 
 
 def build(data: dict) -> EnvConfig:
@@ -52,7 +52,7 @@ def test_overrides_parse_values_and_reject_malformed():
 
 
 def test_experiment_rejects_a_start_pose_inside_a_shifted_obstacle():
-    from mjx_khepera.experiment import load_experiment
+    from mjx_khepera._src.experiment import load_experiment
 
     with pytest.raises(ConfigError, match=r"obstacles\[0\].*BR"):
         load_experiment(None, ["env.arena.obstacles=[{center: [0.3, -0.35], half_size: [0.02, 0.05]}]"])
@@ -76,7 +76,7 @@ def test_experiment_rejects_a_start_pose_inside_a_shifted_obstacle():
 )
 def test_registries_and_model_settings_name_the_key(override, names):
     """What needs a registry (task, algorithm) or a model choice is checked at load, naming the key."""
-    from mjx_khepera.experiment import load_experiment
+    from mjx_khepera._src.experiment import load_experiment
 
     cfg = "configs/phototaxis.yaml" if "start_poses" in override else None
     with pytest.raises(ConfigError) as error:
@@ -88,7 +88,7 @@ def test_registries_and_model_settings_name_the_key(override, names):
 def test_the_penetration_bound_is_two_steps_of_the_runs_fastest_drive_and_earlier_fixed_bounds_load():
     """The bound scales with the drive (a sweep's fastest variant), and configs written with the earlier fixed
     validity.max_penetration_m (3 mm) still load, under the current rule."""
-    from mjx_khepera.config import penetration_bound_m, with_defaults
+    from mjx_khepera._src.config import penetration_bound_m, with_defaults
 
     earlier = with_defaults({"validity": {"max_penetration_m": 0.003, "min_test_episodes": 2}})
     assert earlier.validity.min_test_episodes == 2 and earlier.validity.max_penetration_steps == 2.0

@@ -12,8 +12,8 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mjx_khepera.config import DEFAULT, ConfigError, ExperimentConfig, to_dict
-from mjx_khepera.experiment import load_experiment
+from mjx_khepera._src.config import DEFAULT, ConfigError, ExperimentConfig, to_dict
+from mjx_khepera._src.experiment import load_experiment
 
 SMOKE = Path(__file__).parents[2] / "configs" / "smoke.yaml"
 # The second is CPU time (process_time), so that other jobs on the machine do not fail the test.

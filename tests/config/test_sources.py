@@ -3,7 +3,7 @@ sources: a change to one of them is a model change, made by measurement and decl
 
 from __future__ import annotations
 
-from mjx_khepera.config import DEFAULT, EnvConfig
+from mjx_khepera._src.config import DEFAULT, EnvConfig
 from pde import PDEParams
 
 

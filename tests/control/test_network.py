@@ -7,8 +7,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from mjx_khepera.config import ControllerConfig
-from mjx_khepera.control.network import ControllerParams, control, hidden_layer, network_outputs
+from mjx_khepera._src.config import ControllerConfig
+from mjx_khepera._src.control.network import ControllerParams, control, hidden_layer, network_outputs
 from pde.genome import MaskedNetwork, init_masked_network
 
 FAMILIES = [(h, o, b) for h in ("sigmoid", "tanh") for o in ("sigmoid", "tanh") for b in (False, True)]

@@ -20,13 +20,21 @@ import numpy as np
 import pytest
 from mujoco import mjx
 
-from mjx_khepera import cpu
-from mjx_khepera.config import ArenaConfig, EnvConfig, ObstacleConfig, RobotConfig, SimConfig, TaskConfig, static_part
-from mjx_khepera.cpu import agreement as parity
-from mjx_khepera.episode import rollout
-from mjx_khepera.episode.model_params import model_params
-from mjx_khepera.sim.arena import compile_model, make_world, stack_worlds
-from mjx_khepera.tasks import task_of
+from mjx_khepera._src import cpu
+from mjx_khepera._src.config import (
+    ArenaConfig,
+    EnvConfig,
+    ObstacleConfig,
+    RobotConfig,
+    SimConfig,
+    TaskConfig,
+    static_part,
+)
+from mjx_khepera._src.cpu import agreement as parity
+from mjx_khepera._src.episode import rollout
+from mjx_khepera._src.episode.model_params import model_params
+from mjx_khepera._src.sim.arena import compile_model, make_world, stack_worlds
+from mjx_khepera._src.tasks import task_of
 from pde.genome import init_population
 
 OBSTACLES = (
@@ -217,8 +225,8 @@ def test_a_wedged_robot_keeps_its_place_on_both_backends():
 def test_batched_wedge_test_is_env_wedged_pose_by_pose():
     """cpu.sim.wedged_each (the batch of near-wall poses at once) against env.wedged, one pose at a time: opposed
     pushes, a corner's perpendicular ones, a single push, padding that touches nothing."""
-    from mjx_khepera.cpu.c_sim import wedged_each
-    from mjx_khepera.sim.env import wedged
+    from mjx_khepera._src.cpu.c_sim import wedged_each
+    from mjx_khepera._src.sim.env import wedged
 
     rng = np.random.default_rng(0)
     push = rng.normal(size=(200, 4, 2)) * 1e-3

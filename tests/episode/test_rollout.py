@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 from mujoco import mjx
 
-from mjx_khepera.config import static_part
-from mjx_khepera.episode.model_params import model_params
-from mjx_khepera.episode.rollout import evaluate, rollout
-from mjx_khepera.sim.arena import World, arena_boxes, box_clearance, compile_model, make_world, stack_worlds
-from mjx_khepera.tasks import task_of
+from mjx_khepera._src.config import static_part
+from mjx_khepera._src.episode.model_params import model_params
+from mjx_khepera._src.episode.rollout import evaluate, rollout
+from mjx_khepera._src.sim.arena import World, arena_boxes, box_clearance, compile_model, make_world, stack_worlds
+from mjx_khepera._src.tasks import task_of
 from pde.genome import init_population
 from tests.conftest import small_env
 

@@ -17,12 +17,12 @@ import pytest
 from mujoco import mjx
 
 import mjx_khepera
-from mjx_khepera import cpu
-from mjx_khepera.config import static_part
-from mjx_khepera.episode import rollout
-from mjx_khepera.episode.model_params import model_params
-from mjx_khepera.sim.arena import compile_model, make_world, stack_worlds
-from mjx_khepera.tasks import StepTerms, task_of, terms
+from mjx_khepera._src import cpu
+from mjx_khepera._src.config import static_part
+from mjx_khepera._src.episode import rollout
+from mjx_khepera._src.episode.model_params import model_params
+from mjx_khepera._src.sim.arena import compile_model, make_world, stack_worlds
+from mjx_khepera._src.tasks import StepTerms, task_of, terms
 from pde.genome import init_population
 from tests.conftest import small_env
 

@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 import pde
-from mjx_khepera.evolution import generation as evolve
-from mjx_khepera.evolution.settings import run_plan, run_settings
-from mjx_khepera.experiment import load_experiment
-from mjx_khepera.experiment.pipeline import run_experiment
-from mjx_khepera.reporting.result_files import read_generations
-from mjx_khepera.sim.arena import mjx_model
+from mjx_khepera._src.evolution import generation as evolve
+from mjx_khepera._src.evolution.settings import run_plan, run_settings
+from mjx_khepera._src.experiment import load_experiment
+from mjx_khepera._src.experiment.pipeline import run_experiment
+from mjx_khepera._src.reporting.result_files import read_generations
+from mjx_khepera._src.sim.arena import mjx_model
 from pde.pareto import dominates
 
 TINY = ["env.sim.episode_s=1.28", "optimiser.population=8", "optimiser.repeats=2"]

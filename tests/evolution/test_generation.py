@@ -8,10 +8,10 @@ import jax
 import numpy as np
 import pytest
 
-from mjx_khepera.evolution import checkpoint
-from mjx_khepera.evolution import generation as evolve
-from mjx_khepera.evolution.settings import run_plan, run_settings
-from mjx_khepera.experiment import load_experiment
+from mjx_khepera._src.evolution import checkpoint
+from mjx_khepera._src.evolution import generation as evolve
+from mjx_khepera._src.evolution.settings import run_plan, run_settings
+from mjx_khepera._src.experiment import load_experiment
 
 TINY = ["env.sim.episode_s=1.28", "optimiser.population=8", "optimiser.repeats=2"]
 
@@ -74,7 +74,7 @@ def test_a_sweep_variant_equals_its_own_run():
 
 
 def test_sweep_rejects_keys_that_would_recompile():
-    from mjx_khepera.config import ConfigError
+    from mjx_khepera._src.config import ConfigError
 
     with pytest.raises(ConfigError, match=r"sweep\[0\].*env.sim.episode_s"):
         load_experiment("configs/smoke.yaml", ["sweep=[{env.sim.episode_s: 3.2}]"])

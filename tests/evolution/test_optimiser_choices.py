@@ -8,12 +8,12 @@ import jax
 import numpy as np
 import pytest
 
-from mjx_khepera.config import ConfigError
-from mjx_khepera.evolution import checkpoint
-from mjx_khepera.evolution import generation as evolve
-from mjx_khepera.evolution.algorithms import get
-from mjx_khepera.evolution.settings import run_plan, run_settings
-from mjx_khepera.experiment import load_experiment
+from mjx_khepera._src.config import ConfigError
+from mjx_khepera._src.evolution import checkpoint
+from mjx_khepera._src.evolution import generation as evolve
+from mjx_khepera._src.evolution.algorithms import get
+from mjx_khepera._src.evolution.settings import run_plan, run_settings
+from mjx_khepera._src.experiment import load_experiment
 from pde.baselines import nsga2
 from pde.params import PARENT_SELECTIONS
 

@@ -11,10 +11,10 @@ from pathlib import Path
 
 import jax
 import pytest
+from mjx_khepera._src.bench.__main__ import main as bench_main
 
-from mjx_khepera.bench.__main__ import main as bench_main
-from mjx_khepera.cli.run import main as run_main
-from mjx_khepera.experiment.load import load_experiment
+from mjx_khepera._src.cli.run import main as run_main
+from mjx_khepera._src.experiment.load import load_experiment
 from pde.benchmarks import main as pde_main
 
 COMPILES: list[str] = []
@@ -281,7 +281,7 @@ def test_a_dangling_symlink_out_is_named(tmp_path, capsys):
 
 
 def test_an_unwritable_compilation_cache_is_one_note(monkeypatch, capsys):
-    from mjx_khepera.cli.run import enable_compilation_cache
+    from mjx_khepera._src.cli.run import enable_compilation_cache
 
     monkeypatch.setenv("MJX_KHEPERA_CACHE", "/proc/mjx_khepera_nope/jax")
     assert enable_compilation_cache() is None
@@ -291,8 +291,8 @@ def test_an_unwritable_compilation_cache_is_one_note(monkeypatch, capsys):
 
 def _run_folder(out: Path, files: dict[str, bytes]) -> None:
     """A folder as this toolkit's run leaves it: its marker listing `files`."""
-    from mjx_khepera.experiment import outdir
-    from mjx_khepera.files import atomic
+    from mjx_khepera._src.experiment import outdir
+    from mjx_khepera._src.files import atomic
 
     with outdir.hold(out, outdir.RUN, None):
         for name, content in files.items():
@@ -331,16 +331,16 @@ def test_resume_says_why_it_cannot(files, extra, words, tmp_path, capsys):
 
 
 def test_the_error_messages_example_key_is_valid():
-    from mjx_khepera.config.serialise import EXAMPLE
-    from mjx_khepera.experiment import load_experiment
+    from mjx_khepera._src.config.serialise import EXAMPLE
+    from mjx_khepera._src.experiment import load_experiment
 
     assert load_experiment(SMOKE, [EXAMPLE]).optimiser.generations == 20
 
 
 def test_resume_names_the_differing_keys_and_ignores_the_device_count(tmp_path, capsys):
-    from mjx_khepera.config import to_dict
-    from mjx_khepera.experiment import load_experiment
-    from mjx_khepera.files import clean
+    from mjx_khepera._src.config import to_dict
+    from mjx_khepera._src.experiment import load_experiment
+    from mjx_khepera._src.files import clean
 
     out = tmp_path / "run"
     out.mkdir()

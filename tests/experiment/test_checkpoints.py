@@ -12,14 +12,14 @@ import jax
 import numpy as np
 import pytest
 
-from mjx_khepera import provenance
-from mjx_khepera.cli.run import main as run_main
-from mjx_khepera.config import ConfigError, to_dict
-from mjx_khepera.evolution import checkpoint
-from mjx_khepera.evolution.generation import init_evolution
-from mjx_khepera.evolution.settings import run_plan
-from mjx_khepera.experiment import load_experiment, outdir
-from mjx_khepera.files import clean, write_json, write_npz
+from mjx_khepera._src import provenance
+from mjx_khepera._src.cli.run import main as run_main
+from mjx_khepera._src.config import ConfigError, to_dict
+from mjx_khepera._src.evolution import checkpoint
+from mjx_khepera._src.evolution.generation import init_evolution
+from mjx_khepera._src.evolution.settings import run_plan
+from mjx_khepera._src.experiment import load_experiment, outdir
+from mjx_khepera._src.files import clean, write_json, write_npz
 
 SMOKE = str(Path(__file__).parents[2] / "configs" / "smoke.yaml")
 BASE = ["optimiser.generations=2"]

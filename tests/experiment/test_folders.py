@@ -17,11 +17,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjx_khepera.cli.run import main as run_main
-from mjx_khepera.config import ConfigError, to_dict
-from mjx_khepera.experiment import load_experiment, outdir, run_folder
-from mjx_khepera.files import TEMPORARY, clean, temporary_name, write_npz, write_text
-from mjx_khepera.provenance import provenance
+from mjx_khepera._src.cli.run import main as run_main
+from mjx_khepera._src.config import ConfigError, to_dict
+from mjx_khepera._src.experiment import load_experiment, outdir, run_folder
+from mjx_khepera._src.files import TEMPORARY, clean, temporary_name, write_npz, write_text
+from mjx_khepera._src.provenance import provenance
 
 ROOT = Path(__file__).parents[2]
 SMOKE = str(ROOT / "configs" / "smoke.yaml")
@@ -126,7 +126,7 @@ def test_no_command_writes_what_another_owns(command, argv, tmp_path, capsys):
 
 
 def test_bench_refuses_a_run_folders_files(tmp_path, capsys):
-    from mjx_khepera.bench.__main__ import main as bench_main
+    from mjx_khepera._src.bench.__main__ import main as bench_main
 
     old_run(tmp_path)
     with pytest.raises(SystemExit) as stop:
@@ -259,8 +259,8 @@ def test_a_full_disk_is_one_line(tmp_path, capsys):
 
 
 def test_replay_replaces_only_its_own_earlier_replay_and_only_when_asked(tmp_path, capsys):
-    from mjx_khepera.cli.replay import main as replay_main
-    from mjx_khepera.experiment.outdir import REPLAY
+    from mjx_khepera._src.cli.replay import main as replay_main
+    from mjx_khepera._src.experiment.outdir import REPLAY
 
     run = tmp_path / "run"
     old_run(run, ("summary.json", "config.json", "genomes.npz"))
@@ -337,8 +337,8 @@ def test_a_committed_overwrite_is_never_undone_even_if_its_marker_says_otherwise
 KILLED_REPLAY = """
 import os, signal, sys
 from pathlib import Path
-from mjx_khepera.experiment import outdir
-from mjx_khepera.files import write_text
+from mjx_khepera._src.experiment import outdir
+from mjx_khepera._src.files import write_text
 out = Path(sys.argv[1])
 with outdir.hold(out, "python -m mjx_khepera.replay", outdir.read_marker(out)) as held:
     held.marker = outdir.set_aside(out, held.marker)
@@ -348,8 +348,8 @@ with outdir.hold(out, "python -m mjx_khepera.replay", outdir.read_marker(out)) a
 
 
 def test_a_replay_killed_during_overwrite_is_put_back_by_the_next_replay(tmp_path, capsys):
-    from mjx_khepera.cli.replay import main as replay_main
-    from mjx_khepera.experiment.outdir import REPLAY
+    from mjx_khepera._src.cli.replay import main as replay_main
+    from mjx_khepera._src.experiment.outdir import REPLAY
 
     run = tmp_path / "run"
     old_run(run, ("summary.json", "config.json", "genomes.npz"))
@@ -366,7 +366,7 @@ def test_a_replay_killed_during_overwrite_is_put_back_by_the_next_replay(tmp_pat
 
 
 def test_replay_of_a_run_being_written_names_its_writer(tmp_path, capsys):
-    from mjx_khepera.cli.replay import main as replay_main
+    from mjx_khepera._src.cli.replay import main as replay_main
 
     run = tmp_path / "run"
     old_run(run, ("config.json",))  # an --overwrite in progress: its results set aside, summary.json not yet written
@@ -383,7 +383,7 @@ def test_replay_of_a_run_being_written_names_its_writer(tmp_path, capsys):
 def test_every_command_stops_on_sigterm_as_on_ctrl_c(tmp_path, capsys):
     """compare, ablation, heldout, replay and sanity run inside one_line_faults: SIGTERM is one line and 143, the
     folder's lock released (as Ctrl-C's 130), and the process's handlers come back."""
-    from mjx_khepera.summaries import one_line_faults
+    from mjx_khepera._src.cli.summaries import one_line_faults
 
     def held_then(signum):
         with outdir.hold(tmp_path, RUN, None):
@@ -400,7 +400,7 @@ def test_every_command_stops_on_sigterm_as_on_ctrl_c(tmp_path, capsys):
 def test_a_replay_holds_the_run_folder_for_its_whole_life(tmp_path, capsys, monkeypatch):
     """While a replay runs, its run's folder is locked (an --overwrite of it waits its turn); afterwards it is
     free again."""
-    from mjx_khepera.cli import replay
+    from mjx_khepera._src.cli import replay
 
     run = tmp_path / "run"
     old_run(run, ("summary.json", "config.json", "genomes.npz"))
@@ -422,7 +422,7 @@ def test_a_replay_holds_the_run_folder_for_its_whole_life(tmp_path, capsys, monk
 def test_replay_json_names_the_run_it_replayed(tmp_path):
     import hashlib
 
-    from mjx_khepera.reporting.result_files import read_summary, run_identity, write_results
+    from mjx_khepera._src.reporting.result_files import read_summary, run_identity, write_results
 
     old_run(tmp_path / "run", ("summary.json",))
     identity = run_identity(tmp_path / "run")
@@ -433,7 +433,7 @@ def test_replay_json_names_the_run_it_replayed(tmp_path):
 
 
 def test_an_overwrite_sets_aside_the_old_runs_replay(tmp_path, capsys):
-    from mjx_khepera.experiment.outdir import REPLAY
+    from mjx_khepera._src.experiment.outdir import REPLAY
 
     out = tmp_path / "run"
     old_run(out, ("summary.json", "config.json", "genomes.npz"))
@@ -447,7 +447,7 @@ def test_an_overwrite_sets_aside_the_old_runs_replay(tmp_path, capsys):
 
 
 def test_a_run_given_twice_to_a_table_is_refused(capsys):
-    from mjx_khepera.cli.compare import main as compare_main
+    from mjx_khepera._src.cli.compare import main as compare_main
 
     run = str(ROOT / "results" / "ablation" / "phototaxis_control_32ms")
     assert compare_main([run, run + "/"]) == 2
@@ -455,7 +455,7 @@ def test_a_run_given_twice_to_a_table_is_refused(capsys):
 
 
 def test_a_truncated_genomes_file_is_one_line_for_the_landscape(tmp_path):
-    from mjx_khepera.experiment.landscape import evolved
+    from mjx_khepera._src.experiment.landscape import evolved
 
     (tmp_path / "genomes.npz").write_bytes(b"PK\x03\x04 cut short")
     with pytest.raises(ConfigError, match=r"genomes.npz: corrupt or incomplete \(BadZipFile\)"):

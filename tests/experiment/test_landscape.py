@@ -9,10 +9,10 @@ import math
 import numpy as np
 import pytest
 
-from mjx_khepera.cli.landscape import main
-from mjx_khepera.config import EnvConfig, SensorConfig
-from mjx_khepera.experiment.landscape import hand_wired_ceiling, landscape, saturation_radius, spearman
-from mjx_khepera.experiment.load import load_experiment
+from mjx_khepera._src.cli.landscape import main
+from mjx_khepera._src.config import EnvConfig, SensorConfig
+from mjx_khepera._src.experiment.landscape import hand_wired_ceiling, landscape, saturation_radius, spearman
+from mjx_khepera._src.experiment.load import load_experiment
 
 SHORT = ["env.sim.episode_s=30.0", "sweep=[{seed: 0}, {env.controller.wheel_drive: forward}]"]
 

@@ -19,15 +19,15 @@ import jax
 import numpy as np
 import pytest
 
-from mjx_khepera import provenance
-from mjx_khepera.config import ConfigError
-from mjx_khepera.evolution import checkpoint
-from mjx_khepera.experiment import load_experiment
-from mjx_khepera.experiment.outdir import CHECKPOINT
-from mjx_khepera.experiment.pipeline import run_experiment
-from mjx_khepera.experiment.records import load_genome
-from mjx_khepera.files import TEMPORARY
-from mjx_khepera.reporting.result_files import read_controllers, read_summary
+from mjx_khepera._src import provenance
+from mjx_khepera._src.config import ConfigError
+from mjx_khepera._src.evolution import checkpoint
+from mjx_khepera._src.experiment import load_experiment
+from mjx_khepera._src.experiment.outdir import CHECKPOINT
+from mjx_khepera._src.experiment.pipeline import run_experiment
+from mjx_khepera._src.experiment.records import load_genome
+from mjx_khepera._src.files import TEMPORARY
+from mjx_khepera._src.reporting.result_files import read_controllers, read_summary
 from pde import nondominated_mask
 
 SMOKE = Path(__file__).parents[2] / "configs" / "smoke.yaml"
@@ -145,7 +145,7 @@ def test_controllers_csv_counts_every_test_family_the_moving_source_too(smoke):
 
 
 def test_heldout_table_refuses_selection_seeds(smoke, tmp_path):
-    from mjx_khepera.cli.heldout import main
+    from mjx_khepera._src.cli.heldout import main
 
     _, out, _ = smoke
     assert main([str(out), "--out", str(tmp_path / "h.md")]) == 2
@@ -157,7 +157,7 @@ def test_heldout_table_judges_each_run_by_its_recorded_checks(smoke, tmp_path, c
     earlier bound rejected (3 mm, fixed) but the current one allows (two steps' advance, 5.6 mm) is pooled."""
     import shutil
 
-    from mjx_khepera.cli.heldout import main
+    from mjx_khepera._src.cli.heldout import main
 
     _, out, _ = smoke
     summary = raw(out)
@@ -178,7 +178,7 @@ def test_heldout_table_judges_each_run_by_its_recorded_checks(smoke, tmp_path, c
 
 
 def test_the_paper_report_gathers_the_experiments_tables(smoke, tmp_path):
-    from mjx_khepera.reporting.paper_report import write_paper_report
+    from mjx_khepera._src.reporting.paper_report import write_paper_report
 
     _, out, summary = smoke
     ceiling = {"controller": "wall follower", "episodes": 64, "success_rate": 98.4, "time_s": 48.0, "fitness": 0.5}
@@ -200,7 +200,7 @@ def test_the_paper_report_gathers_the_experiments_tables(smoke, tmp_path):
 def test_heldout_tables_pool_the_runs_of_held_out_folders(smoke, tmp_path):
     import shutil
 
-    from mjx_khepera.cli.heldout import main
+    from mjx_khepera._src.cli.heldout import main
 
     _, out, typed = smoke
     summary = raw(out)
@@ -259,7 +259,7 @@ def test_the_moving_source_table_says_when_a_spot_is_at_the_robots_start(smoke):
 
 
 def test_resuming_a_finished_run_rewrites_nothing(smoke):
-    from mjx_khepera.cli.run import main as run_main
+    from mjx_khepera._src.cli.run import main as run_main
 
     cfg, out, summary = smoke
     before = {p.name: p.stat().st_mtime_ns for p in out.iterdir() if not p.name.startswith(".")}
@@ -293,7 +293,7 @@ def test_bad_config_fails_before_compiling(tmp_path):
 
 
 def test_compare_table_reads_the_summary(smoke, tmp_path):
-    from mjx_khepera.cli.compare import main
+    from mjx_khepera._src.cli.compare import main
 
     _, out, summary = smoke
     assert main([str(out), "--out", str(tmp_path / "cmp.md")]) == 0
@@ -308,7 +308,7 @@ def test_compare_table_reads_the_summary(smoke, tmp_path):
 
 
 def test_compare_without_out_prints_the_table_and_writes_nothing(smoke, tmp_path, capsys, monkeypatch):
-    from mjx_khepera.cli.compare import main
+    from mjx_khepera._src.cli.compare import main
 
     _, out, _ = smoke
     monkeypatch.chdir(tmp_path)
@@ -317,7 +317,7 @@ def test_compare_without_out_prints_the_table_and_writes_nothing(smoke, tmp_path
 
 
 def test_ablation_table_reads_the_summary(smoke, tmp_path):
-    from mjx_khepera.cli.ablation import main
+    from mjx_khepera._src.cli.ablation import main
 
     _, out, summary = smoke
     assert main([str(out), "--out", str(tmp_path / "abl.md")]) == 0
@@ -362,7 +362,7 @@ def test_validity_is_reported(smoke):
 
 
 def test_a_run_that_tested_too_little_or_diverged_is_invalid(smoke):
-    from mjx_khepera.reporting.validity import validity
+    from mjx_khepera._src.reporting.validity import validity
 
     cfg, _, summary = smoke
     strict = dataclasses.replace(cfg.validity, min_test_episodes=10**6, max_penetration_steps=0.0)
@@ -378,7 +378,7 @@ def signal_after_generation_1(monkeypatch, signum):
     progress line's own method."""
     import signal
 
-    from mjx_khepera.experiment.progress import Progress
+    from mjx_khepera._src.experiment.progress import Progress
 
     shown = Progress.generation
 
@@ -397,8 +397,8 @@ def test_ctrl_c_finishes_the_generation_checkpoints_and_prints_the_command_that_
     import shlex
     import signal
 
-    from mjx_khepera.cli.run import main as run_main
-    from mjx_khepera.experiment.progress import Progress
+    from mjx_khepera._src.cli.run import main as run_main
+    from mjx_khepera._src.experiment.progress import Progress
 
     cfg, _, summary = smoke
     shown = signal_after_generation_1(monkeypatch, signal.SIGINT)
@@ -428,7 +428,7 @@ def run_capturing(main, argv: list[str]) -> tuple[int, str]:
 def test_an_interrupted_overwrite_puts_the_old_results_back(smoke, tmp_path):
     import shutil
 
-    from mjx_khepera.experiment.interrupt import Interrupted
+    from mjx_khepera._src.experiment.interrupt import Interrupted
 
     cfg, out, _ = smoke
     copy = tmp_path / "run"
@@ -494,7 +494,7 @@ def test_a_signal_to_end_mid_evolution_acts_as_ctrl_c(signame, smoke, tmp_path, 
     import shlex
     import signal
 
-    from mjx_khepera.cli.run import main as run_main
+    from mjx_khepera._src.cli.run import main as run_main
 
     signum = getattr(signal, signame)
     signal_after_generation_1(monkeypatch, signum)
@@ -519,7 +519,7 @@ def test_a_signal_after_the_run_has_finished_says_so(signame, code):
     """Once the run is done (the atexit hooks of JAX still to come), a signal says that its results are complete."""
     script = (
         "import signal\n"
-        "from mjx_khepera.cli import run\n"
+        "from mjx_khepera._src.cli import run\n"
         "run._when_finished('runs/x')\n"
         f"signal.raise_signal(signal.{signame})\n"
         "print('not reached')\n"
@@ -545,8 +545,8 @@ def _swallowing(call):
 
 
 def test_a_ctrl_c_swallowed_while_writing_still_stops_the_run_and_a_rerun_offers_resume(smoke, tmp_path, monkeypatch):
-    from mjx_khepera.cli.run import main as run_main
-    from mjx_khepera.reporting import report
+    from mjx_khepera._src.cli.run import main as run_main
+    from mjx_khepera._src.reporting import report
 
     monkeypatch.setattr(report, "write_report", _swallowing(report.write_report))
     out = tmp_path / "run"
@@ -578,7 +578,7 @@ def test_the_tables_leave_out_an_invalid_run_and_say_so(smoke, tmp_path, capsys,
 
     _, out, _ = smoke
     summary = raw(out)
-    main = importlib.import_module(f"mjx_khepera.cli.{command}").main
+    main = importlib.import_module(f"mjx_khepera._src.cli.{command}").main
     seeds = "held-out" if command == "heldout" else "selection"
     bad = _invalid_copy(out, tmp_path / "bad", summary, seeds)
     good = tmp_path / "good"
@@ -616,8 +616,8 @@ def ascii_locale():
 def test_every_file_is_written_as_utf8_under_an_ascii_locale(smoke, tmp_path, ascii_locale):
     import shutil
 
-    from mjx_khepera.cli.compare import main as compare_main
-    from mjx_khepera.cli.run import main as run_main
+    from mjx_khepera._src.cli.compare import main as compare_main
+    from mjx_khepera._src.cli.run import main as run_main
 
     _, out, _ = smoke
     copy = tmp_path / "run"
@@ -663,9 +663,9 @@ def test_a_library_caller_that_stops_a_run_and_exits_exits_cleanly(tmp_path):
     may still compile in their thread: exit code 0, no abort."""
     script = (
         "import sys\n"
-        "from mjx_khepera.experiment import load_experiment\n"
-        "from mjx_khepera.experiment.interrupt import Interrupted\n"
-        "from mjx_khepera.experiment.pipeline import run_experiment\n"
+        "from mjx_khepera._src.experiment import load_experiment\n"
+        "from mjx_khepera._src.experiment.interrupt import Interrupted\n"
+        "from mjx_khepera._src.experiment.pipeline import run_experiment\n"
         f"cfg = load_experiment({str(SMOKE)!r}, ['optimiser.generations=2'])\n"
         "try:\n"
         f"    run_experiment(cfg, {str(tmp_path / 'run')!r}, stop_after=1, progress=False)\n"

@@ -8,11 +8,11 @@ import jax.numpy as jnp
 import numpy as np
 
 import pde
-from mjx_khepera.episode.rollout import broadcast_batch
-from mjx_khepera.evolution import generation, settings
-from mjx_khepera.experiment import assess, load_experiment
-from mjx_khepera.sim import env
-from mjx_khepera.sim.arena import make_world
+from mjx_khepera._src.episode.rollout import broadcast_batch
+from mjx_khepera._src.evolution import generation, settings
+from mjx_khepera._src.experiment import assess, load_experiment
+from mjx_khepera._src.sim import env
+from mjx_khepera._src.sim.arena import make_world
 
 TINY = ["optimiser.population=6", "optimiser.repeats=3", "env.task.behaviour=phototaxis", "env.arena.start=random",
         "env.arena.source=[TR_CORNER]"]  # fmt: skip

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import time
 
-from mjx_khepera.experiment.progress import ESTIMATE_AFTER, Progress
-from mjx_khepera.reporting.results import GenerationRow
+from mjx_khepera._src.experiment.progress import ESTIMATE_AFTER, Progress
+from mjx_khepera._src.reporting.results import GenerationRow
 
 ROWS = [GenerationRow(1, 1, 0.5, 3, 1.0, 0, ()), GenerationRow(1, 2, None, 2, 1.0, 1, ())]
 

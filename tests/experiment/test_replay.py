@@ -16,8 +16,8 @@ import pytest
 from PIL import Image
 
 import pde
-from mjx_khepera.experiment import assess, load_experiment, records, retest
-from mjx_khepera.sim.arena import make_world
+from mjx_khepera._src.experiment import assess, load_experiment, records, retest
+from mjx_khepera._src.sim.arena import make_world
 from tests.conftest import small_env
 
 RUNS, MEMBERS = 2, 6
@@ -123,7 +123,7 @@ def test_animate_writes_a_gif_of_the_frames_asked_for(tmp_path, moving):
 def test_a_replay_draws_as_many_paths_as_its_run_drew():
     """replay keeps every controller's path (for the notebooks' GIFs); its figures keep the run's count of them,
     fittest first, and every robustness panel whole."""
-    from mjx_khepera.reporting.results import PathLabels, PathPanel, PlottedPaths  # noqa: PLC0415
+    from mjx_khepera._src.reporting.results import PathLabels, PathPanel, PlottedPaths  # noqa: PLC0415
 
     world = make_world(small_env())
     paths = np.arange(5 * 4 * 3, dtype=float).reshape(5, 4, 3)

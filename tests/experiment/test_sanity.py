@@ -1,4 +1,4 @@
-"""python -m mjx_khepera.sanity: its JSON says whether it passed and the bound it held the penetration to, and it
+"""mjx-khepera sanity: its JSON says whether it passed and the bound it held the penetration to, and it
 names its phases as it goes."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from mjx_khepera.cli.sanity import main
+from mjx_khepera._src.cli.sanity import main
 
 SMOKE = str(Path(__file__).parents[2] / "configs" / "smoke.yaml")
 

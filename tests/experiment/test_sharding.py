@@ -16,13 +16,13 @@ SCRIPT = textwrap.dedent(
     """
     import dataclasses, json, sys
     import jax, jax.numpy as jnp
-    from mjx_khepera.experiment import load_experiment
-    from mjx_khepera.experiment.pipeline import run_experiment
-    from mjx_khepera.episode.rollout import device_mesh, evaluate
-    from mjx_khepera.sim.arena import make_world
-    from mjx_khepera.config import static_part
-    from mjx_khepera.sim.arena import mjx_model as make_model
-    from mjx_khepera.episode.model_params import model_params
+    from mjx_khepera._src.experiment import load_experiment
+    from mjx_khepera._src.experiment.pipeline import run_experiment
+    from mjx_khepera._src.episode.rollout import device_mesh, evaluate
+    from mjx_khepera._src.sim.arena import make_world
+    from mjx_khepera._src.config import static_part
+    from mjx_khepera._src.sim.arena import mjx_model as make_model
+    from mjx_khepera._src.episode.model_params import model_params
     from pde.genome import init_population
 
     out = sys.argv[1]

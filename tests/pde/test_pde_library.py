@@ -78,8 +78,8 @@ def test_nan_fitness_never_reaches_the_search():
 
 
 def test_a_missing_evosax_is_a_config_error_naming_the_key(monkeypatch):
-    from mjx_khepera.config import ConfigError
-    from mjx_khepera.experiment import load_experiment
+    from mjx_khepera._src.config import ConfigError
+    from mjx_khepera._src.experiment import load_experiment
 
     def missing():
         raise ImportError("the evosax baselines need evosax: pip install -e '.[evosax]' (it brings flax)")

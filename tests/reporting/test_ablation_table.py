@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from mjx_khepera.reporting.ablation_table import Row, adopted_flags, decide, decisions_markdown, paired_difference
-from mjx_khepera.reporting.results import Spread
+from mjx_khepera._src.reporting.ablation_table import Row, adopted_flags, decide, decisions_markdown, paired_difference
+from mjx_khepera._src.reporting.results import Spread
 
 
 def _row(choice: dict, mean: float, interval: tuple[float, float]) -> Row:
@@ -164,7 +164,7 @@ def test_a_departure_from_the_papers_algorithm_is_reported_never_adopted():
 
 
 def test_a_setting_newer_than_the_base_counts_as_a_change_only_away_from_its_default():
-    from mjx_khepera.reporting.ablation_table import config_difference
+    from mjx_khepera._src.reporting.ablation_table import config_difference
 
     old = {"optimiser": {"params": {"crossover_rate": 0.7}}}
     assert config_difference({"optimiser": {"params": {"crossover_rate": 0.7, "min_parents": 3}}}, old) == {}
@@ -177,7 +177,7 @@ def test_the_first_folder_of_a_behaviour_is_its_base_sweep_or_not():
     """Two single runs (committed): the first is the base, the second's one change is read against it."""
     from pathlib import Path
 
-    from mjx_khepera.reporting.ablation_table import rows_of
+    from mjx_khepera._src.reporting.ablation_table import rows_of
 
     results, references = Path(__file__).parents[2] / "results" / "ablation", {}
     base = rows_of(results / "phototaxis_control_32ms", references)

@@ -14,17 +14,17 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 from mujoco import mjx
 
-from mjx_khepera import tasks
-from mjx_khepera.config import ControllerConfig, EnvConfig, TaskConfig
-from mjx_khepera.control import braitenberg
-from mjx_khepera.control.network import control
-from mjx_khepera.episode.model_params import model_params
-from mjx_khepera.episode.rollout import make_evaluator
-from mjx_khepera.episode.trace import make_tracer
-from mjx_khepera.reporting import plots
-from mjx_khepera.sim.arena import compile_model, make_world, stack_worlds
-from mjx_khepera.sim.env import Readings
-from mjx_khepera.sim.sensors import sensor_rays
+from mjx_khepera._src import tasks
+from mjx_khepera._src.config import ControllerConfig, EnvConfig, TaskConfig
+from mjx_khepera._src.control import braitenberg
+from mjx_khepera._src.control.network import control
+from mjx_khepera._src.episode.model_params import model_params
+from mjx_khepera._src.episode.rollout import make_evaluator
+from mjx_khepera._src.episode.trace import make_tracer
+from mjx_khepera._src.reporting import plots
+from mjx_khepera._src.sim.arena import compile_model, make_world, stack_worlds
+from mjx_khepera._src.sim.env import Readings
+from mjx_khepera._src.sim.sensors import sensor_rays
 from pde.genome import hidden_units_used
 from tests.conftest import small_env
 

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from mjx_khepera.config import ConfigError
-from mjx_khepera.files import clean
-from mjx_khepera.reporting.result_files import (
+from mjx_khepera._src.config import ConfigError
+from mjx_khepera._src.files import clean
+from mjx_khepera._src.reporting.result_files import (
     format_of,
     read_controllers,
     read_summary,
@@ -35,10 +35,10 @@ RESULT_KEYS = (
 )  # fmt: skip
 LOOKUP = re.compile(r"\[\s*[\"'](" + "|".join(RESULT_KEYS) + r")[\"']\s*\]")
 OTHER_FORMATS = (
-    "mjx_khepera/bench/",
-    "mjx_khepera/experiment/landscape.py",
-    "mjx_khepera/reporting/landscape_table.py",
-    "mjx_khepera/reporting/result_files.py",  # the one place that names them
+    "mjx_khepera/_src/bench/",
+    "mjx_khepera/_src/experiment/landscape.py",
+    "mjx_khepera/_src/reporting/landscape_table.py",
+    "mjx_khepera/_src/reporting/result_files.py",  # the one place that names them
 )
 
 

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from mujoco import mjx
 
-from mjx_khepera.config import ArenaConfig, EnvConfig, RobotConfig, static_part
-from mjx_khepera.episode.model_params import model_params
-from mjx_khepera.sim import env, kinematics
-from mjx_khepera.sim.arena import arena_boxes, box_clearance, compile_model, make_world
+from mjx_khepera._src.config import ArenaConfig, EnvConfig, RobotConfig, static_part
+from mjx_khepera._src.episode.model_params import model_params
+from mjx_khepera._src.sim import env, kinematics
+from mjx_khepera._src.sim.arena import arena_boxes, box_clearance, compile_model, make_world
 from tests.conftest import TWO_OBSTACLES, small_env
 
 ROBOT = RobotConfig()
@@ -157,7 +157,7 @@ def test_slide_walls_do_not_let_the_robot_squeeze_through_a_gap_narrower_than_it
 def test_a_robot_pressing_into_a_corner_stays_within_one_step_of_its_walls(heading_deg):
     """Webots averages the two walls' pushes, so a robot driving into a corner settles inside both walls by up
     to one step's advance (slip included), and no deeper however long it pushes."""
-    from mjx_khepera.config import step_advance_m
+    from mjx_khepera._src.config import step_advance_m
 
     cfg = small_env(episode_s=0.064, noise=True, wall_contact="slide")
     keys = jax.random.split(jax.random.key(2), 60)
@@ -173,7 +173,7 @@ def test_a_robot_held_at_a_narrow_gap_is_pushed_into_the_wall_beside_it_by_less_
     and touching the wall, a robot turned a little north moves off the wall; the corner's push alone (the one
     pass sees no wall contact) then sends it diagonally into the wall, deeper than a step's advance, where the
     wedge rule holds it. validity.max_penetration_steps (2) allows this; a robot going through a box would not be."""
-    from mjx_khepera.config import ExperimentConfig, ValidityConfig, step_advance_m
+    from mjx_khepera._src.config import ExperimentConfig, ValidityConfig, step_advance_m
 
     cfg = small_env(episode_s=0.064, noise=False, wall_contact="slide")
     corner, radius = np.array([0.175, -0.45]), cfg.robot.body_radius  # the shifted obstacle's south-west corner
@@ -214,7 +214,7 @@ def test_random_starts_keep_clear_of_obstacles_and_the_success_zone():
 
 @pytest.mark.parametrize("name", ["max_acceleration", "max_wheel_speed"])
 def test_bad_drive_settings_name_the_key(name):
-    from mjx_khepera.config import ConfigError
+    from mjx_khepera._src.config import ConfigError
 
     with pytest.raises(ConfigError, match=f"env.robot.{name}"):
         dataclasses.replace(EnvConfig(), robot=RobotConfig(**{name: -1.0})).validate()

@@ -9,10 +9,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjx_khepera.config import EnvConfig, RobotConfig, SensorConfig
-from mjx_khepera.sim import sensors
-from mjx_khepera.sim.arena import FAR_AWAY, arena_boxes, compile_model
-from mjx_khepera.sim.world_params import WorldParams
+from mjx_khepera._src.config import EnvConfig, RobotConfig, SensorConfig
+from mjx_khepera._src.sim import sensors
+from mjx_khepera._src.sim.arena import FAR_AWAY, arena_boxes, compile_model
+from mjx_khepera._src.sim.world_params import WorldParams
 from tests.conftest import small_env
 
 ROBOT, SENSORS = RobotConfig(), SensorConfig()

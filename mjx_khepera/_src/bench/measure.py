@@ -1,0 +1,165 @@
+"""The benchmark's run (mjx-khepera bench, cli/benchmark.py): every program compiled, every row
+measured, the outputs written."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+from mujoco import mjx
+
+from mjx_khepera._src import cpu
+from mjx_khepera._src.bench.generation_rows import bench_generation_cpu, bench_generation_mjx, paper_experiment
+from mjx_khepera._src.bench.outputs import (
+    cpu_name,
+    crossover,
+    generation_line,
+    markdown,
+    plot,
+    ratios,
+    row_line,
+    settings,
+    versions,
+)
+from mjx_khepera._src.bench.parity_rows import measure_parity, noisy_parity, parity_setup
+from mjx_khepera._src.bench.setup import (
+    _log,
+    capped_episode,
+    compile_all,
+    env_config,
+    evaluator_request,
+    robot_steps,
+    with_sim,
+    xla_cpu_placement,
+)
+from mjx_khepera._src.bench.throughput import (
+    bench_cpu,
+    bench_mjx,
+    bench_variants,
+    choose_cpu_sim,
+    variant_settings,
+)
+from mjx_khepera._src.config import EnvConfig
+from mjx_khepera._src.files import write_json, write_text
+from mjx_khepera._src.sim.arena import mjx_model
+
+# Robot-steps per second per core of the JAX program on XLA:CPU and of the C twin, about what a shared 2-core
+# development CPU (AMD EPYC) gave at batches 30-300 (benchmarks/NOTES.md): for the time a run without a GPU is
+# announced to take, an estimate, not a promise.
+CPU_RATE_PER_CORE = 0.05e6
+
+
+def _sizes(text: str | None) -> list[int]:
+    return [int(b) for b in text.split(",")] if text else []
+
+
+def cpu_only_notice(args: argparse.Namespace) -> str | None:
+    """Where JAX has no accelerator and the run is large (not --quick, over ten minutes at CPU_RATE_PER_CORE),
+    a notice of what it will measure and about how long it will take; the run goes on without asking."""
+    if args.quick or jax.default_backend() != "cpu":
+        return None
+    cfg = env_config(args)
+    full = lambda b: robot_steps(cfg, b)  # noqa: E731
+    capped = lambda b: min(full(b), args.cpu_max_steps)  # noqa: E731
+    steps = sum(full(b) * (args.reps + 1) for b in _sizes(args.batches))
+    steps += sum(capped(b) * (args.reps + 1) for b in _sizes(args.xla_cpu_batches))
+    steps += 0 if args.skip_cpu else sum(capped(b) for b in _sizes(args.cpu_batches))
+    cores = os.cpu_count() or 1
+    seconds = steps / (CPU_RATE_PER_CORE * cores)
+    if seconds < 600:
+        return None
+    largest = max(_sizes(args.batches) + _sizes(args.cpu_batches))
+    return (
+        f"note: JAX found no GPU here ({jax.devices()[0].device_kind}), so the MJX rows run on this CPU too. This "
+        f"run goes up to batch {largest:,} ({steps:.2g} robot-steps in all): roughly {seconds / 3600:.1f} h on "
+        f"{cores} cores. It starts now; Ctrl-C stops it. A look in about a minute: --quick; a shorter run: "
+        "--batches 300 --cpu-batches 300."
+    ).replace(f"{largest:,}", f"{largest:,}".replace(",", " "))
+
+
+def compile_programs(cfg: EnvConfig, args: argparse.Namespace, model: mjx.Model, variants: list, xla) -> dict:
+    """Every MJX and XLA:CPU evaluator the throughput and parity rows need, concurrently by default (the
+    generation rows compile the experiment's own generation, alone)."""
+    cache = {}
+    requests = {("mjx", b): evaluator_request(cfg, model, b) for b in _sizes(args.batches)}
+    mesh, placement = xla
+    for b in _sizes(args.xla_cpu_batches):
+        short = capped_episode(cfg, b, args.cpu_max_steps)
+        requests[("xla_cpu", b)] = evaluator_request(short, model, b, mesh=mesh, placement=placement)
+    if not args.skip_cpu:
+        quiet, worlds, population = parity_setup(with_sim(cfg, episode_s=args.parity_episode_s))
+        requests[("parity", 0)] = evaluator_request(quiet, model, 0, 1, (population, jax.tree.map(jnp.asarray, worlds)))
+    for name, _, variant, variant_model_ in variants:
+        for b in _sizes(args.variant_batches):
+            requests[(name, b)] = evaluator_request(variant, variant_model_, b)
+    start = time.perf_counter()
+    compile_all(cache, requests, concurrent=not args.sequential_compile)
+    cache["wall_s"] = time.perf_counter() - start
+    return cache
+
+
+def throughput_rows(cfg: EnvConfig, args: argparse.Namespace, model, cache: dict, xla, sim) -> tuple[list, dict]:
+    """The MJX, XLA:CPU and C twin rows, batch by batch, and the episodes' statistics (for the noisy parity)."""
+    rows, stats = [], {}
+    for batch in _sizes(args.batches):
+        row, stats[("mjx", batch)] = bench_mjx(cfg, batch, args.reps, model, cache[("mjx", batch)])
+        rows.append(_logged(row, cfg))
+    for batch in _sizes(args.xla_cpu_batches):
+        short = capped_episode(cfg, batch, args.cpu_max_steps)
+        row, _ = bench_mjx(short, batch, args.reps, model, cache[("xla_cpu", batch)], xla[1], full=cfg)
+        rows.append(_logged(row, cfg))
+    for batch in _sizes(args.cpu_batches) if sim is not None else []:
+        row, episodes = bench_cpu(cfg, batch, sim, args.cpu_max_steps)
+        if episodes is not None:
+            stats[("cpu", batch)] = episodes
+        rows.append(_logged(row, cfg))
+    return rows, stats
+
+
+def _logged(row: dict, cfg: EnvConfig) -> dict:
+    row = row | {"robot_s_per_s": row["steps_per_s"] * cfg.sim.timestep}
+    return _log(row, row_line(row))
+
+
+def run(args: argparse.Namespace) -> dict:
+    cfg = env_config(args)
+    device = jax.devices()[0]
+    xla = xla_cpu_placement(args.xla_cpu_devices) if args.xla_cpu_batches else (None, None)
+    sim, probes = (None, []) if args.skip_cpu else choose_cpu_sim(cfg, args)
+    result = {"device": device.device_kind, "platform": device.platform, "cpu": cpu_name()}
+    result |= {"cpu_threads": sim.nthread if sim else 0, "cpu_count": os.cpu_count(), "cpu_mode_probe": probes}
+    result |= {"xla_cpu_devices": len(jax.devices("cpu")[: args.xla_cpu_devices]) if args.xla_cpu_batches else 0}
+    result |= {"versions": versions()}
+    result |= {"settings": settings(cfg, sim, args), "rows": []}
+    model = mjx_model(cfg)
+    variants = variant_settings(cfg, args)
+    cache = compile_programs(cfg, args, model, variants, xla)
+    result["compile"] = {"concurrent": not args.sequential_compile, "wall_s": cache.pop("wall_s")}
+    result["rows"], stats = throughput_rows(cfg, args, model, cache, xla, sim)
+    result["ratios"], result["crossover"] = ratios(result["rows"]), crossover(result["rows"])
+    result["generation"] = {"mjx": bench_generation_mjx(cfg, args)}
+    _log(result["generation"]["mjx"], generation_line("MJX", result["generation"]["mjx"]))
+    if sim is not None:
+        result["generation"]["cpu"] = bench_generation_cpu(cfg, args, sim)
+        _log(result["generation"]["cpu"], generation_line("C twin", result["generation"]["cpu"]))
+    result["paper_experiment_s"] = paper_experiment(result["generation"], args)
+    result["parity"] = {}
+    if sim is not None:
+        parity_cfg = with_sim(cfg, episode_s=args.parity_episode_s)
+        result["parity"]["paired"] = measure_parity(parity_cfg, sim, model, cache[("parity", 0)])
+        result["parity"]["distribution"] = noisy_parity(result["rows"], stats)
+    result["rows"] += bench_variants(variants, args, cache)
+    if sim is not None:
+        cpu.close_sim(sim)
+    return result
+
+
+def write(result: dict, out: Path) -> None:
+    """FILE.json, FILE.md (the table) and FILE.png (the plot)."""
+    write_json(out, result)
+    write_text(out.with_suffix(".md"), markdown(result))
+    plot(result, out.with_suffix(".png"))

@@ -1,0 +1,107 @@
+"""mjx-khepera campaign FILE.yaml: a list of runs, benchmarks and tables, run in order, resumable anywhere.
+
+A finished step is skipped, an interrupted run continues from its checkpoint, a failed step is reported and the
+rest go on. Ctrl-C, SIGTERM or --time-limit stop the step in hand at its next checkpoint; the same command again
+continues where it stopped (the results are those of an uninterrupted campaign on the same device). Writes
+OUT/campaign.json (each step's status, wall time, device and commit), OUT/campaign.md (one page) and
+OUT/logs/STEP.log. Exit codes: 0 every step finished, 1 a step failed (or a file-system fault), 2 a bad input,
+130 stopped with steps left.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from pathlib import Path
+
+from mjx_khepera._src.cli import hooks
+from mjx_khepera._src.config import ConfigError
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="mjx-khepera campaign", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("file", help="the campaign's YAML file (campaigns/*.yaml)")
+    parser.add_argument("--out", help="its folder (default: runs/campaigns/NAME, NAME the file's stem)")
+    parser.add_argument("--dry-run", action="store_true", help="print the plan and its time estimate; run nothing")
+    parser.add_argument("--only", nargs="+", metavar="STEP", default=[], help="run only these steps")
+    parser.add_argument("--archive", metavar="FILE.tgz", help="then write the folder, plots left out, as one file")
+    parser.add_argument("--time-limit", type=float, metavar="S", help="stop (resumably) after S seconds")
+    parser.add_argument(
+        "--cache", help="the compilation cache the steps share (default: $MJX_KHEPERA_CACHE, else the commands')"
+    )
+    parser.add_argument("--quiet", action="store_true", help="the steps' own output only in their logs")
+    return parser
+
+
+@hooks.command
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    hooks.install()
+    from mjx_khepera._src.campaign import execute, plan  # noqa: PLC0415
+    from mjx_khepera._src.files import describe  # noqa: PLC0415
+
+    try:
+        campaign = plan.load_campaign(args.file)
+        unknown = [n for n in args.only if n not in {s.name for s in campaign.steps}]
+        if unknown:
+            raise ConfigError(f"--only {unknown[0]}: no such step in {args.file}")
+        if args.time_limit is not None and not 0 < args.time_limit < math.inf:  # NaN fails it too
+            raise ConfigError(f"--time-limit: a positive number of seconds, got {args.time_limit:g}")
+        out = Path(args.out or f"runs/campaigns/{campaign.path.stem}")
+        if args.dry_run:
+            return dry_run(campaign, out, args.only)
+        code = execute.run_campaign(campaign, out, args.only, args.time_limit, _cache(args), args.quiet)
+        if args.archive:
+            size = execute.archive(out, Path(args.archive))
+            print(f"archive: {args.archive} ({size / 2**20:.1f} MiB)")
+        return code
+    except ConfigError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    except OSError as error:
+        print(f"error: {describe(error)}", file=sys.stderr)
+        return 1
+
+
+def _cache(args: argparse.Namespace) -> Path:
+    from mjx_khepera._src.cli.run import cache_folder  # noqa: PLC0415
+
+    return Path(args.cache or cache_folder())
+
+
+def dry_run(campaign, out: Path, only: list[str]) -> int:
+    """The plan, each step's state in `out` and its estimate here and on one H100."""
+    from mjx_khepera._src.campaign import estimate, execute  # noqa: PLC0415
+
+    steps = [s for s in campaign.steps if not only or s.name in only]
+    state = execute.read_state(out, campaign) if (out / execute.STATE).is_file() else None
+    platform = execute.probe_device()
+    here = estimate.profile_for(platform.split(":")[0], os.cpu_count())
+    local, h100 = (
+        estimate.campaign_seconds(campaign, here, steps),
+        estimate.campaign_seconds(campaign, estimate.H100, steps),
+    )
+    print(f"campaign {campaign.path} into {out} ({len(steps)} steps); estimates from the rates measured on {here.name} "
+          f"(this machine: {platform}) and on {estimate.H100.name}")  # fmt: skip
+    width = max(len(s.name) for s in steps)
+    for step, a, b in zip(steps, local, h100):
+        status = state["steps"][step.name]["status"] if state else "pending"
+        target = " ".join(step.target)
+        times = f"here {_minutes(a):>8}  H100 {_minutes(b):>8}"
+        print(f"  {step.name:<{width}}  {step.kind:<9} {status:<11} {times}  {target}")
+    left = [i for i, s in enumerate(steps) if not state or state["steps"][s.name]["status"] not in execute.FINISHED]
+    print(f"left: {len(left)} steps, about {_minutes(sum(local[i] for i in left))} here and "
+          f"{_minutes(sum(h100[i] for i in left))} on one H100")  # fmt: skip
+    return 0
+
+
+def _minutes(seconds: float) -> str:
+    return f"{seconds / 60:.1f} min" if seconds < 5400 else f"{seconds / 3600:.1f} h"
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,345 @@
+"""mjx-khepera ablation: the model choices side by side, from experiment folders (results/ablation/earlier.md).
+
+Each folder is one `python -m mjx_khepera.run` output: a sweep (one compiled program, one row per variant: the
+choice it changes and its value) or a single run (one row: the settings in which its config differs from the
+first sweep's of the same behaviour, e.g. a wall model, which changes the compiled program). Per row: test
+success over the repeats with a 95 % interval (percentile bootstrap over the repeats, which resamples whole runs,
+since a run's episodes are not independent), the success of the other tested set (front or population), the
+robustness averages, the global front's hidden units and the evolution's time.
+
+`decide` applies the rule declared before the runs (results/ablation/notes.md) to those rows: a setting departs from
+its default only if its variant's mean success is higher than the base's in every behaviour it was run in (both, for
+a setting both read; phototaxis alone for its lamp) and its 95 % interval lies above the base's mean in at least
+one. A change that both read stays undecided while one of its two rows is missing. What counts as success (the
+success radius, the stay) is a definition, not a model choice: its rows are reported, never adopted. A row that
+combines two changes that each passed keeps both only if it does at least as well as the better of them (the notes'
+addendum).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mjx_khepera._src.files import write_json, write_text
+from mjx_khepera._src.reporting.result_files import read_summary
+from mjx_khepera._src.reporting.results import Spread, Summary
+from mjx_khepera._src.reporting.tables import (
+    bootstrap_interval,
+    front_hidden_units,
+    left_out_note,
+    markdown_table,
+    spread,
+)
+
+FAMILIES = ("start_positions", "obstacles", "moving_source")
+DEFINITIONS = ("env.task.success_radius", "evaluation.stay_s")  # what counts as success: reported, never adopted
+DIAGNOSTICS = ("optimiser.params.min_parents",)  # departures from the paper's algorithm: reported, never adopted
+# Settings newer than some committed runs, with their defaults: a config that predates one ran at its default.
+ADDED_LATER = {"optimiser.params.min_parents": 3}
+# The settings only one behaviour reads (tasks/phototaxis.py, tasks/rf_localization.py: its inputs and its score);
+# both read every other setting, so the rule judges a change to one of those on both behaviours' rows.
+READ_BY_ONE = {"env.sensors.light_": "phototaxis", "env.sensors.rf_range": "rf_localization",
+               "env.sensors.signal_": "rf_localization"}  # fmt: skip
+# Settings each behaviour's config sets for its own world (where its source stands, which named starts it tests):
+# a change to them is that behaviour's alone, judged on the rows that make it.
+OWN_WORLD = ("env.arena.source", "evaluation.start_positions")
+
+
+def readers(choice: dict, behaviours) -> set[str]:
+    """The behaviours (of `behaviours`, those the ablation holds) that read every setting `choice` changes (none
+    where it changes only a behaviour's own world, `OWN_WORLD`: the rows that change it are all it needs)."""
+    shared = [key for key in choice if not key.startswith(OWN_WORLD)]
+    read = set(behaviours) if shared else set()
+    for key in shared:
+        read &= {one for prefix, one in READ_BY_ONE.items() if key.startswith(prefix)} or read
+    return read
+
+
+def _flat(data: dict, prefix: str = "") -> dict:
+    out = {}
+    for key, value in data.items():
+        path = f"{prefix}{key}"
+        out |= _flat(value, path + ".") if isinstance(value, dict) else {path: value}
+    return out
+
+
+def config_difference(config: dict, reference: dict) -> dict:
+    """The leaf settings of `config` that differ from `reference` (names, seeds, sweeps and the validity checks,
+    which judge a run but never change it, left out)."""
+    ignore = ("name", "seed", "sweep", "devices", "validity")
+    a, b = _flat(config), _flat(reference)
+    return {k: v for k, v in a.items() if not k.startswith(ignore) and b.get(k, ADDED_LATER.get(k)) != v}
+
+
+@dataclasses.dataclass(frozen=True)
+class Row:
+    """One variant's line of the ablation (ablation JSON holds these fields in this order)."""
+
+    choice: Mapping[str, Any]  # the settings it changes from the base
+    source: str  # its folder
+    tested: str  # the headline reading
+    repeats: int
+    success_rate: Spread
+    success_interval_95: tuple[float, float] | None
+    episodes: int
+    time_taken_s: Spread
+    stayed_rate: float | None
+    readings_success: Mapping[str, float | None]
+    robustness_success: Mapping[str, float | None]
+    global_front_hidden: list[int]
+    evolution_s: float
+    device: str
+    run_rates: tuple[float, ...] = ()  # each repeat's success, in seed order (paired with the base's)
+
+
+def row(summary: Summary, runs: list[int], choice: dict, source: str) -> Row:
+    """One variant's statistics over its repeats `runs` (indices into summary.json's run lists)."""
+    readings, reading = summary.readings, summary.reading
+    tests = [readings[reading].trials[r] for r in runs]
+    rates = [t.rate.success_rate for t in tests]
+    by_run = [readings[reading].robustness_by_run[r] for r in runs]
+    return Row(
+        choice=choice,
+        source=source,
+        tested=reading,
+        repeats=len(runs),
+        success_rate=spread(rates),
+        success_interval_95=bootstrap_interval(rates),
+        episodes=sum(t.rate.episodes for t in tests),
+        time_taken_s=spread([t.rate.time_taken_s for t in tests]),
+        stayed_rate=spread([t.rate.stayed_rate for t in tests]).mean,
+        readings_success={
+            name: spread([r.trials[i].rate.success_rate for i in runs]).mean for name, r in readings.items()
+        },
+        robustness_success={
+            f: spread([v.success_rate for run in by_run for v in run.get(f, {}).values()]).mean
+            for f in FAMILIES
+            if any(f in run for run in by_run)
+        },
+        global_front_hidden=front_hidden_units([summary.evolution.runs[r].front for r in runs]),
+        evolution_s=summary.timing.evolution_s,
+        device=summary.timing.device,
+        run_rates=tuple(rates),
+    )
+
+
+def rows_of(folder: Path, references: dict) -> list[Row]:
+    """The rows of one experiment folder; `references` maps a behaviour to the config of its first folder, the base
+    every later folder's one change is read against (a sweep's variants carry their own changes)."""
+    summary = read_summary(folder / "summary.json")
+    config, repeats = summary.config, summary.config["optimiser"]["repeats"]
+    reference = references.setdefault(summary.behaviour, config)
+    if summary.sweep:
+        return [row(summary, list(v.runs), dict(v.overrides), str(folder)) for v in summary.sweep]
+    choice = config_difference(config, reference)
+    return [row(summary, list(range(repeats)), choice, str(folder))]
+
+
+def _label(choice: dict) -> str:
+    """The changed settings; a seed only where it is not 0 (the repeats of a seed study)."""
+    shown = {k: v for k, v in choice.items() if k != "seed" or v != 0}
+    return ", ".join(f"`{k.split('.', 1)[-1]}` = {json.dumps(v)}" for k, v in shown.items()) or "**base**"
+
+
+def _pct(value) -> str:
+    return "—" if value is None else f"{value:.1f}"
+
+
+def markdown(behaviour: str, rows: list[Row]) -> str:
+    header = [
+        "choice (one change from the base)",
+        "test success % (mean over repeats)",
+        "95 % interval",
+        "time taken s",
+        "front / paper / population %",
+        "stayed >= stay_s %",
+        "robustness % (start / obstacles / moving)",
+        "global front hidden units",
+        "evolution s",
+    ]
+    table = []
+    for r in rows:
+        ci = r.success_interval_95
+        rob = " / ".join(_pct(r.robustness_success.get(f)) for f in FAMILIES)
+        readings = " / ".join(_pct(r.readings_success.get(n)) for n in ("front", "paper", "population"))
+        table.append(
+            [
+                _label(r.choice),
+                _pct(r.success_rate.mean),
+                "—" if ci is None else f"[{ci[0]:.1f}, {ci[1]:.1f}]",
+                _pct(r.time_taken_s.mean),
+                readings,
+                _pct(r.stayed_rate),
+                rob,
+                ", ".join(map(str, r.global_front_hidden)),
+                f"{r.evolution_s:.1f}",
+            ]
+        )
+    tested = rows[0].tested if rows else ""
+    return f"## {behaviour} (headline reading: {tested}; selection seeds)\n\n" + markdown_table(header, table) + "\n"
+
+
+def _changed(choice: dict) -> str:
+    """A row's choice without its seed (the base of a sweep is `{seed: 0}`), as a key."""
+    return json.dumps({k: v for k, v in choice.items() if k != "seed"}, sort_keys=True)
+
+
+def paired_difference(variant: Row, base: Row) -> tuple[float, tuple[float, float]] | None:
+    """The mean of the repeats' differences (variant - base, repeat by repeat: the same seeds and initial
+    populations) with its 95 % bootstrap interval; None unless both rows hold the same number of repeats.
+    Reported beside the rule, which it does not enter."""
+    a, b = variant.run_rates, base.run_rates
+    if not a or len(a) != len(b) or None in (*a, *b):
+        return None
+    differences = [x - y for x, y in zip(a, b)]
+    return float(np.mean(differences)), bootstrap_interval(differences)
+
+
+def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> dict:
+    """One variant (its rows by behaviour) against the base rows, by the declared rule. A change that a behaviour
+    of the ablation reads but has no row for waits for it: its verdict is never "adopt" on the others alone."""
+    mean = {b: r.success_rate.mean for b, r in by.items()}
+    base_mean = {b: base[b].success_rate.mean for b in by}
+    low = {b: (r.success_interval_95 or (None, None))[0] for b, r in by.items()}
+    comparable = None not in (*mean.values(), *base_mean.values())
+    higher = comparable and all(mean[b] > base_mean[b] for b in by)
+    clear = comparable and any(low[b] is not None and low[b] > base_mean[b] for b in by)
+    definition = any(key.startswith(DEFINITIONS) for key in choice)
+    diagnostic = any(key.startswith(DIAGNOSTICS) for key in choice)
+    missing = sorted(readers(choice, base) - set(by))
+    if definition:
+        verdict = "reported only"
+    elif diagnostic:
+        verdict = "reported only (a diagnostic: not the paper's algorithm)"
+    elif missing:
+        verdict = f"undecided (its {' and '.join(missing)} row has not run)"
+    else:
+        verdict = "adopt" if higher and clear else "keep the default"
+    return {
+        "choice": choice,
+        "behaviours": {
+            b: {
+                "mean": mean[b],
+                "interval_95": by[b].success_interval_95,
+                "base_mean": base_mean[b],
+                "paired_difference": paired_difference(by[b], base[b]),
+            }
+            for b in by
+        },
+        "verdict": verdict,
+        "score": sum(mean.values()) if comparable else None,
+        "flags": [f"--set {k}={json.dumps(v)}" for k, v in choice.items()],
+    }
+
+
+def _parts(choice: dict, others: list[dict]) -> list[dict]:
+    """The other variants whose changes together make up `choice`: two or more of them, or none."""
+    parts = [d for d in others if d["choice"] != choice and d["choice"].items() <= choice.items()]
+    covered = {k for d in parts for k in d["choice"]}
+    return parts if len(parts) >= 2 and covered == set(choice) else []
+
+
+def _combine(combined: dict, parts: list[dict]) -> None:
+    """The addendum's rule (results/ablation/notes.md): two changes that each passed are adopted together only if
+    their combination's mean is at least the better one's in every behaviour the combination ran in; otherwise only
+    the single change with the higher mean stays adopted."""
+    adopted = [d for d in parts if d["verdict"] == "adopt"]
+    if len(adopted) < 2 or {k for d in adopted for k in d["choice"]} != set(combined["choice"]):
+        combined["verdict"] = "reported only (its changes did not all pass)"
+        return
+    ran = combined["behaviours"]
+    best = max(adopted, key=lambda d: sum(d["behaviours"][b]["mean"] for b in ran))
+    together = all(v["mean"] >= max(d["behaviours"][b]["mean"] for d in adopted) for b, v in ran.items())
+    combined["verdict"] = "adopt together" if together else "keep apart (below the better single change)"
+    for d in adopted:
+        if not together and d is not best:
+            d["verdict"] = "not adopted (the combination fell short)"
+
+
+def decide(by_behaviour: dict[str, list[Row]]) -> list[dict]:
+    """The declared rule on every variant: {choice, by behaviour (mean, interval, base mean), verdict, flags};
+    verdict "adopt", "keep the default" or "reported only". Of two adopted values of one setting, the one with the
+    higher summed mean keeps "adopt" (the other says "adopt (another value preferred)"). A variant that combines two
+    or more others is decided by the addendum's rule (`_combine`)."""
+    base = {b: next((r for r in rows if _changed(r.choice) == "{}"), None) for b, rows in by_behaviour.items()}
+    if None in base.values():  # a behaviour without its base row: nothing to decide against
+        return []
+    variants: dict[str, dict[str, Row]] = {}
+    for b, rows in by_behaviour.items():
+        for r in rows:
+            if _changed(r.choice) != "{}":
+                variants.setdefault(_changed(r.choice), {})[b] = r
+    decisions = [_decision(json.loads(key), by, base) for key, by in variants.items()]
+    combined = [(d, _parts(d["choice"], decisions)) for d in decisions]
+    singles = [d for d, parts in combined if not parts]
+    for d in singles:  # one value per setting: the best-scoring adopted one
+        rivals = [e for e in singles if e["verdict"] == "adopt" and set(e["choice"]) & set(d["choice"])]
+        if d["verdict"] == "adopt" and max(rivals, key=lambda e: e["score"]) is not d:
+            d["verdict"] = "adopt (another value preferred)"
+    for d, parts in combined:
+        if parts:
+            _combine(d, parts)
+    return decisions
+
+
+def adopted_flags(decisions: list[dict]) -> list[str]:
+    """The `--set` flags of the adopted departures (empty when every default stays)."""
+    return [f for d in decisions if d["verdict"] == "adopt" for f in d["flags"]]
+
+
+def decisions_markdown(decisions: list[dict]) -> str:
+    lines = ["## Decisions (the declared rule)", ""]
+    rows = []
+    for d in decisions:
+        shown, paired = [], []
+        for b, v in d["behaviours"].items():
+            ci = v["interval_95"]
+            interval = "—" if ci is None else f"[{ci[0]:.1f}, {ci[1]:.1f}]"
+            shown.append(f"{b} {_pct(v['mean'])} {interval} vs {_pct(v['base_mean'])}")
+            pair = v.get("paired_difference")
+            paired.append(f"{b} {pair[0]:+.1f} [{pair[1][0]:+.1f}, {pair[1][1]:+.1f}]" if pair else f"{b} —")
+        rows.append([_label(d["choice"]), "; ".join(shown), "; ".join(paired), d["verdict"]])
+    header = ["choice", "success % [95 % interval] vs the base's mean", "paired difference (points) [95 %]", "verdict"]
+    lines.append(markdown_table(header, rows))
+    lines += ["", "The paired difference (each repeat against the base's repeat of the same seed) is reported beside "
+              "the rule, which it does not enter."]  # fmt: skip
+    flags = adopted_flags(decisions)
+    lines += ["", "Adopted: " + (" ".join(f"`{f}`" for f in flags) if flags else "none; every default stays.")]
+    return "\n".join(lines) + "\n"
+
+
+def ablate(runs: list[str], out: str, notes: str | None = None, left_out: dict[str, str] | None = None) -> int:
+    """The ablation tables of the experiment folders `runs`, written to `out` (Markdown) and its JSON; `left_out`
+    (folder -> why) names the invalid runs left out."""
+    missing = [f for f in runs if not (Path(f) / "summary.json").is_file()]
+    if missing:
+        print(f"error: no summary.json in {missing}", file=sys.stderr)
+        return 2
+    references, by_behaviour = {}, {}
+    for folder in runs:
+        folder_rows = rows_of(Path(folder), references)
+        by_behaviour.setdefault(read_summary(Path(folder) / "summary.json").behaviour, []).extend(folder_rows)
+    text = "\n".join(markdown(b, rows) for b, rows in by_behaviour.items())
+    decisions = decide(by_behaviour)
+    if decisions:
+        text += "\n" + decisions_markdown(decisions)
+    text += ("\n" + left_out_note(left_out)) if left_out else ""
+    if notes:
+        text = Path(notes).read_text(encoding="utf-8").rstrip() + "\n\n" + text
+    write_text(Path(out), text)
+    saved = {
+        "rows": {b: [dataclasses.asdict(r) for r in rows] for b, rows in by_behaviour.items()},
+        "decisions": decisions,
+        "adopted": adopted_flags(decisions),
+        "left_out": left_out or {},
+    }
+    write_json(Path(out).with_suffix(".json"), saved, compact=True)
+    print(text)
+    return 0
