@@ -11,14 +11,21 @@ Autonomous Mobile Cognition" (2008). The public API is what this module exports 
   `Checks`, `Evolution`, `FrontMember`, `ControllerRow`) and their files (`read_summary`, `read_controllers`);
 - the registries a new behaviour or optimiser is added to, one file and one registration each: `Task`,
   `register_task`, `TASKS`; `Algorithm` (`pde.algorithm`'s), `AlgorithmEntry`, `register_algorithm`, `ALGORITHMS`;
-- `EnvConfig`, `ExperimentConfig`: the typed configs (`mjx_khepera._src.config`);
+- `EnvConfig`, `ExperimentConfig`: the typed configs; `config`, every config section and its defaults (`DEFAULT`,
+  `to_dict`, `moving_source_config`, ...); `check(cfg)`: a config validated as `load_experiment` does;
+- worlds: `make_world`, `stack_worlds`, `mjx_model`, `compile_model` (the MuJoCo C model), `arena_boxes`;
+  `sensors` (Webots' IR and light readings), `WorldParams`, `WORLD_SECTIONS` and `traced_names` (what a world
+  takes as traced numbers), `model_params` and `param_ranks`;
+- episodes: `make_evaluator` and `broadcast_batch` (the batched rollout), `make_tracer` (a traced episode),
+  `task_of`, `NUM_OUTPUTS`; `braitenberg`, the hand-wired vehicles;
+- results as a reader meets them: `plots`, `report` (report.md's sections), `published` (the paper's own tables),
+  `retest` (a finished run's controllers tested again, animated); `benchmark(argv)` (`mjx-khepera bench`) with
+  `benchmark_markdown` and `benchmark_ratios`;
 - `about()`: one line naming the version, the model code's fingerprint, JAX and its device.
 
-Every other module is the toolkit's inside: importable, documented, and free to change between versions. The
-layers, bottom up, each importing only its own and those below (README, Layout): config -> sim -> tasks ->
-control -> episode -> evolution, cpu -> reporting -> experiment -> bench, campaign -> the commands
-(`mjx_khepera._src.cli`). The configs are imported at once (no JAX); the rest loads on first use, so importing the
-package (and every command's --help) stays fast.
+Everything under `mjx_khepera._src` is the toolkit's inside: importable, documented, and free to change between
+versions. The configs are imported at once (no JAX); the rest loads on first use, so importing the package (and
+every command's --help) stays fast.
 """
 
 from __future__ import annotations
@@ -57,6 +64,23 @@ if TYPE_CHECKING:
     )
     from mjx_khepera._src.tasks import TASKS, Task
     from mjx_khepera._src.tasks import register as register_task
+    from mjx_khepera._src import config
+    from mjx_khepera._src.bench.outputs import markdown as benchmark_markdown
+    from mjx_khepera._src.bench.outputs import ratios as benchmark_ratios
+    from mjx_khepera._src.cli.benchmark import main as benchmark
+    from mjx_khepera._src.control import braitenberg
+    from mjx_khepera._src.control.network import NUM_OUTPUTS
+    from mjx_khepera._src.episode.model_params import model_params, param_ranks
+    from mjx_khepera._src.episode.rollout import broadcast_batch, make_evaluator
+    from mjx_khepera._src.episode.trace import make_tracer
+    from mjx_khepera._src.experiment import retest
+    from mjx_khepera._src.experiment.load import check
+    from mjx_khepera._src.reporting import plots, published, report
+    from mjx_khepera._src.sim import sensors
+    from mjx_khepera._src.sim.arena import arena_boxes, compile_model, make_world, mjx_model, stack_worlds
+    from mjx_khepera._src.sim.world_params import SECTIONS as WORLD_SECTIONS
+    from mjx_khepera._src.sim.world_params import WorldParams, traced_names
+    from mjx_khepera._src.tasks import task_of
     from pde.algorithm import Algorithm
 
 RESULT_TYPES = ("Summary", "TestResults", "Reading", "Tests", "Rate", "RunRate", "Average", "Checks", "Evolution",
@@ -81,8 +105,33 @@ __getattr__, __dir__ = attach(
         **dict.fromkeys(RESULT_TYPES, "mjx_khepera._src.reporting.results"),
         "read_summary": "mjx_khepera._src.reporting.result_files",
         "read_controllers": "mjx_khepera._src.reporting.result_files",
+        "check": "mjx_khepera._src.experiment.load",
+        **dict.fromkeys(("make_world", "stack_worlds", "mjx_model", "compile_model", "arena_boxes"),
+                        "mjx_khepera._src.sim.arena"),
+        "WorldParams": "mjx_khepera._src.sim.world_params",
+        "traced_names": "mjx_khepera._src.sim.world_params",
+        "WORLD_SECTIONS": "mjx_khepera._src.sim.world_params:SECTIONS",
+        "model_params": "mjx_khepera._src.episode.model_params",
+        "param_ranks": "mjx_khepera._src.episode.model_params",
+        "make_evaluator": "mjx_khepera._src.episode.rollout",
+        "broadcast_batch": "mjx_khepera._src.episode.rollout",
+        "make_tracer": "mjx_khepera._src.episode.trace",
+        "task_of": "mjx_khepera._src.tasks",
+        "NUM_OUTPUTS": "mjx_khepera._src.control.network",
+        "benchmark": "mjx_khepera._src.cli.benchmark:main",
+        "benchmark_markdown": "mjx_khepera._src.bench.outputs:markdown",
+        "benchmark_ratios": "mjx_khepera._src.bench.outputs:ratios",
     },
-)
+    modules={
+        "config": "mjx_khepera._src.config",
+        "sensors": "mjx_khepera._src.sim.sensors",
+        "braitenberg": "mjx_khepera._src.control.braitenberg",
+        "plots": "mjx_khepera._src.reporting.plots",
+        "report": "mjx_khepera._src.reporting.report",
+        "published": "mjx_khepera._src.reporting.published",
+        "retest": "mjx_khepera._src.experiment.retest",
+    },
+)  # fmt: skip
 
 __all__ = [
     "ALGORITHMS",
@@ -105,6 +154,33 @@ __all__ = [
     "register_algorithm",
     "register_task",
     "run_experiment",
+    # worlds, episodes and what a reader meets (the notebooks' needs)
+    "NUM_OUTPUTS",
+    "WORLD_SECTIONS",
+    "WorldParams",
+    "arena_boxes",
+    "benchmark",
+    "benchmark_markdown",
+    "benchmark_ratios",
+    "braitenberg",
+    "broadcast_batch",
+    "check",
+    "compile_model",
+    "config",
+    "make_evaluator",
+    "make_tracer",
+    "make_world",
+    "mjx_model",
+    "model_params",
+    "param_ranks",
+    "plots",
+    "published",
+    "report",
+    "retest",
+    "sensors",
+    "stack_worlds",
+    "task_of",
+    "traced_names",
     # the results (RESULT_TYPES)
     "Average",
     "Checks",

@@ -117,3 +117,24 @@ def test_every_name_and_file_the_text_gives_exists(path):
     files = [a or b for a, b in FILE.findall("\n".join(texts[: len(cells(path, "markdown"))]))]
     absent = [f for f in files if "://" not in f and not ((path.parent / f).exists() or (ROOT / f).exists())]
     assert not absent, f"{path.name}: its text names files that are not there: {absent}"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_a_notebook_imports_only_the_public_face(path):
+    """The notebooks are the user's docs: what they import from the toolkit is `mjx_khepera`'s and `pde`'s top
+    level (each name in its `__all__`), never the inside under `mjx_khepera._src`."""
+    import mjx_khepera
+    import pde
+
+    public = {"mjx_khepera": set(mjx_khepera.__all__), "pde": set(pde.__all__)}
+    inside = []
+    for cell in cells(path, "code"):
+        source = "\n".join(line for line in text_of(cell).splitlines() if not line.lstrip().startswith(("%", "!")))
+        inside += ["_src"] if "_src" in source else []
+        for node in ast.walk(ast.parse(source)):
+            if isinstance(node, ast.Import):
+                inside += [a.name for a in node.names if a.name.split(".")[0] in ROOTS and a.name not in ROOTS]
+            elif isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] in ROOTS:
+                names = [a.name for a in node.names]
+                inside += [f"{node.module}.{n}" for n in names if n not in public.get(node.module, ())]
+    assert not inside, f"{path.name} reaches past the public face: {sorted(set(inside))}"
