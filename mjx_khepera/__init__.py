@@ -41,13 +41,24 @@ quiet.install()  # before MJX is imported: its notice that the optional Warp bac
 __version__ = "0.2.0"  # pyproject.toml reads it from here
 
 if TYPE_CHECKING:
+    from mjx_khepera._src import config
+    from mjx_khepera._src.bench.outputs import markdown as benchmark_markdown
+    from mjx_khepera._src.bench.outputs import ratios as benchmark_ratios
+    from mjx_khepera._src.cli.benchmark import main as benchmark
+    from mjx_khepera._src.control import braitenberg
+    from mjx_khepera._src.control.network import NUM_OUTPUTS
     from mjx_khepera._src.environment import Environment, make
+    from mjx_khepera._src.episode.model_params import model_params, param_ranks
+    from mjx_khepera._src.episode.rollout import broadcast_batch, make_evaluator
     from mjx_khepera._src.episode.step import EpisodeStats, State
+    from mjx_khepera._src.episode.trace import make_tracer
     from mjx_khepera._src.evolution.algorithms import ALGORITHMS, AlgorithmEntry
     from mjx_khepera._src.evolution.algorithms import register as register_algorithm
-    from mjx_khepera._src.experiment.load import load_experiment
+    from mjx_khepera._src.experiment import retest
+    from mjx_khepera._src.experiment.load import check, load_experiment
     from mjx_khepera._src.experiment.pipeline import run_experiment
     from mjx_khepera._src.provenance import about
+    from mjx_khepera._src.reporting import plots, published, report
     from mjx_khepera._src.reporting.result_files import read_controllers, read_summary
     from mjx_khepera._src.reporting.results import (
         Average,
@@ -62,25 +73,12 @@ if TYPE_CHECKING:
         TestResults,
         Tests,
     )
-    from mjx_khepera._src.tasks import TASKS, Task
-    from mjx_khepera._src.tasks import register as register_task
-    from mjx_khepera._src import config
-    from mjx_khepera._src.bench.outputs import markdown as benchmark_markdown
-    from mjx_khepera._src.bench.outputs import ratios as benchmark_ratios
-    from mjx_khepera._src.cli.benchmark import main as benchmark
-    from mjx_khepera._src.control import braitenberg
-    from mjx_khepera._src.control.network import NUM_OUTPUTS
-    from mjx_khepera._src.episode.model_params import model_params, param_ranks
-    from mjx_khepera._src.episode.rollout import broadcast_batch, make_evaluator
-    from mjx_khepera._src.episode.trace import make_tracer
-    from mjx_khepera._src.experiment import retest
-    from mjx_khepera._src.experiment.load import check
-    from mjx_khepera._src.reporting import plots, published, report
     from mjx_khepera._src.sim import sensors
     from mjx_khepera._src.sim.arena import arena_boxes, compile_model, make_world, mjx_model, stack_worlds
     from mjx_khepera._src.sim.world_params import SECTIONS as WORLD_SECTIONS
     from mjx_khepera._src.sim.world_params import WorldParams, traced_names
-    from mjx_khepera._src.tasks import task_of
+    from mjx_khepera._src.tasks import TASKS, Task, task_of
+    from mjx_khepera._src.tasks import register as register_task
     from pde.algorithm import Algorithm
 
 RESULT_TYPES = ("Summary", "TestResults", "Reading", "Tests", "Rate", "RunRate", "Average", "Checks", "Evolution",

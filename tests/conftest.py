@@ -20,8 +20,8 @@ TWO_OBSTACLES = (
 )
 
 # The commands' compilation cache (mjx_khepera._src.cli.run.enable_compilation_cache) goes to a folder of this test
-# session, shared by its workers (they inherit the environment) and removed at the end: tests leave ~/.cache alone. A folder
-# the user names in MJX_KHEPERA_CACHE is used as given.
+# session, shared by its workers (they inherit the environment) and removed at the end: tests leave ~/.cache alone.
+# A folder the user names in MJX_KHEPERA_CACHE is used as given.
 _OWN_CACHE = "MJX_KHEPERA_CACHE" not in os.environ
 # Tests are compile-bound: at LLVM's lowest optimisation level the fast tier takes 2.6 min instead of 3.4 on 2 cores.
 # Read when the backend starts (before any test computes); workers and the commands the tests start inherit it, so

@@ -15,8 +15,8 @@ import mjx_khepera
 import pde
 
 ROOT = Path(__file__).parents[1]
-MODULES = ("mjx_khepera", "mjx_khepera._src.config", "mjx_khepera._src.control.braitenberg", "mjx_khepera._src.episode.trace",
-           "mjx_khepera._src.reporting.plots", "pde", "pde.algorithm")  # fmt: skip
+MODULES = ("mjx_khepera", "mjx_khepera._src.config", "mjx_khepera._src.control.braitenberg",
+           "mjx_khepera._src.episode.trace", "mjx_khepera._src.reporting.plots", "pde", "pde.algorithm")  # fmt: skip
 
 
 @pytest.mark.slow

@@ -1,6 +1,6 @@
-"""mjx-khepera ablation: the model choices side by side, from experiment folders: one row per sweep
-variant or single run, test success with a 95 % interval (mjx_khepera._src.reporting.ablation_table). A run that
-failed its validity checks is left out, and named. Exit codes: 0 done, 1 a file-system fault, 2 a bad input (a missing or corrupt
+"""mjx-khepera ablation: the model choices side by side, from experiment folders: one row per sweep variant or single
+run, test success with a 95 % interval (mjx_khepera._src.reporting.ablation_table). A run that failed its validity
+checks is left out, and named. Exit codes: 0 done, 1 a file-system fault, 2 a bad input (a missing or corrupt
 summary.json, an --out another command owns), 3 a run left out as invalid."""
 
 from __future__ import annotations

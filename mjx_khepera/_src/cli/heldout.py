@@ -1,8 +1,7 @@
-"""mjx-khepera heldout (`mjx-khepera heldout`): the paper's tables on held-out seeds, every row with its 95 %
-interval, under each reading of the tested set (mjx_khepera._src.reporting.heldout_tables). A run that fails its validity
-checks (judged by the current rule) is left out, and named. Exit codes: 0 done, 1 a file-system fault, 2 a bad input (a
-folder that is missing, unreadable or not on held-out seeds; an --out another command owns), 3 a run left out as
-invalid."""
+"""mjx-khepera heldout: the paper's tables on held-out seeds, every row with its 95 % interval, under each reading of
+the tested set (mjx_khepera._src.reporting.heldout_tables). A run that fails its validity checks (judged by the current
+rule) is left out, and named. Exit codes: 0 done, 1 a file-system fault, 2 a bad input (a folder that is missing,
+unreadable or not on held-out seeds; an --out another command owns), 3 a run left out as invalid."""
 
 from __future__ import annotations
 
