@@ -123,11 +123,13 @@ def _reading_masks(obj: jax.Array) -> dict[str, jax.Array]:
 
 
 def pick(population: pde.MaskedNetwork, objectives: np.ndarray, mask: np.ndarray) -> Controllers:
-    """The members of mask (runs, pop), flattened in run order (host arrays)."""
+    """The members of mask (runs, pop), flattened in run order (host arrays); a member without objectives (a
+    vacant slot of PDE's acceptance, or a diverged member) has hidden units -1."""
     run, member = np.nonzero(np.asarray(mask))
     genomes = jax.tree.map(lambda x: np.asarray(x)[run, member], population)
     obj = np.asarray(objectives)[run, member]
-    return Controllers(genomes, run, member, -obj[:, 0], obj[:, 1].astype(int))
+    hidden = np.where(np.isfinite(obj[:, 1]), obj[:, 1], -1).astype(int)
+    return Controllers(genomes, run, member, -obj[:, 0], hidden)
 
 
 def pareto_controllers(population: pde.MaskedNetwork, objectives: np.ndarray) -> Controllers:
