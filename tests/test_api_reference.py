@@ -4,6 +4,7 @@ constructors. Built as a check, not hosted: `python3 -m pdoc mjx_khepera pde` se
 
 from __future__ import annotations
 
+import inspect
 import re
 import subprocess
 import sys
@@ -15,8 +16,11 @@ import mjx_khepera
 import pde
 
 ROOT = Path(__file__).parents[1]
+# The package pages, the modules the face exports as modules (`mjx_khepera.plots`, ...), and two more read there.
 MODULES = ("mjx_khepera", "mjx_khepera._src.config", "mjx_khepera._src.control.braitenberg",
-           "mjx_khepera._src.episode.trace", "mjx_khepera._src.reporting.plots", "pde", "pde.algorithm")  # fmt: skip
+           "mjx_khepera._src.reporting.plots", "mjx_khepera._src.reporting.report",
+           "mjx_khepera._src.reporting.published", "mjx_khepera._src.experiment.retest", "mjx_khepera._src.sim.sensors",
+           "mjx_khepera._src.episode.trace", "pde", "pde.algorithm")  # fmt: skip
 
 
 @pytest.mark.slow
@@ -30,7 +34,10 @@ def test_the_api_reference_builds_with_every_public_name(tmp_path):
     for package in (mjx_khepera, pde):
         page = (tmp_path / f"{package.__name__}.html").read_text(encoding="utf-8")
         entries = set(re.findall(r'id="([A-Za-z_][\w.]*)"', page))
-        missing = [name for name in package.__all__ if not name.startswith("__") and name not in entries]
+        names = [name for name in package.__all__ if not name.startswith("__")]
+        modules = [getattr(package, n).__name__ for n in names if inspect.ismodule(getattr(package, n))]
+        missing = [n for n in names if n not in entries and not inspect.ismodule(getattr(package, n))]
         assert not missing, f"{package.__name__}: no entry for {missing}"
+        assert set(modules) <= set(MODULES), f"{package.__name__}: exported modules without a page: {modules}"
     for module in MODULES[1:]:
         assert (tmp_path / (module.replace(".", "/") + ".html")).is_file(), module

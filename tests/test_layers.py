@@ -62,7 +62,11 @@ def imports(path: Path) -> list[str]:
             found += [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
             names = [a.name for a in node.names]
-            found += [f"{node.module}.{n}" for n in names] if node.module == "mjx_khepera" else [node.module]
+            found += (
+                [f"{node.module}.{n}" for n in names]
+                if node.module in ("mjx_khepera", "mjx_khepera._src")
+                else [node.module]
+            )
     return [name for name in found if name.split(".")[0] in ("mjx_khepera", "pde")]
 
 

@@ -77,7 +77,11 @@ class Row:
     hypervolume_at: Mapping[int, float]
 
 
-def row(summary: Summary, folder: str = "", hypervolume: Mapping[int, float] | None = None) -> Row:
+def row(
+    summary: Summary, folder: str = "", hypervolume: Mapping[int, float] | None = None, evaluations: int | None = None
+) -> Row:
+    """The comparison row of one experiment; `evaluations`: the episodes its evolution evaluated
+    (`evaluations_spent`), where its log says (otherwise generations x population x repeats x episodes)."""
     cfg, o = summary.config, summary.config["optimiser"]
     fronts = [r.front for r in summary.evolution.runs]
     robustness = {
@@ -94,7 +98,7 @@ def row(summary: Summary, folder: str = "", hypervolume: Mapping[int, float] | N
         **_statistics(repeat_statistics(trials, fronts)),
         global_front_hidden=tuple(g.hidden for g in summary.evolution.global_front),
         robustness_success=robustness,
-        evaluations=o["generations"] * o["population"] * o["repeats"] * o["episodes_per_evaluation"],
+        evaluations=evaluations or o["generations"] * o["population"] * o["repeats"] * o["episodes_per_evaluation"],
         wall_s=summary.timing.total_s,
         evolution_s=summary.timing.evolution_s,
         device=summary.timing.device,
@@ -118,6 +122,17 @@ def hypervolume_at(folder: Path) -> dict[int, float]:
     last = max((g for g, _ in rows), default=0)
     marks = sorted({max(1, last // 4), max(1, last // 2), last}) if last else []
     return {g: sum(v for h, v in rows if h == g) / sum(h == g for h, _ in rows) for g in marks}
+
+
+def evaluations_spent(folder: Path, episodes_per_evaluation: int) -> int | None:
+    """The episodes a run's evolution evaluated, from generations.csv: every repeat's controllers evaluated each
+    generation (PDE's acceptance `dominates` scores up to `max_rounds` children a slot besides the members) times
+    the episodes of one evaluation; None for a log without that column."""
+    path = generations_file(folder)
+    counts = [r.evaluations for r in read_generations(path)] if path is not None else []
+    if not counts or any(c is None for c in counts):
+        return None
+    return int(sum(counts)) * episodes_per_evaluation
 
 
 def sweep_section(summary: Summary, cfg) -> tuple[SweepRow, ...]:
@@ -224,7 +239,9 @@ def compare(runs: list[str], out: str | None, left_out: dict[str, str] | None = 
         if not path.is_file():
             print(f"error: {path} not found", file=sys.stderr)
             return 2
-        rows.append(row(read_summary(path), str(folder), hypervolume_at(folder)))
+        summary = read_summary(path)
+        spent = evaluations_spent(Path(folder), summary.config["optimiser"]["episodes_per_evaluation"])
+        rows.append(row(summary, str(folder), hypervolume_at(folder), spent))
     rows.sort(key=lambda r: (r.behaviour, r.algorithm != "pde", r.algorithm))
     text = markdown(rows) + left_out_note(left_out)
     if out is not None:
