@@ -42,9 +42,9 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     hooks.install()
     from mjx_khepera._src.campaign import execute, plan  # noqa: PLC0415
-    from mjx_khepera._src.files import describe  # noqa: PLC0415
+    from mjx_khepera._src.cli.summaries import one_line_faults  # noqa: PLC0415
 
-    try:
+    def checked_run() -> int:
         campaign = plan.load_campaign(args.file)
         unknown = [n for n in args.only if n not in {s.name for s in campaign.steps}]
         if unknown:
@@ -59,12 +59,8 @@ def main(argv: list[str] | None = None) -> int:
             size = execute.archive(out, Path(args.archive))
             print(f"archive: {args.archive} ({size / 2**20:.1f} MiB)")
         return code
-    except ConfigError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    except OSError as error:
-        print(f"error: {describe(error)}", file=sys.stderr)
-        return 1
+
+    return one_line_faults(checked_run, "the campaign stopped", signals=False)  # its steps handle their own stops
 
 
 def _cache(args: argparse.Namespace) -> Path:

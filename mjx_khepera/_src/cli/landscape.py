@@ -35,16 +35,9 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
     hooks.install()
-    from mjx_khepera._src.files import describe  # noqa: PLC0415
+    from mjx_khepera._src.cli.summaries import one_line_faults  # noqa: PLC0415
 
-    try:
-        return _landscape(args, argv)
-    except ConfigError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    except OSError as error:
-        print(f"error: {describe(error)}", file=sys.stderr)
-        return 1
+    return one_line_faults(lambda: _landscape(args, argv), "nothing more was written")
 
 
 def _landscape(args: argparse.Namespace, argv: list[str]) -> int:

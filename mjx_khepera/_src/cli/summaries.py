@@ -99,10 +99,13 @@ def guarded(
     return one_line_faults(checked, "nothing more was written")
 
 
-def one_line_faults(body: Callable[[], int], interrupted: str, folder: str | Path | None = None) -> int:
+def one_line_faults(
+    body: Callable[[], int], interrupted: str, folder: str | Path | None = None, signals: bool = True
+) -> int:
     """`body()`'s exit code, every fault one line on stderr: 2 a bad input (ConfigError), 1 a file-system fault,
     130 interrupted by Ctrl-C and 143 by SIGTERM, which acts alike (`interrupted` says what is left). Where a failed
-    overwrite of `folder` could not put its previous results back, the line says where they wait instead."""
+    overwrite of `folder` could not put its previous results back, the line says where they wait instead.
+    `signals=False` for a body that handles its own stops (a campaign)."""
     from mjx_khepera._src.config import ConfigError  # noqa: PLC0415
     from mjx_khepera._src.experiment.interrupt import stoppable  # noqa: PLC0415
     from mjx_khepera._src.experiment.outdir import left_aside  # noqa: PLC0415
@@ -110,6 +113,8 @@ def one_line_faults(body: Callable[[], int], interrupted: str, folder: str | Pat
 
     waiting = lambda: left_aside(folder) if folder is not None else None  # noqa: E731
     try:
+        if not signals:
+            return body()
         with stoppable():  # SIGTERM too: every `finally` runs (a folder's lock, an overwrite undone)
             return body()
     except ConfigError as error:

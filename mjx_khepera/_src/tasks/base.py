@@ -75,8 +75,8 @@ def source_area(cfg: EnvConfig) -> float:
 
 class TaskParams(traced_params("TaskParams", TaskConfig)):
     """The task's traced settings, one field per traced field of `TaskConfig` (add leading axes for a batch):
-    success_radius () m; light_sensors (8,) bool, the sensors formula (1)'s L reads; speed_reading () bool, V, DV,
-    W_L, W_R from the encoders (else from the command)."""
+    success_radius () m; light_sensors (8,) bool, the sensors formula (1)'s L reads; speed_reading () int, where V,
+    DV, W_L and W_R come from (an index of `config.SPEED_READINGS`: the command, the encoders or the motion)."""
 
     __slots__ = ()
 
