@@ -448,7 +448,7 @@ def _controller(data: Mapping[str, str]) -> ControllerRow:
 def write_paper_summary(path: str | Path, wall_s: float, experiments: Mapping[str, tuple[Summary, Path]]) -> Path:
     """The paper command's index: its wall time and each experiment's headline (folder relative to `path`'s)."""
     lines = {behaviour: _headline_json(s, folder) for behaviour, (s, folder) in experiments.items()}
-    return write_json(path, {"wall_s": wall_s, "experiments": lines})
+    return write_json(path, {"wall_s": wall_s, "experiments": lines}, compact=True)
 
 
 def _headline_json(s: Summary, folder: Path) -> dict[str, Any]:
