@@ -183,23 +183,17 @@ def _as_ctrl_c(signum, frame):
 
 
 def _answer(args: argparse.Namespace, argv: list[str]) -> int:
-    """The run's exit code, every fault one line: 2 a bad input, 1 a fault of the file system (or of the hosts), 130
-    Ctrl-C, 143 SIGTERM (128 + the signal)."""
-    try:
-        return _run(args, argv)
-    except ConfigError as error:
-        print(f"error: {error}{_fix(error, args, argv)}", file=sys.stderr)
-        return 2
-    except OSError as error:  # a full disk, a missing permission: one line, the file named
-        from mjx_khepera._src.files import describe  # noqa: PLC0415
+    """The run's exit code, every fault one line (`summaries.one_line_faults`, which names how to go on): 2 a bad
+    input, 1 a fault of the file system (or of the hosts), 130 Ctrl-C, 143 SIGTERM (128 + the signal)."""
+    from mjx_khepera._src.cli.summaries import one_line_faults  # noqa: PLC0415
 
-        print(f"error: {describe(error)}; {_resume_hint(args, argv)}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt as stop:
-        signum = getattr(stop, "signum", None) or signal.SIGINT
-        what = "interrupted" if signum == signal.SIGINT else f"stopped by {signal.Signals(signum).name}"
-        print(f"{what}{'' if args.overwrite else _where(stop)}: {_resume_hint(args, argv)}", file=sys.stderr)
-        return 128 + signum
+    return one_line_faults(
+        lambda: _run(args, argv),
+        lambda: _resume_hint(args, argv),
+        signals=False,  # main's handlers turn the signals into KeyboardInterrupt
+        fix=lambda error: _fix(error, args, argv),
+        where=lambda stop: "" if args.overwrite else _where(stop),
+    )
 
 
 def _when_finished(out: str) -> None:
