@@ -93,3 +93,16 @@ def test_the_public_names_are_plain_attributes():
         assert getattr(mjx_khepera, name) is not None, name
     assert mjx_khepera.register_task == mjx_khepera.TASKS.register
     assert mjx_khepera.register_algorithm == mjx_khepera.ALGORITHMS.register
+
+
+def test_the_api_turns_on_the_commands_compilation_cache(tmp_path, monkeypatch):
+    """From Python the compilation cache is off until asked; then it is the commands' folder."""
+    monkeypatch.setenv("MJX_KHEPERA_CACHE", str(tmp_path / "cache"))
+    names = ("jax_compilation_cache_dir", "jax_persistent_cache_min_compile_time_secs")
+    before = {name: getattr(jax.config, name) for name in names}
+    try:
+        assert mjx_khepera.enable_compilation_cache() == str(tmp_path / "cache")
+        assert jax.config.jax_compilation_cache_dir == str(tmp_path / "cache")
+    finally:
+        for name, value in before.items():
+            jax.config.update(name, value)
