@@ -1,5 +1,6 @@
-"""Every command answers under both its names: `mjx-khepera COMMAND` (mjx_khepera._src.cli) and the old
-`python -m mjx_khepera.COMMAND`; importing the package changes nothing in the process (no JAX, no hooks)."""
+"""Every command answers as `mjx-khepera COMMAND` (mjx_khepera._src.cli), also spelled `python -m mjx_khepera COMMAND`,
+and `run` as `python -m mjx_khepera.run` too; the old per-command modules are gone; importing the package changes
+nothing in the process (no JAX, no hooks)."""
 
 from __future__ import annotations
 
@@ -15,16 +16,20 @@ from mjx_khepera._src.cli import COMMANDS, main
 from mjx_khepera._src.config import ConfigError
 
 ROOT = Path(__file__).parents[1]
-OLD_FORMS = {name: f"mjx_khepera.{name}" for name in COMMANDS} | {"zdt": "pde.benchmarks"}
 
 
 @pytest.mark.parametrize("name", sorted(COMMANDS))
-def test_each_command_has_its_help_under_both_names(name):
-    for module in (OLD_FORMS[name], f"mjx_khepera._src.cli {name}"):
-        done = subprocess.run(
-            [sys.executable, "-m", *module.split(), "--help"], capture_output=True, text=True, cwd=ROOT
-        )
-        assert done.returncode == 0 and "usage:" in done.stdout, (module, done.stderr[-500:])
+def test_each_command_has_its_help_through_the_dispatcher(name):
+    done = subprocess.run([sys.executable, "-m", "mjx_khepera", name, "--help"], capture_output=True, text=True,
+                          cwd=ROOT)  # fmt: skip
+    assert done.returncode == 0 and "usage:" in done.stdout, done.stderr[-500:]
+
+
+def test_run_keeps_its_module_and_the_other_commands_have_none():
+    run = subprocess.run([sys.executable, "-m", "mjx_khepera.run", "--help"], capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 0 and run.stdout.startswith("usage: mjx-khepera run"), run.stderr[-500:]
+    gone = subprocess.run([sys.executable, "-m", "mjx_khepera.compare"], capture_output=True, text=True, cwd=ROOT)
+    assert gone.returncode != 0 and "No module named mjx_khepera.compare" in gone.stderr
 
 
 def test_an_unknown_command_is_exit_code_2_with_the_list(capsys):

@@ -163,6 +163,40 @@ def write_json(path: str | os.PathLike, data, compact: bool = False) -> Path:
     return write_text(path, text + "\n")
 
 
+# The largest JSON file this toolkit reads back: its largest, a 100-variant sweep's summary.json, is a few MB.
+MAX_JSON_BYTES = 64 * 2**20
+
+
+class UnreadableJSON(ValueError):
+    """A JSON file refused before or beside parsing: its message says why."""
+
+
+def load_json(path: str | os.PathLike) -> object:
+    """A JSON file read as untrusted input: ValueError for one that is not UTF-8 or not JSON, `UnreadableJSON` for
+    one that is not a regular file, is larger than MAX_JSON_BYTES (checked before a byte is read) or is nested
+    deeper than Python's parser goes; OSError as reading raises it."""
+    path = Path(path)
+    if special_file(path):
+        raise UnreadableJSON(f"is {special_file(path)}, not a file")
+    size = path.stat().st_size
+    if size > MAX_JSON_BYTES:
+        raise UnreadableJSON(f"{size:,} bytes, more than the {MAX_JSON_BYTES:,} of any JSON file this toolkit writes")
+    return parse_json(path.read_text(encoding="utf-8"))
+
+
+def parse_json(text: str | bytes) -> object:
+    """json.loads, a document nested too deeply for the parser refused like a malformed one (`UnreadableJSON`)."""
+    try:
+        return json.loads(text)
+    except RecursionError:
+        raise UnreadableJSON("nested too deeply to be a file this toolkit wrote") from None
+
+
+def json_fault(error: ValueError) -> str:
+    """The words for a JSON file that could not be read: `UnreadableJSON`'s own, else "not valid JSON"."""
+    return str(error) if isinstance(error, UnreadableJSON) else "not valid JSON (corrupt or cut short)"
+
+
 def write_npz(path: str | os.PathLike, arrays: dict, compressed: bool = False) -> Path:
     """Arrays as .npz; `compressed` deflates them (about a third smaller for a run's genomes: worth it for a file
     that is kept, not for a checkpoint rewritten every few generations)."""

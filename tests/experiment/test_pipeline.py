@@ -656,7 +656,7 @@ def test_compare_prints_its_table_under_lang_c(smoke, tmp_path):
     _, out, _ = smoke
     env = {**os.environ, "LANG": "C", "LC_ALL": "C", "PYTHONUTF8": "0"}
     done = subprocess.run(
-        [sys.executable, "-m", "mjx_khepera.compare", str(out), "--out", str(tmp_path / "c.md")],
+        [sys.executable, "-m", "mjx_khepera", "compare", str(out), "--out", str(tmp_path / "c.md")],
         capture_output=True,
         env=env,
         timeout=120,

@@ -16,7 +16,6 @@ import contextlib
 import ctypes
 import dataclasses
 import datetime
-import json
 import os
 import shutil
 import signal
@@ -30,7 +29,7 @@ from pathlib import Path
 
 from mjx_khepera._src.campaign.plan import TABLES, Campaign, Step
 from mjx_khepera._src.config import ConfigError
-from mjx_khepera._src.files import process_alive, write_json, write_text
+from mjx_khepera._src.files import load_json, process_alive, write_json, write_text
 from mjx_khepera._src.provenance import git_commit, model_code
 from mjx_khepera._src.reporting.result_files import read_summary
 
@@ -287,19 +286,31 @@ def _locked(out: Path) -> Iterator[None]:
 def read_state(out: Path, campaign: Campaign) -> dict:
     """The state of `out` for this campaign: every step's record (new steps pending)."""
     try:
-        state = json.loads((out / STATE).read_text(encoding="utf-8"))
+        state = load_json(out / STATE)
     except FileNotFoundError:
         state = {"campaign": str(campaign.path), "calls": [], "steps": {}}
     except (OSError, ValueError):
+        state = None
+    if not _is_state(state):
         from mjx_khepera._src.config import ConfigError  # noqa: PLC0415
 
-        raise ConfigError(f"--out {out}: {STATE} is not readable JSON; move the folder away to start afresh") from None
+        raise ConfigError(f"--out {out}: {STATE} is not a campaign's readable state; move the folder away to start "
+                          "afresh")  # fmt: skip
     for step in campaign.steps:
         state["steps"].setdefault(
             step.name, {"kind": step.kind, "out": step.out, "fingerprint": step.fingerprint(), "status": "pending",
                         "attempts": []}
         )  # fmt: skip
     return state
+
+
+def _is_state(state: object) -> bool:
+    """campaign.json's shape, as `write_state` writes it: what the campaign reads of it is there."""
+    if not (isinstance(state, dict) and isinstance(state.get("steps"), dict) and isinstance(state.get("calls"), list)):
+        return False
+    records = state["steps"].values()
+    return all(isinstance(r, dict) and isinstance(r.get("status"), str) and isinstance(r.get("attempts"), list)
+               for r in records)  # fmt: skip
 
 
 def made_here(device: str) -> dict:

@@ -8,7 +8,6 @@ interrupted."""
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path
@@ -99,12 +98,13 @@ def _load(run: Path):
 
     from mjx_khepera._src.config import ConfigError, with_defaults  # noqa: PLC0415
     from mjx_khepera._src.experiment import check, retest  # noqa: PLC0415
+    from mjx_khepera._src.files import json_fault, load_json  # noqa: PLC0415
     from mjx_khepera._src.reporting.result_files import read_summary  # noqa: PLC0415
 
     try:
-        config = json.loads((run / "config.json").read_text(encoding="utf-8"))
-    except (ValueError, UnicodeDecodeError):
-        raise ConfigError(f"{run / 'config.json'}: not valid JSON (corrupt or cut short)") from None
+        config = load_json(run / "config.json")
+    except ValueError as error:
+        raise ConfigError(f"{run / 'config.json'}: {json_fault(error)}") from None
     if not isinstance(config, dict):
         raise ConfigError(f"{run / 'config.json'}: not a run's config.json")
     summary = read_summary(run / "summary.json")

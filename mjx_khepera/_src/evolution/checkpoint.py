@@ -18,7 +18,7 @@ import pde
 from mjx_khepera._src.config import ConfigError, ExperimentConfig, to_dict
 from mjx_khepera._src.evolution.generation import Evolution, init_evolution
 from mjx_khepera._src.evolution.settings import run_plan
-from mjx_khepera._src.files import clean, write_npz
+from mjx_khepera._src.files import clean, parse_json, write_npz
 from mjx_khepera._src.provenance import provenance
 
 FORMAT = 2  # 1 (no number): before checkpoints recorded their run
@@ -68,7 +68,7 @@ def read_record(arrays) -> dict | None:
     (since it was recorded); None for a checkpoint of an earlier version, which kept none."""
     if "record" not in arrays.files:
         return None
-    record = json.loads(bytes(arrays["record"]).decode("utf-8"))
+    record = parse_json(bytes(arrays["record"]).decode("utf-8"))
     if not isinstance(record, dict) or not isinstance(record.get("config"), dict):
         raise ValueError("its record is not a run's")
     return record
@@ -169,5 +169,5 @@ def _load(path: Path, cfg: ExperimentConfig) -> tuple[Evolution, list[dict]]:
             state=state,
             **networks,
         )
-        log_rows = json.loads(bytes(f["log"]).decode("utf-8"))
+        log_rows = parse_json(bytes(f["log"]).decode("utf-8"))
     return evolution, log_rows

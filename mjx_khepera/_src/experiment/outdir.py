@@ -30,7 +30,15 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from mjx_khepera._src.config import ConfigError
-from mjx_khepera._src.files import atomic, process_alive, require_writable, stale_temporaries, stays_inside, watching
+from mjx_khepera._src.files import (
+    atomic,
+    load_json,
+    process_alive,
+    require_writable,
+    stale_temporaries,
+    stays_inside,
+    watching,
+)
 
 MARKER = ".mjx_khepera.json"
 LOCK = ".mjx_khepera.lock"
@@ -59,7 +67,7 @@ def read_marker(folder: Path) -> dict | None:
     if not path.is_file():
         return None
     try:
-        marker = json.loads(path.read_text(encoding="utf-8"))
+        marker = load_json(path)
         valid = (
             isinstance(marker, dict) and isinstance(marker.get("made_by"), str) and isinstance(marker["files"], list)
         )
@@ -155,7 +163,7 @@ class Lock:
 
 def _holder(path: Path) -> str:
     try:
-        info = json.loads(path.read_text(encoding="utf-8"))
+        info = load_json(path)
         return f"process {info['pid']} on {info['host']} (`{info['command']}`, since {info['started']})"
     except (OSError, ValueError, KeyError, TypeError):
         return "another process"

@@ -11,7 +11,6 @@ is compiled (`claim`, the run command's rules over `outdir`'s folder guard):
 from __future__ import annotations
 
 import contextlib
-import json
 import sys
 from collections.abc import Iterator
 from pathlib import Path
@@ -32,7 +31,7 @@ from mjx_khepera._src.experiment.outdir import (
     set_aside,
     unmarked_collisions,
 )
-from mjx_khepera._src.files import clean
+from mjx_khepera._src.files import clean, load_json
 
 # Results do not depend on the device count (per-episode keys), the name, or the generations per device call.
 RESULT_NEUTRAL = ("devices", "name", "optimiser.generations_per_call")
@@ -209,7 +208,7 @@ def _check_checkpoint(path: Path, cfg: ExperimentConfig, notes: list[str]) -> No
 
 def _saved_differences(out: Path, cfg: ExperimentConfig) -> list[str]:
     try:
-        saved = json.loads((out / "config.json").read_text(encoding="utf-8"))
+        saved = load_json(out / "config.json")
     except (OSError, ValueError):
         return ["config.json unreadable"]
     return (
@@ -224,7 +223,7 @@ def _check_resume(out: Path, cfg: ExperimentConfig) -> None:
     if not saved_path.is_file():
         raise FolderError(f"--resume: no config.json in {out}, so the run cannot be identified", "--overwrite")
     try:
-        saved = json.loads(saved_path.read_text(encoding="utf-8"))
+        saved = load_json(saved_path)
     except (ValueError, UnicodeDecodeError):
         raise FolderError(f"--resume: {saved_path} is not valid JSON", "--overwrite") from None
     if not isinstance(saved, dict):

@@ -13,13 +13,12 @@ from __future__ import annotations
 import csv
 import gzip
 import hashlib
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from mjx_khepera._src.config import ConfigError
-from mjx_khepera._src.files import write_csv, write_json
+from mjx_khepera._src.files import json_fault, load_json, parse_json, write_csv, write_json
 from mjx_khepera._src.reporting.results import (
     Average,
     Checks,
@@ -65,9 +64,9 @@ def read_summary(path: str | Path) -> Summary:
     if not path.is_file():
         raise ConfigError(f"{path} not found (a finished run's folder, or its summary.json)")
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (ValueError, UnicodeDecodeError):
-        raise ConfigError(f"{path}: not valid JSON (corrupt or cut short)") from None
+        data = load_json(path)
+    except ValueError as error:
+        raise ConfigError(f"{path}: {json_fault(error)}") from None
     if not isinstance(data, dict) or not {"behaviour", "config", "evolution", "tests"} <= set(data):
         raise ConfigError(f"{path}: not a run's summary (it lacks behaviour, config, evolution or tests)")
     try:
@@ -150,7 +149,7 @@ def run_identity(folder: str | Path) -> dict:
     path = Path(folder) / "summary.json"
     data = path.read_bytes()
     try:
-        provenance = json.loads(data).get("provenance") or {}
+        provenance = parse_json(data).get("provenance") or {}
     except (ValueError, AttributeError):  # read_summary names what is wrong with it
         provenance = {}
     return {
