@@ -11,8 +11,8 @@ from pathlib import Path
 
 import jax
 import pytest
-from mjx_khepera._src.bench.__main__ import main as bench_main
 
+from mjx_khepera._src.cli.benchmark import main as bench_main
 from mjx_khepera._src.cli.run import main as run_main
 from mjx_khepera._src.experiment.load import load_experiment
 from pde.benchmarks import main as pde_main
@@ -401,3 +401,13 @@ def test_bench_bad_flags(argv, words, tmp_path, capsys):
     err = capsys.readouterr().err
     assert stop.value.code == 2 and all(word in err for word in words), err
     assert len(COMPILES) == before and not (tmp_path / "b.json").exists()
+
+
+def test_a_checkpoint_that_is_a_folder_is_named_as_one(tmp_path, capsys):
+    out = tmp_path / "run"
+    _run_folder(out, {"config.json": b"{}", "generations.csv": b"generation\n"})
+    (out / "checkpoint.npz").mkdir()
+    code, err = run(["--config", SMOKE, "--out", str(out), "--resume"], capsys)
+    line = error_line(err)
+    assert code == 2 and "checkpoint.npz is a folder, not a checkpoint" in line and "--overwrite" in line, line
+    assert "no checkpoint.npz" not in line and (out / "checkpoint.npz").is_dir()

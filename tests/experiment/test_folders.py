@@ -126,7 +126,7 @@ def test_no_command_writes_what_another_owns(command, argv, tmp_path, capsys):
 
 
 def test_bench_refuses_a_run_folders_files(tmp_path, capsys):
-    from mjx_khepera._src.bench.__main__ import main as bench_main
+    from mjx_khepera._src.cli.benchmark import main as bench_main
 
     old_run(tmp_path)
     with pytest.raises(SystemExit) as stop:

@@ -31,7 +31,7 @@ from mjx_khepera._src.experiment.outdir import (
     set_aside,
     unmarked_collisions,
 )
-from mjx_khepera._src.files import clean, load_json
+from mjx_khepera._src.files import clean, load_json, special_file
 
 # Results do not depend on the device count (per-episode keys), the name, or the generations per device call.
 RESULT_NEUTRAL = ("devices", "name", "optimiser.generations_per_call")
@@ -117,6 +117,10 @@ def _mode(out: Path, held: Claim, cfg: ExperimentConfig, resume: bool, overwrite
                 return False
             _check_checkpoint(out / CHECKPOINT, cfg, held.notes)
             return True
+        if (out / CHECKPOINT).exists():  # there, but a folder or a device: not one this toolkit wrote
+            kind = special_file(out / CHECKPOINT) or "a folder"
+            raise FolderError(f"--resume: {out / CHECKPOINT} is {kind}, not a checkpoint; move it away, or replace "
+                              "the run with --overwrite", "--overwrite")  # fmt: skip
         if results:
             raise FolderError(
                 f"--resume: {out} holds {', '.join(results)} but no {CHECKPOINT} to continue; replace them with "
