@@ -118,7 +118,7 @@ def test_only_this_toolkits_own_stale_temporary_files_are_removed(tmp_path):
 def test_no_command_writes_what_another_owns(command, argv, tmp_path, capsys):
     run = tmp_path / "run"
     old = old_run(run, ("summary.json", "report.md", "config.json", "genomes.npz"))
-    module = __import__(f"mjx_khepera.{command}", fromlist=["main"])
+    module = __import__(f"mjx_khepera._src.cli.{command}", fromlist=["main"])
     code = module.main([a.replace("RUN", str(run)) for a in argv])
     line = one_error(capsys.readouterr().err)
     assert code == 2 and "python -m mjx_khepera.run" in line and str(run) in line, line
