@@ -89,3 +89,24 @@ def test_a_campaigns_corrupt_state_is_one_line(tmp_path, capsys, corruption):
     assert campaign_main([str(path), "--out", str(out), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "campaign.json" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+
+
+@pytest.mark.parametrize("corruption", CORRUPTIONS)
+def test_a_corrupt_checkpoint_is_one_line_for_resume(tmp_path, capsys, corruption):
+    from mjx_khepera._src.cli.run import main as run_main
+    from mjx_khepera._src.config import to_dict
+    from mjx_khepera._src.experiment import load_experiment, outdir
+    from mjx_khepera._src.files import atomic, clean, write_json
+
+    smoke = ROOT / "configs" / "smoke.yaml"
+    out = tmp_path / "run"
+    with outdir.hold(out, outdir.RUN, None):  # a run's folder, its config the smoke run's, its checkpoint corrupt
+        write_json(out / "config.json", clean(to_dict(load_experiment(smoke))))
+        bad = CORRUPTIONS[corruption](b"PK\x03\x04" + bytes(4000))
+        atomic(out / "checkpoint.npz", lambda tmp: tmp.write_bytes(bad))
+    before = snapshot(out)
+    assert run_main(["--config", str(smoke), "--out", str(out), "--resume", "--no-cache"]) == 2
+    err = capsys.readouterr().err
+    errors = [line for line in err.splitlines() if line.startswith("error:")]
+    assert len(errors) == 1 and "checkpoint.npz" in errors[0] and "Traceback" not in err, err[-800:]
+    assert snapshot(out) == before
