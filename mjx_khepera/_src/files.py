@@ -167,34 +167,78 @@ def write_json(path: str | os.PathLike, data, compact: bool = False) -> Path:
 MAX_JSON_BYTES = 64 * 2**20
 
 
-class UnreadableJSON(ValueError):
-    """A JSON file refused before or beside parsing: its message says why."""
+class UnreadableFile(ValueError):
+    """A file read back that is refused before or beside parsing (`load_json`, `open_npz`): its message says why."""
 
 
 def load_json(path: str | os.PathLike) -> object:
-    """A JSON file read as untrusted input: ValueError for one that is not UTF-8 or not JSON, `UnreadableJSON` for
+    """A JSON file read as untrusted input: ValueError for one that is not UTF-8 or not JSON, `UnreadableFile` for
     one that is not a regular file, is larger than MAX_JSON_BYTES (checked before a byte is read) or is nested
     deeper than Python's parser goes; OSError as reading raises it."""
     path = Path(path)
     if special_file(path):
-        raise UnreadableJSON(f"is {special_file(path)}, not a file")
+        raise UnreadableFile(f"is {special_file(path)}, not a file")
     size = path.stat().st_size
     if size > MAX_JSON_BYTES:
-        raise UnreadableJSON(f"{size:,} bytes, more than the {MAX_JSON_BYTES:,} of any JSON file this toolkit writes")
+        raise UnreadableFile(f"{size:,} bytes, more than the {MAX_JSON_BYTES:,} of any JSON file this toolkit writes")
     return parse_json(path.read_text(encoding="utf-8"))
 
 
 def parse_json(text: str | bytes) -> object:
-    """json.loads, a document nested too deeply for the parser refused like a malformed one (`UnreadableJSON`)."""
+    """json.loads, a document nested too deeply for the parser refused like a malformed one (`UnreadableFile`)."""
     try:
         return json.loads(text)
     except RecursionError:
-        raise UnreadableJSON("nested too deeply to be a file this toolkit wrote") from None
+        raise UnreadableFile("nested too deeply to be a file this toolkit wrote") from None
 
 
 def json_fault(error: ValueError) -> str:
-    """The words for a JSON file that could not be read: `UnreadableJSON`'s own, else "not valid JSON"."""
-    return str(error) if isinstance(error, UnreadableJSON) else "not valid JSON (corrupt or cut short)"
+    """The words for a JSON file that could not be read: `UnreadableFile`'s own, else "not valid JSON"."""
+    return str(error) if isinstance(error, UnreadableFile) else "not valid JSON (corrupt or cut short)"
+
+
+# The most the arrays of an .npz read back may unpack to: a run's genomes or checkpoint at the largest population
+# (environment.MAX_MEMBERS, 10^6 members of a few hundred float32 values each) stays under 2 GiB.
+MAX_NPZ_BYTES = 4 * 2**30
+
+
+def open_npz(path: str | os.PathLike):
+    """`np.load` of an .npz read as untrusted input: a regular file whose arrays, as their headers declare them, are
+    plain numbers (never pickled objects) and unpack to at most MAX_NPZ_BYTES, checked before any array is read (a
+    small file can declare terabytes); `UnreadableFile` says what is wrong. Use it as np.load: `with open_npz(p)
+    as f`. Other faults (a cut-short archive, a bad CRC) raise as np.load raises them."""
+    import zipfile  # noqa: PLC0415
+
+    path = Path(path)
+    if special_file(path):
+        raise UnreadableFile(f"is {special_file(path)}, not a file")
+    declared = 0
+    with zipfile.ZipFile(path) as archive:
+        for info in archive.infolist():
+            with archive.open(info) as member:
+                shape, dtype = _npy_header(member, info.filename)
+            if dtype.hasobject:
+                raise UnreadableFile(f"{info.filename} holds Python objects, which this toolkit never writes")
+            declared += math.prod(shape) * dtype.itemsize
+            if declared > MAX_NPZ_BYTES:
+                raise UnreadableFile(f"its arrays declare {declared:,} bytes or more, beyond the {MAX_NPZ_BYTES:,} of "
+                                     "any this toolkit writes")  # fmt: skip
+    return np.load(path, allow_pickle=False)
+
+
+def _npy_header(member, name: str) -> tuple[tuple[int, ...], np.dtype]:
+    """An .npy member's shape and dtype, from its header alone."""
+    readers = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}
+    version = np.lib.format.read_magic(member)
+    if version not in readers:
+        raise UnreadableFile(f"{name}: .npy format {version}, which this toolkit does not write")
+    shape, _, dtype = readers[version](member)
+    return shape, dtype
+
+
+def npz_fault(error: Exception) -> str:
+    """The words for an .npz that could not be read: `UnreadableFile`'s own, else "corrupt or incomplete"."""
+    return str(error) if isinstance(error, UnreadableFile) else f"corrupt or incomplete ({type(error).__name__})"
 
 
 def write_npz(path: str | os.PathLike, arrays: dict, compressed: bool = False) -> Path:

@@ -1,13 +1,17 @@
 """Every file a command reads back is untrusted input: the same corruptions (empty, cut short, random bytes, JSON
-of the wrong shape, JSON nested past Python's parser) fed to each reader of a finished run's files give one line
-naming the file and exit code 2 (ConfigError from the API), never a traceback, and change nothing on disk."""
+of the wrong shape, JSON nested past Python's parser, an archive whose header declares terabytes) fed to each
+reader of a finished run's files give one line naming the file and exit code 2 (ConfigError from the API), never a
+traceback, and change nothing on disk."""
 
 from __future__ import annotations
 
+import io
 import random
 import shutil
+import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import mjx_khepera
@@ -17,6 +21,18 @@ from mjx_khepera._src.cli.replay import main as replay_main
 from mjx_khepera._src.config import ConfigError
 
 ROOT = Path(__file__).parents[2]
+
+
+def declares_terabytes(data: bytes) -> bytes:
+    """A small .npz whose one array's header claims 10^12 float32 values: a reader that trusts it allocates 4 TB."""
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f4", "fortran_order": False, "shape": (10**12,)})
+    archive = io.BytesIO()
+    with zipfile.ZipFile(archive, "w") as z:
+        z.writestr("objectives.npy", header.getvalue())
+    return archive.getvalue()
+
+
 RUN = ROOT / "results" / "phototaxis"  # a finished run's folder: summary.json, config.json, genomes.npz, marker
 CORRUPTIONS = {
     "empty": lambda data: b"",
@@ -24,6 +40,7 @@ CORRUPTIONS = {
     "random bytes": lambda data: random.Random(0).randbytes(4096),
     "a JSON list": lambda data: b"[1, 2]",
     "nested too deeply": lambda data: b"[" * 100_000 + b"]" * 100_000,
+    "declares terabytes": declares_terabytes,
 }
 # campaign.json's shape, broken inside: a step's record that is not one
 BAD_STATES = [*CORRUPTIONS, "a record that is a number"]

@@ -98,7 +98,7 @@ def _load(run: Path):
 
     from mjx_khepera._src.config import ConfigError, with_defaults  # noqa: PLC0415
     from mjx_khepera._src.experiment import check, retest  # noqa: PLC0415
-    from mjx_khepera._src.files import json_fault, load_json  # noqa: PLC0415
+    from mjx_khepera._src.files import json_fault, load_json, npz_fault  # noqa: PLC0415
     from mjx_khepera._src.reporting.result_files import read_summary  # noqa: PLC0415
 
     try:
@@ -116,7 +116,7 @@ def _load(run: Path):
         final = retest.load_final(run / "genomes.npz")
         tested = retest.fittest_first(retest.load_controllers(run / "genomes.npz", cfg.evaluation.test_controllers))
     except (zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError) as error:
-        raise ConfigError(f"{run / 'genomes.npz'}: corrupt or incomplete ({type(error).__name__})") from None
+        raise ConfigError(f"{run / 'genomes.npz'}: {npz_fault(error)}") from None
     return cfg, summary, final, tested
 
 

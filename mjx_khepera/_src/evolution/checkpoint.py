@@ -18,7 +18,7 @@ import pde
 from mjx_khepera._src.config import ConfigError, ExperimentConfig, to_dict
 from mjx_khepera._src.evolution.generation import Evolution, init_evolution
 from mjx_khepera._src.evolution.settings import run_plan
-from mjx_khepera._src.files import clean, parse_json, write_npz
+from mjx_khepera._src.files import clean, npz_fault, open_npz, parse_json, write_npz
 from mjx_khepera._src.provenance import provenance
 
 FORMAT = 2  # 1 (no number): before checkpoints recorded their run
@@ -77,7 +77,7 @@ def read_record(arrays) -> dict | None:
 def load_sittings(path: Path) -> Sittings:
     """The seconds spent before this checkpoint was written (none recorded, as in checkpoints of earlier versions:
     one sitting of unknown length, counted as 0 s)."""
-    with np.load(path) as f:
+    with open_npz(path) as f:
         spent = (read_record(f) or {}).get("spent")
     return Sittings(**spent) if isinstance(spent, dict) else Sittings(sittings=1)
 
@@ -135,9 +135,7 @@ def load_checkpoint(path: Path, cfg: ExperimentConfig) -> tuple[Evolution, list[
     try:
         evolution, log_rows = _load(path, cfg)
     except (zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError) as error:
-        raise ConfigError(
-            f"--resume: {path} is corrupt or incomplete ({type(error).__name__}); start afresh with --overwrite"
-        ) from None
+        raise ConfigError(f"--resume: {path}: {npz_fault(error)}; start afresh with --overwrite") from None
     _check_shapes(path, evolution, cfg)
     return evolution, log_rows
 
@@ -156,7 +154,7 @@ def _check_shapes(path: Path, evolution: Evolution, cfg: ExperimentConfig) -> No
 
 def _load(path: Path, cfg: ExperimentConfig) -> tuple[Evolution, list[dict]]:
     structure = jax.tree.structure(jax.eval_shape(lambda: init_evolution(run_plan(cfg)).state))
-    with np.load(path) as f:
+    with open_npz(path) as f:
         state = jax.tree.unflatten(structure, [jnp.asarray(f[f"state_{i}"]) for i in range(structure.num_leaves)])
         networks = {
             part: pde.MaskedNetwork(*(jnp.asarray(f[f"{part}_{k}"]) for k in pde.MaskedNetwork._fields))

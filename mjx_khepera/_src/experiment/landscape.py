@@ -35,6 +35,7 @@ from mjx_khepera._src.control import braitenberg
 from mjx_khepera._src.episode.model_params import model_params
 from mjx_khepera._src.episode.rollout import evaluate_with_keys
 from mjx_khepera._src.experiment.assess import reading_masks
+from mjx_khepera._src.files import npz_fault, open_npz
 from mjx_khepera._src.sim.arena import make_world, mjx_model
 from mjx_khepera._src.tasks import success_radius
 
@@ -88,11 +89,11 @@ def evolved(runs: list[Path], members: str) -> list[Controller]:
     for folder in runs:
         path = Path(folder) / "genomes.npz"
         try:
-            with np.load(path) as f:
+            with open_npz(path) as f:
                 population = pde.MaskedNetwork(*(f[f"population_{k}"] for k in pde.MaskedNetwork._fields))
                 objectives = f["objectives"]
         except (zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError) as error:
-            raise ConfigError(f"{path}: corrupt or incomplete ({type(error).__name__})") from None
+            raise ConfigError(f"{path}: {npz_fault(error)}") from None
         if members == "fittest":
             fitness = np.where(np.isfinite(objectives[..., 0]), -objectives[..., 0], -np.inf)
             mask = np.zeros(fitness.shape, bool)

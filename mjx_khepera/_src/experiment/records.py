@@ -11,7 +11,7 @@ import numpy as np
 
 import pde
 from mjx_khepera._src.experiment.assess import Controllers
-from mjx_khepera._src.files import write_npz
+from mjx_khepera._src.files import open_npz, write_npz
 from mjx_khepera._src.reporting.results import Evolution, FrontMember, GenerationRow, RunEvolution
 
 
@@ -50,7 +50,7 @@ def save_genomes(path: Path, population: pde.MaskedNetwork, objectives, controll
 
 def load_genome(path: str | Path, run: int, member: int) -> pde.MaskedNetwork:
     """One evolved controller from genomes.npz: run counted from 1 (as in summary.json), member from 0."""
-    with np.load(path) as f:
+    with open_npz(path) as f:
         return pde.MaskedNetwork(
             *(jax.numpy.asarray(f[f"population_{k}"][run - 1, member]) for k in pde.MaskedNetwork._fields)
         )

@@ -31,7 +31,7 @@ from mjx_khepera._src.experiment.outdir import (
     set_aside,
     unmarked_collisions,
 )
-from mjx_khepera._src.files import clean, load_json, special_file
+from mjx_khepera._src.files import clean, load_json, npz_fault, open_npz, special_file
 
 # Results do not depend on the device count (per-episode keys), the name, or the generations per device call.
 RESULT_NEUTRAL = ("devices", "name", "optimiser.generations_per_call")
@@ -152,9 +152,7 @@ def _mode(out: Path, held: Claim, cfg: ExperimentConfig, resume: bool, overwrite
 
 def _checkpoint_generation(out: Path) -> str:
     try:
-        import numpy as np  # noqa: PLC0415
-
-        with np.load(out / CHECKPOINT) as f:
+        with open_npz(out / CHECKPOINT) as f:
             return f"checkpoint at generation {int(f['generation'].max())}"
     except Exception:  # noqa: BLE001 (only a description: --resume reports a corrupt checkpoint itself)
         return CHECKPOINT
@@ -166,19 +164,17 @@ def _check_checkpoint(path: Path, cfg: ExperimentConfig, notes: list[str]) -> No
     commit. The evolution's loader checks the arrays' shapes too."""
     import zipfile  # noqa: PLC0415
 
-    import numpy as np  # noqa: PLC0415
-
     from mjx_khepera._src.evolution import checkpoint  # noqa: PLC0415 (JAX: loaded by now, the run needs it)
 
     try:
-        with np.load(path) as f:
+        with open_npz(path) as f:
             for name in f.files:
                 f[name]  # reads, and checks the CRC of, every array
             generation = int(f["generation"].max())
             record = checkpoint.read_record(f)
     except (zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError) as error:
         raise FolderError(
-            f"--resume: {path} is corrupt or incomplete ({type(error).__name__}); start afresh with --overwrite",
+            f"--resume: {path}: {npz_fault(error)}; start afresh with --overwrite",
             "--overwrite",
         ) from None
     if record is None:
