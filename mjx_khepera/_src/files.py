@@ -159,8 +159,34 @@ def _cell(value):
 
 def write_json(path: str | os.PathLike, data, compact: bool = False) -> Path:
     """JSON without NaN; `compact` (no indentation) for data files read by tools, which are much the larger."""
-    text = json.dumps(clean(data), allow_nan=False, **({"separators": (",", ":")} if compact else {"indent": 1}))
-    return write_text(path, text + "\n")
+    return write_text(path, _json_text(data, compact))
+
+
+def _json_text(data, compact: bool) -> str:
+    return json.dumps(clean(data), allow_nan=False, **({"separators": (",", ":")} if compact else {"indent": 1})) + "\n"
+
+
+def write_table(path: str | os.PathLike, text: str, data) -> tuple[Path, Path]:
+    """A table's Markdown at `path` and its data as compact JSON beside it (same name, .json), replaced together:
+    both are written in full to temporary files first, so a full disk leaves the old pair (or none) whole, never
+    a new Markdown beside an old or missing JSON. An OSError names the file that could not be written."""
+    pairs = [(Path(path), text), (Path(path).with_suffix(".json"), _json_text(data, compact=True))]
+    temporaries = []
+    try:
+        for target, content in pairs:
+            _announce(target)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            temporaries.append(temporary_name(target))
+            try:
+                temporaries[-1].write_text(content, encoding="utf-8")
+            except OSError as error:
+                raise OSError(error.errno, error.strerror or str(error), str(target)) from None
+        for (target, _), tmp in zip(pairs, temporaries):
+            os.replace(tmp, target)
+    finally:
+        for tmp in temporaries:
+            tmp.unlink(missing_ok=True)
+    return pairs[0][0], pairs[1][0]
 
 
 # The largest JSON file this toolkit reads back: its largest, a 100-variant sweep's summary.json, is a few MB.

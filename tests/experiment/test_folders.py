@@ -460,3 +460,22 @@ def test_a_truncated_genomes_file_is_one_line_for_the_landscape(tmp_path):
     (tmp_path / "genomes.npz").write_bytes(b"PK\x03\x04 cut short")
     with pytest.raises(ConfigError, match=r"genomes.npz: corrupt or incomplete \(BadZipFile\)"):
         evolved([tmp_path], "fittest")
+
+
+def test_a_table_and_its_json_are_replaced_together_on_a_full_disk(tmp_path, capsys):
+    """Room for the Markdown but not its JSON: neither is written (a table never stands beside a missing or older
+    JSON), and the line names the file that did not fit."""
+    from mjx_khepera._src.cli.compare import main as compare_main
+
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(disk)], capture_output=True).returncode:
+        pytest.skip("a small file system needs mount (root)")
+    try:
+        (disk / "filler").write_bytes(b"x" * (60 * 1024))  # one 4 KiB page left: the Markdown's
+        code = compare_main([str(ROOT / "results" / "phototaxis"), "--out", str(disk / "table.md")])
+        line = one_error(capsys.readouterr().err)
+        assert code == 1 and "No space left on device" in line and "table.json" in line, line
+        assert sorted(p.name for p in disk.iterdir()) == ["filler"]
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)

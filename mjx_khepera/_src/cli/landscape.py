@@ -45,7 +45,7 @@ def _landscape(args: argparse.Namespace, argv: list[str]) -> int:
     from mjx_khepera._src.cli.summaries import check_outputs  # noqa: PLC0415
     from mjx_khepera._src.experiment.landscape import landscape  # noqa: PLC0415
     from mjx_khepera._src.experiment.load import load_experiment  # noqa: PLC0415
-    from mjx_khepera._src.files import write_json, write_text  # noqa: PLC0415
+    from mjx_khepera._src.files import write_table  # noqa: PLC0415
     from mjx_khepera._src.reporting.landscape_table import landscape_markdown, summary_table  # noqa: PLC0415
 
     if args.episodes < 1:
@@ -72,8 +72,7 @@ def _landscape(args: argparse.Namespace, argv: list[str]) -> int:
     if args.out is None:
         print(summary_table(results))
         return 0
-    write_text(args.out, landscape_markdown(results, context) + "\n")
-    write_json(Path(args.out).with_suffix(".json"), {"context": context, "settings": results}, compact=True)
+    write_table(args.out, landscape_markdown(results, context) + "\n", {"context": context, "settings": results})
     print(f"done: {args.out}, {Path(args.out).with_suffix('.json')}")
     return 0
 

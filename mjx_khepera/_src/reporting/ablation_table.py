@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from mjx_khepera._src.files import write_json, write_text
+from mjx_khepera._src.files import write_table
 from mjx_khepera._src.reporting.result_files import read_summary
 from mjx_khepera._src.reporting.results import Spread, Summary
 from mjx_khepera._src.reporting.tables import (
@@ -333,13 +333,12 @@ def ablate(runs: list[str], out: str, notes: str | None = None, left_out: dict[s
     text += ("\n" + left_out_note(left_out)) if left_out else ""
     if notes:
         text = Path(notes).read_text(encoding="utf-8").rstrip() + "\n\n" + text
-    write_text(Path(out), text)
     saved = {
         "rows": {b: [dataclasses.asdict(r) for r in rows] for b, rows in by_behaviour.items()},
         "decisions": decisions,
         "adopted": adopted_flags(decisions),
         "left_out": left_out or {},
     }
-    write_json(Path(out).with_suffix(".json"), saved, compact=True)
+    write_table(Path(out), text, saved)
     print(text)
     return 0

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from mjx_khepera._src.evolution.algorithms import ALGORITHMS
-from mjx_khepera._src.files import clean, write_json, write_text
+from mjx_khepera._src.files import clean, write_table
 from mjx_khepera._src.reporting.result_files import generations_file, read_generations, read_summary
 from mjx_khepera._src.reporting.results import FrontMember, RunRate, Spread, Summary, SweepRow
 from mjx_khepera._src.reporting.tables import (
@@ -245,8 +245,6 @@ def compare(runs: list[str], out: str | None, left_out: dict[str, str] | None = 
     rows.sort(key=lambda r: (r.behaviour, r.algorithm != "pde", r.algorithm))
     text = markdown(rows) + left_out_note(left_out)
     if out is not None:
-        write_text(out, text)
-        write_json(Path(out).with_suffix(".json"), {"rows": [dataclasses.asdict(r) for r in rows],
-                                                    "left_out": left_out or {}}, compact=True)  # fmt: skip
+        write_table(out, text, {"rows": [dataclasses.asdict(r) for r in rows], "left_out": left_out or {}})
     print(text)
     return 0

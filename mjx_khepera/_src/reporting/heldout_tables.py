@@ -14,7 +14,7 @@ import dataclasses
 from pathlib import Path
 
 from mjx_khepera._src.config import ConfigError, with_defaults
-from mjx_khepera._src.files import write_json, write_text
+from mjx_khepera._src.files import write_table
 from mjx_khepera._src.reporting import published
 from mjx_khepera._src.reporting.result_files import read_controllers, read_summary
 from mjx_khepera._src.reporting.results import TESTS, ControllerRow, Rate, Summary
@@ -224,13 +224,8 @@ def heldout(
     text = "\n".join(texts) + ("\n" + left_out_note(left_out) if left_out else "")
     if notes:
         text = Path(notes).read_text(encoding="utf-8").rstrip() + "\n\n" + text
-    write_text(Path(out), text)
     tables = {b: {r: dataclasses.asdict(t) for r, t in readings.items()} for b, readings in data.items()}
-    write_json(
-        Path(out).with_suffix(".json"),
-        {**tables, "left_out": left_out or {}, "hand_wired_ceiling": ceilings},
-        compact=True,
-    )
+    write_table(Path(out), text, {**tables, "left_out": left_out or {}, "hand_wired_ceiling": ceilings})
     return data
 
 
