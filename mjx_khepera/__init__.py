@@ -22,8 +22,8 @@ Autonomous Mobile Cognition" (2008). The public API is what this module exports 
   `retest` (a finished run's controllers tested again, animated); `benchmark(argv)` (`mjx-khepera bench`) with
   `benchmark_markdown` and `benchmark_ratios`;
 - `about()`: one line naming the version, the model code's fingerprint, JAX and its device;
-  `enable_compilation_cache()`: the commands' compilation cache for this process too (the API compiles afresh
-  unless asked).
+  `enable_compilation_cache()`: the compilation cache of the commands and `run_experiment` for the whole process
+  (`make`'s `Environment.evaluate` included).
 
 Everything under `mjx_khepera._src` is the toolkit's inside: importable, documented, and free to change between
 versions. The configs are imported at once (no JAX); the rest loads on first use, so importing the package (and
@@ -47,7 +47,7 @@ if TYPE_CHECKING:
     from mjx_khepera._src.bench.outputs import markdown as benchmark_markdown
     from mjx_khepera._src.bench.outputs import ratios as benchmark_ratios
     from mjx_khepera._src.cli.benchmark import main as benchmark
-    from mjx_khepera._src.cli.run import enable_compilation_cache
+    from mjx_khepera._src.compile_cache import enable_compilation_cache
     from mjx_khepera._src.control import braitenberg
     from mjx_khepera._src.control.network import NUM_OUTPUTS
     from mjx_khepera._src.environment import Environment, make
@@ -120,7 +120,7 @@ __getattr__, __dir__ = attach(
         "task_of": "mjx_khepera._src.tasks",
         "NUM_OUTPUTS": "mjx_khepera._src.control.network",
         "benchmark": "mjx_khepera._src.cli.benchmark:main",
-        "enable_compilation_cache": "mjx_khepera._src.cli.run",
+        "enable_compilation_cache": "mjx_khepera._src.compile_cache",
         "benchmark_markdown": "mjx_khepera._src.bench.outputs:markdown",
         "benchmark_ratios": "mjx_khepera._src.bench.outputs:ratios",
     },

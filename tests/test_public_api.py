@@ -96,7 +96,7 @@ def test_the_public_names_are_plain_attributes():
 
 
 def test_the_api_turns_on_the_commands_compilation_cache(tmp_path, monkeypatch):
-    """From Python the compilation cache is off until asked; then it is the commands' folder."""
+    """`enable_compilation_cache` (as `run_experiment` calls it by default) puts the cache in the commands' folder."""
     monkeypatch.setenv("MJX_KHEPERA_CACHE", str(tmp_path / "cache"))
     names = ("jax_compilation_cache_dir", "jax_persistent_cache_min_compile_time_secs")
     before = {name: getattr(jax.config, name) for name in names}

@@ -281,7 +281,7 @@ def test_a_dangling_symlink_out_is_named(tmp_path, capsys):
 
 
 def test_an_unwritable_compilation_cache_is_one_note(monkeypatch, capsys):
-    from mjx_khepera._src.cli.run import enable_compilation_cache
+    from mjx_khepera._src.compile_cache import enable_compilation_cache
 
     monkeypatch.setenv("MJX_KHEPERA_CACHE", "/proc/mjx_khepera_nope/jax")
     assert enable_compilation_cache() is None

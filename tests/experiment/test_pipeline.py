@@ -71,6 +71,11 @@ def test_an_experiment_needs_a_handful_of_programs(smoke):
     assert smoke[2].timing.compiles["programs"] <= 25, smoke[2].timing.compiles
 
 
+def test_the_api_keeps_its_programs_on_disk_as_the_commands_do(smoke):
+    """run_experiment turns the compilation cache on by default: the run's programs went to it or came from it."""
+    assert smoke[2].timing.compiles["cache"] in ("cold", "partial", "warm"), smoke[2].timing.compiles
+
+
 def test_smoke_writes_every_file(smoke):
     _, out, _ = smoke
     for name in FILES:

@@ -64,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _cache(args: argparse.Namespace) -> Path:
-    from mjx_khepera._src.cli.run import cache_folder  # noqa: PLC0415
+    from mjx_khepera._src.compile_cache import cache_folder  # noqa: PLC0415
 
     return Path(args.cache or cache_folder())
 

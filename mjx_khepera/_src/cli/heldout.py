@@ -51,7 +51,7 @@ def hand_wired_ceilings(folders: list[str]) -> dict[str, dict]:
     """behaviour -> the hand-wired ceiling under the config of its first run (`landscape.hand_wired_ceiling`)."""
     from pathlib import Path  # noqa: PLC0415
 
-    from mjx_khepera._src.cli.run import enable_compilation_cache  # noqa: PLC0415
+    from mjx_khepera._src.compile_cache import enable_compilation_cache  # noqa: PLC0415
     from mjx_khepera._src.config import with_defaults  # noqa: PLC0415
     from mjx_khepera._src.experiment.landscape import hand_wired_ceiling  # noqa: PLC0415
     from mjx_khepera._src.reporting.result_files import read_summary  # noqa: PLC0415

@@ -41,8 +41,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _landscape(args: argparse.Namespace, argv: list[str]) -> int:
-    from mjx_khepera._src.cli.run import enable_compilation_cache  # noqa: PLC0415
     from mjx_khepera._src.cli.summaries import check_outputs  # noqa: PLC0415
+    from mjx_khepera._src.compile_cache import enable_compilation_cache  # noqa: PLC0415
     from mjx_khepera._src.experiment.landscape import landscape  # noqa: PLC0415
     from mjx_khepera._src.experiment.load import load_experiment  # noqa: PLC0415
     from mjx_khepera._src.files import write_table  # noqa: PLC0415

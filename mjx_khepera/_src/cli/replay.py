@@ -49,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
 
     def body() -> int:
         if not args.no_cache:  # the run's tests compiled the same programs: load them
-            from mjx_khepera._src.cli.run import enable_compilation_cache  # noqa: PLC0415
+            from mjx_khepera._src.compile_cache import enable_compilation_cache  # noqa: PLC0415
 
             enable_compilation_cache()
         hooks.say_device()

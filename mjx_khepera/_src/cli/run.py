@@ -21,6 +21,7 @@ import sys
 import time
 
 from mjx_khepera._src.cli import hooks
+from mjx_khepera._src.compile_cache import enable_compilation_cache
 from mjx_khepera._src.config import ConfigError
 
 
@@ -129,34 +130,6 @@ def join_hosts(args: argparse.Namespace) -> None:
         joined.set()
 
 
-def enable_compilation_cache() -> str | None:
-    """JAX's persistent compilation cache in a user cache folder ($MJX_KHEPERA_CACHE, else
-    ~/.cache/mjx_khepera/jax): a second run of the same shapes loads its programs instead of compiling them. A
-    folder that cannot be written is said in one note, and the run compiles without it (None)."""
-
-    import jax  # noqa: PLC0415
-
-    from mjx_khepera._src.files import unwritable_ancestor  # noqa: PLC0415
-
-    folder = cache_folder()
-    blocked = unwritable_ancestor(folder)
-    if blocked is not None:
-        print(f"note: the compilation cache {folder} cannot be written (in {blocked}); compiling without it "
-              "(set MJX_KHEPERA_CACHE to a writable folder, or pass --no-cache)", file=sys.stderr)  # fmt: skip
-        return None
-    jax.config.update("jax_compilation_cache_dir", folder)
-    # Every program, small ones too: a smoke run compiles 320, and at JAX's 1 s floor (or 0.5 s) only the 6 large
-    # ones were kept, the other 314 costing 8 s again on every run (2 CPU cores; 14 s cached instead of 21 s,
-    # benchmarks/NOTES.md). The cache holds 3 MB for the smoke run.
-    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
-    return folder
-
-
-def cache_folder() -> str:
-    """The commands' compilation cache: $MJX_KHEPERA_CACHE, else ~/.cache/mjx_khepera/jax."""
-    return os.environ.get("MJX_KHEPERA_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "mjx_khepera", "jax")
-
-
 @hooks.command
 def main(argv: list[str] | None = None) -> int:
     owned = argv is None  # the process's own command line: its signals are this command's until it exits
@@ -230,7 +203,10 @@ def _run(args: argparse.Namespace, argv: list[str]) -> int:
         print(f"note: no --config: {PAPER_RUN}", file=sys.stderr)
     from mjx_khepera._src.experiment.pipeline import run_experiment
 
-    summary = run_experiment(cfg, args.out, resume=args.resume, progress=not args.quiet, overwrite=args.overwrite)
+    # cache=False: the cache was turned on above (before the config loads), unless --no-cache
+    summary = run_experiment(
+        cfg, args.out, resume=args.resume, progress=not args.quiet, overwrite=args.overwrite, cache=False
+    )
     _when_finished(args.out)
     rate = summary.tests.average.success_rate
     print(

@@ -17,6 +17,7 @@ from pathlib import Path
 import jax
 import numpy as np
 
+from mjx_khepera._src.compile_cache import enable_compilation_cache
 from mjx_khepera._src.config import HELD_OUT_FROM, ExperimentConfig, to_dict
 from mjx_khepera._src.evolution import checkpoint
 from mjx_khepera._src.evolution.algorithms import algorithm_of
@@ -106,24 +107,30 @@ def run_experiment(
     stop_after: int | None = None,
     progress: bool = True,
     overwrite: bool = False,
+    cache: bool = True,
 ) -> Summary:
     """Evolve, test and write everything under `out`; returns its `Summary` (summary.json's content). A folder
     holding results is written to only with `resume` (continue its checkpoint) or `overwrite` (the old results are
     set aside and deleted once this run has finished, put back if it fails): run_folder.claim. Ctrl-C or SIGTERM (or
     `stop_after` generations, >= 1) stops after a checkpoint with `interrupt.Interrupted`; outside the evolution
-    they stop at once (`interrupt`). Resuming a run that had finished rewrites nothing and returns its summary."""
+    they stop at once (`interrupt`). Resuming a run that had finished rewrites nothing and returns its summary.
+    `cache`: turn on the compilation cache the commands use (`compile_cache`: $MJX_KHEPERA_CACHE, else
+    ~/.cache/mjx_khepera/jax), so the programs it compiles are kept on disk and an earlier run's are loaded; a
+    setting of the whole process, which False leaves as it is."""
     if not isinstance(cfg, ExperimentConfig):
         hint = " (load a config file first: mjx_khepera.load_experiment(PATH))" if isinstance(cfg, (str, Path)) else ""
         got = f"{type(cfg).__name__} {cfg!r}"[:80]
         raise TypeError(f"run_experiment: cfg must be an ExperimentConfig{hint}, got {got}")
     if not isinstance(out, (str, Path)):
         raise TypeError(f"run_experiment: out must be a folder's path (str or Path), got {type(out).__name__}")
-    for flag, value in (("resume", resume), ("progress", progress), ("overwrite", overwrite)):
+    for flag, value in (("resume", resume), ("progress", progress), ("overwrite", overwrite), ("cache", cache)):
         if not isinstance(value, (bool, np.bool_)):
             raise TypeError(f"run_experiment: {flag} must be True or False, got {type(value).__name__} {value!r}")
     whole = isinstance(stop_after, (int, np.integer)) and not isinstance(stop_after, bool)
     if stop_after is not None and not (whole and stop_after >= 1):
         raise ValueError(f"run_experiment: stop_after must be a whole number of generations >= 1, got {stop_after!r}")
+    if cache:
+        enable_compilation_cache()
     out = Path(out)
     budget.check_budget(run_plan(cfg))
     with stoppable(), run_folder.claim(out, cfg, resume, overwrite) as held:
