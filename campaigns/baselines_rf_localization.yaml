@@ -1,6 +1,7 @@
 description: >
-  PDE-EMO against the baselines in rf_localization at the adopted defaults, the same settings, budget (equal evaluations)
-  and held-out seeds 6000-6009 (the configs'), at today's defaults: NSGA-II (pymoo 0.6's NSGA2, in JAX), weighted-sum DE (fitness minus 0.1 per hidden
+  PDE-EMO against the baselines in rf_localization at the adopted defaults, the same settings, generations and population
+  (PDE-EMO's acceptance scores about 4.6 times the evaluations: the table's evaluations column) and held-out seeds
+  6000-6009 (the configs'), at today's defaults: NSGA-II (pymoo 0.6's NSGA2, in JAX), weighted-sum DE (fitness minus 0.1 per hidden
   unit), OpenAI-ES, and evosax's OpenAI-ES, CMA-ES and SNES (each from its own defaults); then the comparison
   table (mjx-khepera compare). PDE-EMO's run is the paper config's, as in the heldout campaign.
 steps:
