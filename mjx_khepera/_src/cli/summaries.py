@@ -10,7 +10,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 
-def read_summary(folder: str | Path):
+def settled_summary(folder: str | Path):
     """A run folder's summary (`reporting.results.Summary`), the folder settled first (a killed command's leftovers
     put back), or a ConfigError naming the file and what is wrong with it."""
     from mjx_khepera._src.experiment.outdir import settle  # noqa: PLC0415
@@ -73,7 +73,7 @@ def guarded(
             check_outputs(out, writer)
         left_out = {}
         for folder in runs:
-            summary = read_summary(folder)
+            summary = settled_summary(folder)
             try:
                 check_row(folder, summary)
             except ConfigError:
