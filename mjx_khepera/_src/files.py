@@ -80,18 +80,32 @@ def _announce(path: Path) -> None:
 def atomic(path: str | os.PathLike, write: Callable[[Path], None]) -> Path:
     """`write(tmp)` writes the file's content to a temporary path, which then replaces `path` in one rename. An
     OSError names `path` (a full disk, a missing permission)."""
-    path = Path(path)
-    _announce(path)
-    tmp = temporary_name(path)
+    return atomic_together([(Path(path), write)])[0]
+
+
+def atomic_together(files: list[tuple[Path, Callable[[Path], None]]]) -> list[Path]:
+    """`atomic` for several files that belong together: every one is written in full to its temporary path
+    before any replaces its target, so a failed write (a full disk) leaves every target as it was. An OSError
+    names the file it was writing."""
+    temporaries = []
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        write(tmp)
-        os.replace(tmp, path)
-    except OSError as error:
-        raise OSError(error.errno, error.strerror or str(error), str(path)) from None
+        for path, write in files:
+            _announce(path)
+            temporaries.append(temporary_name(path))
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                write(temporaries[-1])
+            except OSError as error:
+                raise OSError(error.errno, error.strerror or str(error), str(path)) from None
+        for (path, _), tmp in zip(files, temporaries):
+            try:
+                os.replace(tmp, path)
+            except OSError as error:
+                raise OSError(error.errno, error.strerror or str(error), str(path)) from None
     finally:
-        tmp.unlink(missing_ok=True)
-    return path
+        for tmp in temporaries:
+            tmp.unlink(missing_ok=True)
+    return [path for path, _ in files]
 
 
 def unwritable_ancestor(folder: str | os.PathLike) -> Path | None:
@@ -167,26 +181,12 @@ def _json_text(data, compact: bool) -> str:
 
 
 def write_table(path: str | os.PathLike, text: str, data) -> tuple[Path, Path]:
-    """A table's Markdown at `path` and its data as compact JSON beside it (same name, .json), replaced together:
-    both are written in full to temporary files first, so a full disk leaves the old pair (or none) whole, never
-    a new Markdown beside an old or missing JSON. An OSError names the file that could not be written."""
-    pairs = [(Path(path), text), (Path(path).with_suffix(".json"), _json_text(data, compact=True))]
-    temporaries = []
-    try:
-        for target, content in pairs:
-            _announce(target)
-            target.parent.mkdir(parents=True, exist_ok=True)
-            temporaries.append(temporary_name(target))
-            try:
-                temporaries[-1].write_text(content, encoding="utf-8")
-            except OSError as error:
-                raise OSError(error.errno, error.strerror or str(error), str(target)) from None
-        for (target, _), tmp in zip(pairs, temporaries):
-            os.replace(tmp, target)
-    finally:
-        for tmp in temporaries:
-            tmp.unlink(missing_ok=True)
-    return pairs[0][0], pairs[1][0]
+    """A table's Markdown at `path` and its data as compact JSON beside it (same name, .json), replaced together
+    (`atomic_together`): a full disk leaves the old pair (or none) whole, never a new Markdown beside an old or
+    missing JSON."""
+    contents = ((Path(path), text), (Path(path).with_suffix(".json"), _json_text(data, compact=True)))
+    return tuple(atomic_together([(target, lambda tmp, c=content: tmp.write_text(c, encoding="utf-8"))
+                                  for target, content in contents]))  # fmt: skip
 
 
 # The largest JSON file this toolkit reads back: its largest, a 100-variant sweep's summary.json, is a few MB.
