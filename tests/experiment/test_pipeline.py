@@ -315,20 +315,20 @@ def test_compare_table_reads_the_summary(smoke, tmp_path):
 def test_compare_counts_the_evaluations_the_log_records(smoke, tmp_path):
     """PDE's acceptance scores children besides the members: the table's evaluations are the log's, not the
     config's members x generations."""
-    from mjx_khepera._src.reporting.comparison import evaluations_spent
+    from mjx_khepera._src.reporting.comparison import evaluations_spent, generation_log
 
     _, out, _ = smoke
     with open(out / "generations.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    assert evaluations_spent(out, 1) == 4 * 12 * 2  # every child placed: the members alone
+    assert evaluations_spent(generation_log(out), 1) == 4 * 12 * 2  # every child placed: the members alone
     for r in rows:
         r["evaluations"] = "30"  # as a generation of 12 members and 18 children scored
     with open(tmp_path / "generations.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    assert evaluations_spent(tmp_path, 5) == len(rows) * 30 * 5
-    assert evaluations_spent(tmp_path / "nowhere", 5) is None
+    assert evaluations_spent(generation_log(tmp_path), 5) == len(rows) * 30 * 5
+    assert evaluations_spent(generation_log(tmp_path / "nowhere"), 5) is None
 
 
 def test_compare_without_out_prints_the_table_and_writes_nothing(smoke, tmp_path, capsys, monkeypatch):

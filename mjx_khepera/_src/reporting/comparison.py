@@ -19,7 +19,7 @@ from typing import Any
 from mjx_khepera._src.evolution.algorithms import ALGORITHMS
 from mjx_khepera._src.files import clean, write_table
 from mjx_khepera._src.reporting.result_files import generations_file, read_generations, read_summary
-from mjx_khepera._src.reporting.results import FrontMember, RunRate, Spread, Summary, SweepRow
+from mjx_khepera._src.reporting.results import FrontMember, GenerationRow, RunRate, Spread, Summary, SweepRow
 from mjx_khepera._src.reporting.tables import (
     bootstrap_interval,
     front_hidden_units,
@@ -112,24 +112,27 @@ def _statistics(stats: RepeatStatistics) -> dict[str, Spread]:
     return {f.name: getattr(stats, f.name) for f in dataclasses.fields(stats)}
 
 
-def hypervolume_at(folder: Path) -> dict[int, float]:
-    """Mean over repeats of the population's hypervolume after a quarter, half and all of the run's generations
-    (generations.csv; none without a log), by generation."""
+def generation_log(folder: Path) -> list[GenerationRow]:
+    """A run folder's generation log (generations.csv, or its deflated form), read once for every figure of a
+    comparison row; empty without one."""
     path = generations_file(folder)
-    if path is None:
-        return {}
-    rows = [(r.generation, r.hypervolume) for r in read_generations(path) if r.hypervolume is not None]
+    return read_generations(path) if path is not None else []
+
+
+def hypervolume_at(log: list[GenerationRow]) -> dict[int, float]:
+    """Mean over repeats of the population's hypervolume after a quarter, half and all of the run's generations
+    (its `generation_log`; none without one), by generation."""
+    rows = [(r.generation, r.hypervolume) for r in log if r.hypervolume is not None]
     last = max((g for g, _ in rows), default=0)
     marks = sorted({max(1, last // 4), max(1, last // 2), last}) if last else []
     return {g: sum(v for h, v in rows if h == g) / sum(h == g for h, _ in rows) for g in marks}
 
 
-def evaluations_spent(folder: Path, episodes_per_evaluation: int) -> int | None:
-    """The episodes a run's evolution evaluated, from generations.csv: every repeat's controllers evaluated each
-    generation (PDE's acceptance `dominates` scores up to `max_rounds` children a slot besides the members) times
-    the episodes of one evaluation; None for a log without that column."""
-    path = generations_file(folder)
-    counts = [r.evaluations for r in read_generations(path)] if path is not None else []
+def evaluations_spent(log: list[GenerationRow], episodes_per_evaluation: int) -> int | None:
+    """The episodes a run's evolution evaluated, from its `generation_log`: every repeat's controllers evaluated
+    each generation (PDE's acceptance `dominates` scores up to `max_rounds` children a slot besides the members)
+    times the episodes of one evaluation; None for a log without that column (or no log)."""
+    counts = [r.evaluations for r in log]
     if not counts or any(c is None for c in counts):
         return None
     return int(sum(counts)) * episodes_per_evaluation
@@ -239,9 +242,9 @@ def compare(runs: list[str], out: str | None, left_out: dict[str, str] | None = 
         if not path.is_file():
             print(f"error: {path} not found", file=sys.stderr)
             return 2
-        summary = read_summary(path)
-        spent = evaluations_spent(Path(folder), summary.config["optimiser"]["episodes_per_evaluation"])
-        rows.append(row(summary, str(folder), hypervolume_at(folder), spent))
+        summary, log = read_summary(path), generation_log(Path(folder))
+        spent = evaluations_spent(log, summary.config["optimiser"]["episodes_per_evaluation"])
+        rows.append(row(summary, str(folder), hypervolume_at(log), spent))
     rows.sort(key=lambda r: (r.behaviour, r.algorithm != "pde", r.algorithm))
     text = markdown(rows) + left_out_note(left_out)
     if out is not None:
