@@ -162,10 +162,11 @@ def _answer(args: argparse.Namespace, argv: list[str]) -> int:
 
     return one_line_faults(
         lambda: _run(args, argv),
-        lambda: _resume_hint(args, argv),
+        "nothing more was written",
         signals=False,  # main's handlers turn the signals into KeyboardInterrupt
         fix=lambda error: _fix(error, args, argv),
         where=lambda stop: "" if args.overwrite else _where(stop),
+        hint=lambda: _resume_hint(args, argv),
     )
 
 

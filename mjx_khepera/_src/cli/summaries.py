@@ -101,25 +101,25 @@ def guarded(
 
 def one_line_faults(
     body: Callable[[], int],
-    interrupted: str | Callable[[], str],
+    interrupted: str,
     folder: str | Path | None = None,
     signals: bool = True,
     fix: Callable[[Exception], str] | None = None,
     where: Callable[[BaseException], str] | None = None,
+    hint: Callable[[], str] | None = None,
 ) -> int:
     """`body()`'s exit code, every fault one line on stderr: 2 a bad input (ConfigError), 1 a file-system fault,
-    130 interrupted by Ctrl-C and 143 by SIGTERM, which acts alike (`interrupted` says what is left, or how to go
-    on: a file-system fault's line says it too, where given as a callable). Where a failed overwrite of `folder`
-    could not put its previous results back, the line says where they wait instead. `signals=False` for a body
-    that handles its own stops (a campaign, a run); `fix(error)` adds to a bad input's line, `where(stop)` to an
-    interruption's."""
+    130 interrupted by Ctrl-C and 143 by SIGTERM, which acts alike (`interrupted` says what is left). Where a failed
+    overwrite of `folder` could not put its previous results back, the line says where they wait instead.
+    `signals=False` for a body that handles its own stops (a campaign, a run); `fix(error)` adds to a bad input's
+    line, `where(stop)` to an interruption's, and `hint()` (how to go on, as the folder is then) ends a fault's or
+    an interruption's line in place of `interrupted`."""
     from mjx_khepera._src.config import ConfigError  # noqa: PLC0415
     from mjx_khepera._src.experiment.interrupt import stoppable  # noqa: PLC0415
     from mjx_khepera._src.experiment.outdir import left_aside  # noqa: PLC0415
     from mjx_khepera._src.files import describe  # noqa: PLC0415
 
     waiting = lambda: left_aside(folder) if folder is not None else None  # noqa: E731
-    left = interrupted if callable(interrupted) else lambda: interrupted  # noqa: E731
     try:
         if not signals:
             return body()
@@ -129,11 +129,12 @@ def one_line_faults(
         print(f"error: {error}{fix(error) if fix else ''}", file=sys.stderr)
         return 2
     except OSError as error:  # a full disk, a missing permission: one line, the file named
-        after = waiting() or (left() if callable(interrupted) else None)
+        after = waiting() or (hint() if hint else None)
         print(f"error: {describe(error)}{'; ' + after if after else ''}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as stop:
         signum = getattr(stop, "signum", None) or signal.SIGINT
         what = "interrupted" if signum == signal.SIGINT else f"stopped by {signal.Signals(signum).name}"
-        print(f"{what}{where(stop) if where else ''}: {waiting() or left()}", file=sys.stderr)
+        after = waiting() or (hint() if hint else interrupted)
+        print(f"{what}{where(stop) if where else ''}: {after}", file=sys.stderr)
         return 128 + signum
