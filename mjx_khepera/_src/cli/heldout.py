@@ -28,12 +28,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     hooks.install()
-    from mjx_khepera._src.cli.summaries import guarded
-    from mjx_khepera._src.reporting.heldout_tables import (
-        held_out_protocol,
-        heldout,
-        shortfalls,
-    )  # after --help: imports take a moment
+    from mjx_khepera._src.cli.summaries import guarded  # after --help: imports take a moment
+    from mjx_khepera._src.reporting.heldout_tables import held_out_protocol, heldout, shortfalls
 
     if notes_missing(args):
         return 2

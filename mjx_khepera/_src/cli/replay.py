@@ -121,14 +121,10 @@ def _load(run: Path):
 
 
 def _replay(run: Path, out: Path, gif: bool, frames: int, progress) -> list[Path]:
-
     from mjx_khepera._src.config import ConfigError  # noqa: PLC0415
     from mjx_khepera._src.experiment import retest  # noqa: PLC0415
     from mjx_khepera._src.reporting.report import write_plots  # noqa: PLC0415
-    from mjx_khepera._src.reporting.result_files import (
-        run_identity,  # noqa: PLC0415
-        write_results,  # noqa: PLC0415
-    )
+    from mjx_khepera._src.reporting.result_files import run_identity, write_results  # noqa: PLC0415
 
     progress.phase(f"loading {run}")
     replayed = run_identity(run)
