@@ -8,7 +8,8 @@ vmapped over repeats (leading axis) by the caller:
 `init` takes the P-member initial population (Chin & Teo 2008, step 2.0) and returns the first one to evaluate;
 `step` takes the evaluated population with its (P, 2) objectives TO MINIMISE (-fitness, hidden units) and returns
 the next one. A step that scores candidates of its own (PDE's acceptance "dominates") also takes
-`evaluate=` (`pde.emo.EvaluateFn`), which scores a population of children on the run's own episodes. State and
+`evaluate=` (`pde.emo.EvaluateFn`), which scores a population of children on the run's own episodes, and
+`rounds_per_call=` (static: how many such populations one call of `evaluate`, vmapped, scores at once). State and
 info are NamedTuples of arrays (no keys); every info has `num_parents`, () int32, and may have `evaluations` (the
 evaluations the step made itself) and `members` ((P,) bool: the evaluated slots that held members).
 `default_params()` is the params NamedTuple at its defaults; an experiment sets fields of it by name
@@ -59,9 +60,18 @@ def _pde_step(
     objectives: jax.Array,
     params: PDEParams,
     evaluate=None,
+    rounds_per_call: int = 1,
 ):
     """`pde.step` with the paper's operator (following `params`), as an `Algorithm` step; info is `pde.StepInfo`."""
-    population, info = pde_step(key, population, objectives, params, evaluate=evaluate, placement=state.placement)
+    population, info = pde_step(
+        key,
+        population,
+        objectives,
+        params,
+        evaluate=evaluate,
+        placement=state.placement,
+        rounds_per_call=rounds_per_call,
+    )
     return PDEState(info.placement, info.members), population, info
 
 

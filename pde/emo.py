@@ -242,26 +242,36 @@ def refill(
     params: PDEParams,
     variation_fn: VariationFn,
     evaluate: EvaluateFn,
+    rounds_per_call: int = 1,
 ) -> tuple[object, jax.Array, jax.Array, jax.Array, jax.Array]:
     """Abbass's loop (step 2(d)): every slot but the parents' is vacant; a round breeds one child for each slot
     of the population, the children spread over the vacant slots in turn, evaluates them in one call, and fills
     each vacant slot with its first child that dominates that child's main parent. Rounds repeat while a slot is
     vacant, at most `max_rounds`; what a slot vacant at the bound holds follows `on_bound`. Returns (population,
-    (pop, 3) parents of each slot's child, vacant, evaluations, rounds)."""
+    (pop, 3) parents of each slot's child, vacant, evaluations, rounds).
+
+    rounds_per_call (static): rounds bred and scored in one call of `evaluate` (vmapped over them), then judged
+    one after another. A round's children and scores depend only on its key, never on what earlier rounds
+    placed, so the result is that of one round a call; rounds past the end are scored and thrown away. Why: on a
+    GPU a call's cost is its sequential control steps, nearly whatever its batch, so R rounds in one call cost
+    about what one does."""
     num_members = parent_mask.shape[0]
     slots = jnp.arange(num_members)
+    paired = jnp.asarray(params.trial_episodes) == TRIAL_EPISODES.index("parents")
 
     def more(r: _Refill) -> jax.Array:
         return (r.rounds < jnp.asarray(params.max_rounds)) & jnp.any(r.vacant)
 
-    def one_round(r: _Refill) -> _Refill:
-        key, k_breed, k_eval = jax.random.split(r.key, 3)
+    def trial(round_key: jax.Array) -> tuple[object, jax.Array, jax.Array]:
+        """One round's children, their (pop, 3) parents and their scores."""
+        _, k_breed, k_eval = jax.random.split(round_key, 3)
+        children, indices = offspring(k_breed, population, parent_mask, params, variation_fn)
+        return children, indices, evaluate(k_eval, children, jnp.where(paired, indices[:, 0], -1))
+
+    def judge(r: _Refill, children: object, indices: jax.Array, scores: jax.Array) -> _Refill:
         order = jnp.argsort(~r.vacant, stable=True)  # the vacant slots first, in slot order
         num_vacant = jnp.sum(r.vacant)
         target = order[slots % jnp.maximum(num_vacant, 1)]  # the slot each child is bred for
-        children, indices = offspring(k_breed, population, parent_mask, params, variation_fn)
-        paired = jnp.asarray(params.trial_episodes) == TRIAL_EPISODES.index("parents")
-        scores = evaluate(k_eval, children, jnp.where(paired, indices[:, 0], -1))
         accepted = r.vacant[target] & dominates(scores, objectives[indices[:, 0]])
         first = jnp.full(num_members, num_members).at[target].min(jnp.where(accepted, slots, num_members))
         filled = first < num_members
@@ -270,11 +280,24 @@ def refill(
         last_child = place(r.last_child, children, r.vacant & ~filled, source)
         parents = jnp.where(r.vacant[:, None], indices[source], r.parents)
         spent = r.evaluations + jnp.where(num_vacant > 0, num_members, 0)
+        key = jax.random.split(r.key, 3)[0]
         return _Refill(r.rounds + 1, key, new_population, r.vacant & ~filled, last_child, parents, spent)
+
+    def one_round(r: _Refill) -> _Refill:
+        return judge(r, *trial(r.key))
+
+    def rounds_together(r: _Refill) -> _Refill:
+        round_keys = jax.lax.scan(lambda k, _: (jax.random.split(k, 3)[0], k), r.key, length=rounds_per_call)[1]
+        trials = jax.vmap(trial)(round_keys)
+
+        def judged_in_turn(r: _Refill, one: tuple) -> tuple[_Refill, None]:
+            return jax.lax.cond(more(r), lambda: judge(r, *one), lambda: r), None
+
+        return jax.lax.scan(judged_in_turn, r, trials)[0]
 
     unset = jnp.full((num_members, MIN_PARENTS), -1, jnp.int32)
     start = _Refill(jnp.int32(0), key, population, ~parent_mask, population, unset, jnp.int32(0))
-    end = jax.lax.while_loop(more, one_round, start)
+    end = jax.lax.while_loop(more, one_round if rounds_per_call == 1 else rounds_together, start)
     placed_anyway = end.vacant & (jnp.asarray(params.on_bound) == ON_BOUND.index("last_child"))
     final = place(end.population, end.last_child, placed_anyway)
     return final, end.parents, end.vacant & ~placed_anyway, end.evaluations, end.rounds
@@ -311,6 +334,7 @@ def step(
     bounds: tuple[float, float] | None = None,
     evaluate: EvaluateFn | None = None,
     placement: Placement | None = None,
+    rounds_per_call: int = 1,
 ) -> tuple[object, StepInfo]:
     """One generation: keep the parents in their slots, fill every other slot with a child.
 
@@ -318,8 +342,9 @@ def step(
     objectives: (pop, m) of that population, TO MINIMISE. variation_fn(key, params, main, support_1, support_2)
     makes one child (default: `default_variation(population, bounds)`). evaluate (`EvaluateFn`) scores the refill
     rounds of acceptance "dominates" (None: that rule cannot run, and is not traced).
-    placement: which slots hold members (the last step's `StepInfo.placement`; default: all). Returns the new
-    population (same shapes) and `StepInfo`.
+    placement: which slots hold members (the last step's `StepInfo.placement`; default: all). rounds_per_call
+    (static): refill rounds scored in one call of `evaluate` (`refill`; the same result whatever it is). Returns
+    the new population (same shapes) and `StepInfo`.
     """
     _check_shapes(population, objectives)
     params = PDEParams() if params is None else params
@@ -335,7 +360,14 @@ def step(
     acceptance = jnp.asarray(params.acceptance)
     if evaluate is not None:
         refilled = refill(
-            jax.random.fold_in(key, 1), population, objectives, parent_mask, params, variation_fn, evaluate
+            jax.random.fold_in(key, 1),
+            population,
+            objectives,
+            parent_mask,
+            params,
+            variation_fn,
+            evaluate,
+            rounds_per_call,
         )
         use = acceptance == ACCEPTANCES.index("dominates")
         ours = (new_population, indices, vacant, evaluations, rounds)

@@ -59,3 +59,28 @@ def test_a_run_with_acceptance_logs_its_evaluations_and_tests_members_only(tmp_p
     with np.load(tmp_path / "run" / "genomes.npz") as f:
         members = np.all(np.isfinite(f["objectives"]), -1)
     assert summary.readings["population"].controllers == int(members.sum()) < 2 * 8
+
+
+@pytest.mark.slow
+def test_refill_rounds_scored_in_one_rollout_give_the_same_generations():
+    """optimiser.refill_rounds_per_call: the robot's refill rounds bred and scored together (one rollout of three
+    rounds' children) give the generations of one round a rollout, bit for bit on this CPU."""
+
+    def two_generations(rounds_per_call: int):
+        cfg = load_experiment(
+            "configs/smoke.yaml", TINY + ACCEPT + [f"optimiser.refill_rounds_per_call={rounds_per_call}"]
+        )
+        plan = run_plan(cfg)
+        e, settings, generation = evolve.init_evolution(plan), run_settings(plan), evolve.make_generation(cfg)
+        logs = []
+        for _ in range(2):
+            e, log = generation(e, settings)
+            logs.append(log)
+        return e, logs
+
+    (one, one_logs), (together, together_logs) = two_generations(1), two_generations(3)
+    assert int(np.max(one_logs[0].evaluations)) > 8  # refill rounds ran
+    for a, b in zip(jax.tree.leaves((one, one_logs)), jax.tree.leaves((together, together_logs))):
+        if jnp.issubdtype(a.dtype, jax.dtypes.prng_key):
+            a, b = jax.random.key_data(a), jax.random.key_data(b)
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))

@@ -140,3 +140,28 @@ def test_pde_with_acceptance_runs_zdt1_with_members_on_the_front() -> None:
         )
         members = np.all(np.isfinite(np.asarray(result.objectives)), -1)
         assert members.sum() >= 3, name  # at least the parent set: a vacant slot is no member
+
+
+@pytest.mark.parametrize("max_rounds", [1, 3, 8])
+def test_refill_rounds_scored_together_give_the_rounds_scored_one_at_a_time(max_rounds: int) -> None:
+    """rounds_per_call R breeds and scores R rounds in one call and judges them in turn: the same population,
+    parents, vacancies and counts as one round a call, whether R divides max_rounds, exceeds it or not; rounds
+    past the end (every slot filled) are thrown away uncounted."""
+    population, objectives = start(7)
+
+    def noisy_zdt1(key, x, episodes_of):  # a noisy score, so that rounds' keys must line up to agree
+        return ZDT1.evaluate(key, x) + 0.05 * jax.random.normal(key, (x.shape[0], 2))
+
+    def run(rounds_per_call: int):
+        go = jax.jit(lambda p: step(jax.random.key(3), population, objectives, p, VARIATION, evaluate=noisy_zdt1,
+                                    rounds_per_call=rounds_per_call))  # fmt: skip
+        return go(params("dominates", max_rounds=max_rounds))
+
+    one_new, one_info = run(1)
+    assert 1 <= int(one_info.rounds) <= max_rounds
+    for rounds_per_call in (2, 3, 8):
+        new, info = run(rounds_per_call)
+        np.testing.assert_array_equal(np.asarray(new), np.asarray(one_new))
+        for name in ("parent_indices", "rounds", "evaluations"):
+            np.testing.assert_array_equal(np.asarray(getattr(info, name)), np.asarray(getattr(one_info, name)))
+        np.testing.assert_array_equal(np.asarray(info.placement.vacant), np.asarray(one_info.placement.vacant))

@@ -7,14 +7,16 @@ more (launch, the log's fetch). The levers, each a compiled program of its own:
 
 - `env.sim.scan_unroll` u: control steps per iteration of the episode's loop (1/u as many iterations);
 - `optimiser.generations_per_call` k: generations per device call (evolution.generation.make_generations);
+- `optimiser.refill_rounds_per_call` r: PDE's refill rounds (acceptance "dominates") bred and scored in one rollout
+  (pde.emo.refill), where one round a rollout runs up to `max_rounds` rollouts after the members' one;
 - XLA's command buffers (CUDA graphs) with WHILE and CONDITIONAL commands, so a loop can run without the host:
   `--xla_gpu_enable_command_buffer=...`, read when jax starts, so those variants run in a child process.
 
 For each variant: its first call (compile included) and the median per-generation time of steady calls, each
 fetching the log's objectives as the run command does, and whether its objectives equal the baseline's (u 1,
-k 1) bit for bit over the generations both ran. Writes FILE.json; prints one line per variant. Variants run in
-this order: the baseline, each k, the command buffers (at u 1, each k), then each u with each k; once --budget-s
-is spent the rest are recorded as skipped. --quick: a tiny dry run for the CPU.
+k 1, r 1) bit for bit over the generations both ran. Writes FILE.json; prints one line per variant. Variants run
+in this order: the baseline, each r, each k with each r, the command buffers (at u 1, r 1, each k), then each u
+with each k; once --budget-s is spent the rest are recorded as skipped. --quick: a tiny dry run for the CPU.
 """
 
 from __future__ import annotations
@@ -50,6 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--unrolls", default="1,2,4,8", help="scan_unroll values, comma separated")
     p.add_argument("--ks", default="1,10", help="generations_per_call values, comma separated")
+    p.add_argument("--rounds", default="1,4", help="refill_rounds_per_call values, comma separated")
     sets = ", ".join(list(COMMAND_BUFFERS)[1:])
     p.add_argument("--command-buffers", default="cb_loops",
                    help=f"XLA flag sets ({sets}), each in a child process at u 1 and each k; '': none")  # fmt: skip
@@ -60,21 +63,29 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def variants(unrolls: list[int], ks: list[int]) -> list[tuple[int, int]]:
-    """(u, k) in the order that matters most if the budget runs out: the baseline, k alone, u alone, both."""
-    order = [(1, 1)] + [(1, k) for k in ks if k != 1] + [(u, 1) for u in unrolls if u != 1]
-    return order + [(u, k) for u in unrolls for k in ks if u != 1 and k != 1]
+def variants(unrolls: list[int], ks: list[int], rounds: list[int] = (1,)) -> list[tuple[int, int, int]]:
+    """(u, k, r) in the order that matters most if the budget runs out: the baseline, r alone, k with each r, u
+    alone, u with k."""
+    order = (
+        [(1, 1, 1)] + [(1, 1, r) for r in rounds if r != 1] + [(1, k, r) for k in ks for r in (1, *rounds) if k != 1]
+    )
+    order = list(dict.fromkeys(order))  # r 1 may be named twice
+    return order + [(u, k, 1) for u in unrolls for k in ks if u != 1]
 
 
-def measure(config: str, overrides: list[str], unroll: int, k: int, generations: int) -> tuple[dict, np.ndarray]:
-    """One variant: (its timings, the (generations, R, pop, 2) objectives it logged)."""
+def measure(
+    config: str, overrides: list[str], variant: tuple[int, int, int], generations: int
+) -> tuple[dict, np.ndarray]:
+    """One variant (u, k, r): (its timings, the (generations, R, pop, 2) objectives it logged)."""
     import jax
 
     from mjx_khepera._src.evolution.generation import init_evolution, make_generations
     from mjx_khepera._src.evolution.settings import run_plan, run_settings
     from mjx_khepera._src.experiment import load_experiment
 
-    cfg = load_experiment(config, [*overrides, f"env.sim.scan_unroll={unroll}", f"optimiser.generations_per_call={k}"])
+    unroll, k, rounds = variant
+    levers = [f"env.sim.scan_unroll={unroll}", f"optimiser.generations_per_call={k}"]
+    cfg = load_experiment(config, [*overrides, *levers, f"optimiser.refill_rounds_per_call={rounds}"])
     plan = run_plan(cfg)
     step, settings, evolution = make_generations(cfg), run_settings(plan), init_evolution(plan)
     jax.block_until_ready((evolution, settings))
@@ -87,7 +98,7 @@ def measure(config: str, overrides: list[str], unroll: int, k: int, generations:
     per = [s / k for s in calls[1:]]
     o = cfg.optimiser
     result = {
-        "unroll": unroll, "generations_per_call": k, "first_call_s": calls[0],
+        **named(variant), "first_call_s": calls[0],
         "compile_s": max(0.0, calls[0] - k * float(np.median(per))),
         "generation_s": float(np.median(per)), "generation_s_min": float(np.min(per)),
         "timed_generations": k * (len(calls) - 1), "evolution_100_s": 100 * float(np.median(per)),
@@ -95,6 +106,10 @@ def measure(config: str, overrides: list[str], unroll: int, k: int, generations:
         f"{cfg.env.sim.episode_s:g} s ({cfg.env.sim.num_control_steps} control steps)",
     }  # fmt: skip
     return result, np.concatenate(logged)
+
+
+def named(variant: tuple[int, int, int]) -> dict:
+    return dict(zip(("unroll", "generations_per_call", "refill_rounds_per_call"), variant))
 
 
 def compare(objectives: np.ndarray, baseline: np.ndarray) -> dict:
@@ -110,17 +125,17 @@ def compare(objectives: np.ndarray, baseline: np.ndarray) -> dict:
 
 def run_variants(args, pairs, baseline: np.ndarray | None, start: float) -> tuple[list[dict], np.ndarray | None]:
     rows = []
-    for u, k in pairs:
-        name = f"{args.flags} u{u} k{k}"
+    for variant in pairs:
+        name = "{} u{} k{} r{}".format(args.flags, *variant)
         if time.perf_counter() - start > args.budget_s:
-            rows.append({"flags": args.flags, "unroll": u, "generations_per_call": k, "skipped": "budget spent"})
+            rows.append({"flags": args.flags, **named(variant), "skipped": "budget spent"})
             print(f"{name}: skipped (budget of {args.budget_s:g} s spent)", flush=True)
             continue
         print(f"{name}: compiling and timing ...", flush=True)
         try:
-            row, objectives = measure(args.config, args.overrides, u, k, args.generations)
+            row, objectives = measure(args.config, args.overrides, variant, args.generations)
         except Exception as error:  # noqa: BLE001  (one failing variant must not lose the others)
-            rows.append({"flags": args.flags, "unroll": u, "generations_per_call": k, "error": repr(error)[:500]})
+            rows.append({"flags": args.flags, **named(variant), "error": repr(error)[:500]})
             print(f"{name}: failed: {error!r}"[:300], flush=True)
             continue
         if baseline is None:
@@ -152,6 +167,8 @@ def child(args, flags: str, ks: list[int], baseline: np.ndarray, left_s: float) 
         "1",
         "--ks",
         ",".join(map(str, ks)),
+        "--rounds",
+        "1",
         "--command-buffers",
         "",
         "--generations",
@@ -194,10 +211,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick:  # new defaults; what the command line names still wins
         parser.set_defaults(config="configs/smoke.yaml", unrolls="1,2", ks="1,3", generations=3)
         args = parser.parse_args(argv)
-        args.overrides = ["devices=1", "env.sim.episode_s=1.28", "optimiser.repeats=1", "optimiser.population=6"]
+        args.overrides = ["devices=1", "env.sim.episode_s=1.28", "optimiser.repeats=1", "optimiser.population=6",
+                          "optimiser.params.acceptance=dominates"]  # fmt: skip
     import jax
 
-    unrolls, ks = [int(x) for x in args.unrolls.split(",")], [int(x) for x in args.ks.split(",")]
+    unrolls, ks, rounds = ([int(x) for x in values.split(",")] for values in (args.unrolls, args.ks, args.rounds))
     device = f"{jax.devices()[0].platform}: {jax.devices()[0].device_kind} x{jax.device_count()}"
     print(f"levers on {device}, jax {jax.__version__}, {args.config} {' '.join(args.overrides)}, flags {args.flags}, "
           f"XLA_FLAGS={os.environ.get('XLA_FLAGS', '')!r}", flush=True)  # fmt: skip
@@ -207,8 +225,8 @@ def main(argv: list[str] | None = None) -> int:
               f"{kernels['backend']} (the rollout's loop body in XLA's optimised program)", flush=True)  # fmt: skip
     baseline_file = args.out.with_suffix(".baseline.npy")
     baseline = np.load(baseline_file) if args.flags != "default" and baseline_file.is_file() else None
-    pairs = variants(unrolls, ks)
-    first = [p for p in pairs if p[0] == 1]  # the baseline and k first, then command buffers, then unroll
+    pairs = variants(unrolls, ks, rounds)
+    first = [p for p in pairs if p[0] == 1]  # the baseline, r and k first, then command buffers, then unroll
     rows, baseline = run_variants(args, first, baseline, start)
     for flags in [f for f in args.command_buffers.split(",") if f]:
         if baseline is not None:
@@ -218,7 +236,8 @@ def main(argv: list[str] | None = None) -> int:
     result = {
         "device": device, "jax": jax.__version__, "config": args.config, "overrides": args.overrides,
         "flags": args.flags, "xla_flags": os.environ.get("XLA_FLAGS", ""),
-        "baseline": "unroll 1, generations_per_call 1, default XLA flags", "wall_s": time.perf_counter() - start,
+        "baseline": "unroll 1, generations_per_call 1, refill_rounds_per_call 1, default XLA flags",
+        "wall_s": time.perf_counter() - start,
         "control_step_kernels": kernels, "variants": rows,
     }  # fmt: skip
     args.out.parent.mkdir(parents=True, exist_ok=True)

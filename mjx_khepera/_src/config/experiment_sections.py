@@ -17,6 +17,7 @@ TESTED_CONTROLLERS = ("front", "paper", "population")
 MAX_COUNT = {
     "optimiser.generations": 1_000_000,
     "optimiser.generations_per_call": 10_000,
+    "optimiser.refill_rounds_per_call": 1_000,
     "optimiser.population": 1_000_000,
     "optimiser.repeats": 100_000,
     "optimiser.episodes_per_evaluation": 10_000,
@@ -64,14 +65,22 @@ class OptimiserConfig:
     # depend on it (tests/experiment/test_pipeline.py); checkpoints, the log and Ctrl-C act between calls.
     # It changes the compiled program (one more compile), so it is not sweepable.
     generations_per_call: int = 1
+    # PDE's acceptance "dominates": refill rounds bred and scored in one rollout (pde.emo.refill), then judged in
+    # turn. Results do not depend on it (tests/pde/test_pde_acceptance.py, tests/evolution/test_acceptance.py);
+    # rounds past the last one needed are scored and thrown away. On a GPU a rollout costs its sequential control
+    # steps nearly whatever its batch, so R rounds in one rollout cost about what one does (benchmarks/NOTES.md).
+    # Static, like generations_per_call: not sweepable.
+    refill_rounds_per_call: int = 1
 
     def __hash__(self) -> int:  # params is a dict: hash its sorted items
         parts = tuple((f.name, getattr(self, f.name)) for f in dataclasses.fields(self) if f.name != "params")
         return hash((parts, tuple(sorted(self.params.items()))))
 
     def validate(self, path: str) -> None:
-        if isinstance(self.generations_per_call, bool) or self.generations_per_call < 1:
-            raise ConfigError(f"{path}.generations_per_call: must be an integer >= 1")
+        for name in ("generations_per_call", "refill_rounds_per_call"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ConfigError(f"{path}.{name}: must be an integer >= 1, got {value!r}")
         if not isinstance(self.algorithm, str) or not self.algorithm:
             raise ConfigError(f"{path}.algorithm: name an algorithm, got {self.algorithm!r}")
         if self.start_sampling not in START_SAMPLINGS:

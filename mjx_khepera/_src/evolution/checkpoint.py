@@ -23,10 +23,10 @@ from mjx_khepera._src.provenance import provenance
 
 FORMAT = 2  # 1 (no number): before checkpoints recorded their run
 # Settings that cannot change a checkpoint's state: its name and devices, the total and the grouping of its
-# generations (a checkpoint at generation g is the same whatever follows), and the tests, outputs and validity
-# (run after the evolution; config.json holds them, and a resume checks them there).
-NEUTRAL = ("name", "devices", "optimiser.generations", "optimiser.generations_per_call", "evaluation", "output",
-           "validity")  # fmt: skip
+# generations and refill rounds (a checkpoint at generation g is the same whatever follows), and the tests, outputs
+# and validity (run after the evolution; config.json holds them, and a resume checks them there).
+NEUTRAL = ("name", "devices", "optimiser.generations", "optimiser.generations_per_call",
+           "optimiser.refill_rounds_per_call", "evaluation", "output", "validity")  # fmt: skip
 # The settings named first when several differ: the ones a wrong checkpoint most often differs in.
 FIRST = ("env.task.behaviour", "optimiser.algorithm", "optimiser.population", "optimiser.repeats", "seed", "sweep")
 
@@ -40,8 +40,11 @@ class Sittings(NamedTuple):
     sittings: int = 0
 
 
+NOT_YET = Sittings()  # nothing spent: a new run's first checkpoint
+
+
 def save_checkpoint(
-    path: Path, evolution: Evolution, log_rows: list[dict], cfg: ExperimentConfig, spent: Sittings = Sittings()
+    path: Path, evolution: Evolution, log_rows: list[dict], cfg: ExperimentConfig, spent: Sittings = NOT_YET
 ) -> None:
     """The whole device state, the log so far (plain data, `reporting.result_files.log_json`) and the record of its
     run (`cfg`, the code's versions, the seconds `spent` so far), written atomically (tmp file, then rename)."""

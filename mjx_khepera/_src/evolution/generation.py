@@ -135,10 +135,12 @@ def advance(
     num_hidden: int,
     evaluator=None,
     episodes: Episodes | None = None,
+    rounds_per_call: int = 1,
 ) -> tuple[Evolution, GenerationLog]:
     """The algorithm's step for every repeat (PDE: steps 3.2-4.2) from the evaluated population's scores, and the
     generation's log. keys: (repeats,) the step's keys. evaluator(settings, episodes) -> `pde.emo.EvaluateFn` for
-    one repeat (`trial_evaluator`), given to a step that scores candidates itself (None: no such step)."""
+    one repeat (`trial_evaluator`), given to a step that scores candidates itself (None: no such step), with
+    rounds_per_call (static: `optimiser.refill_rounds_per_call`)."""
     entry = ALGORITHMS[algorithm_name]
     reference = hypervolume_reference(num_hidden)
     if evaluator is None:
@@ -147,7 +149,13 @@ def advance(
 
         def one(key, state, population, scores, settings, episodes):
             return entry.algorithm.step(
-                key, state, population, scores, settings.algorithm, evaluate=evaluator(settings, episodes)
+                key,
+                state,
+                population,
+                scores,
+                settings.algorithm,
+                evaluate=evaluator(settings, episodes),
+                rounds_per_call=rounds_per_call,
             )
 
         state, children, info = jax.vmap(one)(keys, e.state, e.population, scores, settings, episodes)
@@ -197,26 +205,31 @@ def make_generation(cfg: ExperimentConfig):
     for the static part of the experiment only (the env's static part, the algorithm, the device count, and
     whether any run's step scores candidates itself), so one compiled function serves every generation and every
     setting of the traced values: a resumed run repeats the uninterrupted one exactly."""
-    return _generation(static_part(cfg.env), cfg.optimiser.algorithm, cfg.devices, evaluates_within_step(cfg))
+    return _generation(static_part(cfg.env), cfg.optimiser.algorithm, cfg.devices, trial_rounds(cfg))
 
 
-def evaluates_within_step(cfg: ExperimentConfig) -> bool:
-    """Whether any run of the experiment (any variant of a sweep) has a step that scores candidates of its own
-    (PDE's acceptance "dominates"): only then is that evaluation compiled into the generation."""
+def trial_rounds(cfg: ExperimentConfig) -> int:
+    """0 where no run of the experiment (no variant of a sweep) has a step that scores candidates of its own (PDE's
+    acceptance "dominates"), else `optimiser.refill_rounds_per_call`: only then is that evaluation compiled into
+    the generation, scoring that many rounds a rollout."""
     plan = run_plan(cfg)
-    return any(algorithm_of(v).evaluates(p) for v, p in zip(plan.runs, plan.algorithm_params))
+    within = any(algorithm_of(v).evaluates(p) for v, p in zip(plan.runs, plan.algorithm_params))
+    return cfg.optimiser.refill_rounds_per_call if within else 0
 
 
-def _generation_body(env_static: EnvConfig, algorithm_name: str, devices: int, within_step: bool):
-    """One generation of all repeats, not jitted: (Evolution, RunSettings) -> (Evolution, GenerationLog)."""
+def _generation_body(env_static: EnvConfig, algorithm_name: str, devices: int, trial_rounds: int):
+    """One generation of all repeats, not jitted: (Evolution, RunSettings) -> (Evolution, GenerationLog).
+    trial_rounds: `trial_rounds(cfg)`."""
     model, mesh = mjx_model(env_static), device_mesh(devices)
     num_hidden = env_static.controller.num_hidden
-    evaluator = functools.partial(trial_evaluator, model, env_cfg=env_static, mesh=mesh) if within_step else None
+    evaluator = functools.partial(trial_evaluator, model, env_cfg=env_static, mesh=mesh) if trial_rounds else None
 
     def generation(e: Evolution, settings: RunSettings) -> tuple[Evolution, GenerationLog]:
         key, k_eval, k_step = split_keys(e)
         scores, episodes = objectives(k_eval, model, e.population, settings, env_static, mesh)
-        new, history = advance(k_step, e, scores, settings, algorithm_name, num_hidden, evaluator, episodes)
+        new, history = advance(
+            k_step, e, scores, settings, algorithm_name, num_hidden, evaluator, episodes, max(trial_rounds, 1)
+        )
         return new._replace(key=key), history
 
     return generation
@@ -233,8 +246,8 @@ def _on_devices(call, devices: int):
 
 
 @functools.lru_cache(maxsize=8)
-def _generation(env_static: EnvConfig, algorithm_name: str, devices: int, within_step: bool):
-    return _on_devices(jax.jit(_generation_body(env_static, algorithm_name, devices, within_step)), devices)
+def _generation(env_static: EnvConfig, algorithm_name: str, devices: int, trial_rounds: int):
+    return _on_devices(jax.jit(_generation_body(env_static, algorithm_name, devices, trial_rounds)), devices)
 
 
 def make_generations(cfg: ExperimentConfig):
@@ -253,12 +266,12 @@ def make_generations(cfg: ExperimentConfig):
             return e, np.asarray(e.objectives)[None], jax.tree.map(lambda x: np.asarray(x)[None], history)
 
         return single
-    return _generations(static_part(cfg.env), cfg.optimiser.algorithm, cfg.devices, k, evaluates_within_step(cfg))
+    return _generations(static_part(cfg.env), cfg.optimiser.algorithm, cfg.devices, k, trial_rounds(cfg))
 
 
 @functools.lru_cache(maxsize=8)
-def _generations(env_static: EnvConfig, algorithm_name: str, devices: int, k: int, within_step: bool):
-    one = _generation_body(env_static, algorithm_name, devices, within_step)
+def _generations(env_static: EnvConfig, algorithm_name: str, devices: int, k: int, trial_rounds: int):
+    one = _generation_body(env_static, algorithm_name, devices, trial_rounds)
 
     @jax.jit
     def generations(e: Evolution, settings: RunSettings, count: jax.Array):
