@@ -8,7 +8,7 @@ import jax
 import jax.numpy as jnp
 
 import mjx_khepera
-from mjx_khepera._src.bench.kernels import control_step_kernels, loop_body_kernels
+from mjx_khepera._src.bench.kernels import control_step_kernels, loop_body_kernels, stage
 
 # Measured on the 2-core development CPU, jax 0.10.2 (2026-12-23): 122 fusions, 30 copies, 8 dots.
 CPU_STEP_KERNELS = 160
@@ -29,3 +29,13 @@ def test_the_cpu_control_step_launches_no_more_kernels_than_measured():
     found = control_step_kernels(env.cfg, 8)
     assert found["backend"] == "cpu" and found["batch"] == 8
     assert 0 < found["kernels"] <= CPU_STEP_KERNELS, found
+    assert sum(found["by_stage"].values()) == found["kernels"]
+    assert {"noise", "collision", "network", "sums"} <= set(found["by_stage"]), found["by_stage"]
+
+
+def test_a_kernel_is_told_by_the_innermost_stage_it_was_traced_in():
+    line = '%f = f32[8] fusion(%a), metadata={op_name="jit(evaluate)/vmap()/while/body/drive/noise/add"}'
+    assert stage(line) == "noise"
+    assert stage(line.replace("/noise", "")) == "drive"
+    assert stage(line.replace("/drive/noise", "")) == "score"
+    assert stage("%c = f32[8] copy(%a)") == "unnamed"

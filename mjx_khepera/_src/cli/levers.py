@@ -222,7 +222,8 @@ def main(argv: list[str] | None = None) -> int:
     kernels = step_kernels(args) if args.flags == "default" else None
     if kernels is not None:
         print(f"control step: {kernels['kernels']} kernels {kernels['by_opcode']} at batch {kernels['batch']} on "
-              f"{kernels['backend']} (the rollout's loop body in XLA's optimised program)", flush=True)  # fmt: skip
+              f"{kernels['backend']} (the rollout's loop body in XLA's optimised program); by stage "
+              f"{kernels['by_stage']}", flush=True)  # fmt: skip
     baseline_file = args.out.with_suffix(".baseline.npy")
     baseline = np.load(baseline_file) if args.flags != "default" and baseline_file.is_file() else None
     pairs = variants(unrolls, ks, rounds)

@@ -60,22 +60,34 @@ def transition(
     k_drive: jax.Array, k_sense: jax.Array, model: mjx.Model, state: State, action, params: ModelParams, cfg: EnvConfig
 ) -> State:
     """`step.transition` on MJX: the drive's slip noise from `k_drive`, the new readings' noise from `k_sense`."""
-    drive = lambda physics, command: env.step(k_drive, model, physics, command, params.world, cfg)  # noqa: E731
-    sense = lambda physics: env.sense(k_sense, physics, state.world, params.world, cfg)  # noqa: E731
+
+    def drive(physics, command):
+        with jax.named_scope("drive"):
+            return env.step(k_drive, model, physics, command, params.world, cfg)
+
+    def sense(physics):
+        with jax.named_scope("sense"):
+            return env.sense(k_sense, physics, state.world, params.world, cfg)
+
     return step.transition(jnp, drive, sense, state, action, params, cfg)
 
 
 def control_step(
     carry: _Carry, genome: MaskedNetwork, params: ModelParams, model: mjx.Model, cfg: EnvConfig
 ) -> tuple[_Carry, StepRecord]:
-    """Decide from what the robot senses, drive for one control period, score it (`transition`)."""
-    key, k_sense, k_drive = jax.random.split(carry.key, 3)
+    """Decide from what the robot senses, drive for one control period, score it (`transition`). Its stages are
+    named scopes of the compiled program, so that its kernels can be told apart (`bench.kernels`)."""
+    with jax.named_scope("keys"):
+        key, k_sense, k_drive = jax.random.split(carry.key, 3)
     before = carry.state
-    command = control(jnp, genome, before.obs, params.controller)
+    with jax.named_scope("network"):
+        command = control(jnp, genome, before.obs, params.controller)
     after = transition(carry.drive_key, k_sense, model, before, command, params, cfg)
     time = step.time_s(jnp, before.physics.step, cfg)
     record = StepRecord(time, before.physics.pose, before.readings, before.obs, command, after.metrics.encoders)
-    return _Carry(after, key, k_drive, step.accumulate(jnp, carry.sums, before, after, cfg)), record
+    with jax.named_scope("sums"):
+        sums = step.accumulate(jnp, carry.sums, before, after, cfg)
+    return _Carry(after, key, k_drive, sums), record
 
 
 def start(key: jax.Array, model: mjx.Model, world: World, params: ModelParams, cfg: EnvConfig) -> _Carry:

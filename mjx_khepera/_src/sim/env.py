@@ -101,11 +101,13 @@ def reset(key: jax.Array, model: mjx.Model, world: World, success_radius: jax.Ar
 
 def sense(key: jax.Array, state: EnvState, world: World, params: WorldParams, cfg: EnvConfig) -> Readings:
     """All sensor readings now, with Webots' lookup-table noise when cfg.sim.noise."""
-    k_ir, k_light = jax.random.split(key)
-    noise = (lambda k: jax.random.normal(k, (8,))) if cfg.sim.noise else (lambda k: jnp.zeros(8))
+    with jax.named_scope("noise"):
+        k_ir, k_light = jax.random.split(key)
+        noise = (lambda k: jax.random.normal(k, (8,))) if cfg.sim.noise else (lambda k: jnp.zeros(8))
+        ir_noise, light_noise = noise(k_ir), noise(k_light)
     source = source_at(world.source_xy, time_s(state, cfg), cfg.arena.source_period_s, jnp)
     boxes = arena_boxes(jnp, cfg.arena, world.obstacle_xy)
-    return readings(jnp, pose(state), source, boxes, noise(k_ir), noise(k_light), params, cfg)
+    return readings(jnp, pose(state), source, boxes, ir_noise, light_noise, params, cfg)
 
 
 def readings(xp, pose, source, boxes, ir_noise, light_noise, params: WorldParams, cfg: EnvConfig) -> Readings:
@@ -127,7 +129,8 @@ ROBOT_GEOM = "collision_proxy"  # the robot's collision geom in arena.mjcf
 def contacts(model: mjx.Model, data: mjx.Data, qpos: jax.Array):
     """MuJoCo's contacts of the robot at `qpos`: (penetrating (C,) bool, push (C, 2) m that moves the robot out
     of each along its normal)."""
-    contact = mjx.collision(model, mjx.kinematics(model, data.replace(qpos=qpos)))._impl.contact
+    with jax.named_scope("collision"):
+        contact = mjx.collision(model, mjx.kinematics(model, data.replace(qpos=qpos)))._impl.contact
     robot = mjx.name2id(model, mujoco.mjtObj.mjOBJ_GEOM, ROBOT_GEOM)
     side = jnp.where(contact.geom[:, 0] == robot, -1.0, 1.0)  # the normal points from geom 1 to geom 2
     return contact.dist < 0.0, (side * -contact.dist)[:, None] * contact.frame[:, 0, :2]
@@ -176,7 +179,8 @@ def step(
     def physics(carry: tuple[mjx.Data, jax.Array], k: jax.Array):
         data, actual = carry
         actual = kinematics.ramp(jnp, actual, command, params, dt)
-        slip = jax.random.uniform(k, (2,), minval=-1.0, maxval=1.0) if cfg.sim.noise else jnp.zeros(2)
+        with jax.named_scope("noise"):
+            slip = jax.random.uniform(k, (2,), minval=-1.0, maxval=1.0) if cfg.sim.noise else jnp.zeros(2)
         wheels = kinematics.slipping(actual, slip, params)
         move = kinematics.displacement(jnp, data.qpos[2], wheels, cfg.robot, dt)
         if cfg.robot.wall_contact == "solver":
@@ -186,7 +190,8 @@ def step(
 
     # Unrolled (up to 8 substeps): a nested loop costs a round trip per control step where the GPU is latency
     # bound (benchmarks/NOTES.md); the results are the same.
-    keys = jax.random.split(key, cfg.sim.substeps)
+    with jax.named_scope("noise"):
+        keys = jax.random.split(key, cfg.sim.substeps)
     (data, actual), wheels = jax.lax.scan(physics, (state.data, state.wheel_speed), keys, unroll=min(len(keys), 8))
     encoders = jnp.mean(wheels, axis=0) / params.max_wheel_speed
     new = EnvState(data=data, wheel_speed=actual, step=state.step + 1, diverged=state.diverged | escaped(data, cfg))
