@@ -390,8 +390,8 @@ def test_a_run_that_tested_too_little_or_diverged_is_invalid(smoke):
 
     cfg, _, summary = smoke
     strict = dataclasses.replace(cfg.validity, min_test_episodes=10**6, max_penetration_steps=0.0)
-    broken = dataclasses.replace(summary, diverged_in_evolution=10**6)
-    verdict = validity(broken, dataclasses.replace(cfg, validity=strict))
+    broken = dataclasses.replace(summary, diverged_in_evolution=10**6, config=dataclasses.replace(cfg, validity=strict))
+    verdict = validity(broken)
     assert not verdict.valid
     text = " ".join(verdict.reasons)
     assert "validity.min_test_episodes" in text and "validity.max_diverged_fraction" in text

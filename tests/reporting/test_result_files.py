@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from mjx_khepera._src.config import ConfigError
+from mjx_khepera._src.config import ConfigError, to_dict, with_defaults
 from mjx_khepera._src.files import clean
 from mjx_khepera._src.reporting.result_files import (
     format_of,
@@ -54,6 +54,7 @@ def test_every_committed_summary_reads_and_the_current_format_round_trips():
             again = clean(summary_json(summary))
             assert again["provenance"].pop("format") == 2
             data["provenance"].pop("format", None)  # recorded since format 2's first files were written
+            data["config"] = clean(to_dict(with_defaults(data["config"])))  # settings added since: their defaults
             assert json.dumps(again) == json.dumps(data), path  # the same keys, in the same order, the same values
     assert formats == {1, 2}
 

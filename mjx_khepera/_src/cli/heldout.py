@@ -48,16 +48,15 @@ def hand_wired_ceilings(folders: list[str]) -> dict[str, dict]:
     from pathlib import Path  # noqa: PLC0415
 
     from mjx_khepera._src.compile_cache import enable_compilation_cache  # noqa: PLC0415
-    from mjx_khepera._src.config import with_defaults  # noqa: PLC0415
     from mjx_khepera._src.experiment.landscape import hand_wired_ceiling  # noqa: PLC0415
     from mjx_khepera._src.reporting.result_files import read_summary  # noqa: PLC0415
 
     enable_compilation_cache()
-    configs: dict[str, dict] = {}
+    configs: dict = {}
     for folder in folders:
         summary = read_summary(Path(folder) / "summary.json")
         configs.setdefault(summary.behaviour, summary.config)
-    return {b: c for b, cfg in configs.items() if (c := hand_wired_ceiling(with_defaults(cfg))) is not None}
+    return {b: c for b, cfg in configs.items() if (c := hand_wired_ceiling(cfg)) is not None}
 
 
 if __name__ == "__main__":

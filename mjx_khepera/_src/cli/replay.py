@@ -136,7 +136,7 @@ def _replay(run: Path, out: Path, gif: bool, frames: int, progress) -> list[Path
     if run_identity(run)["summary_sha256"] != replayed["summary_sha256"]:
         raise ConfigError(f"{run}: holds another run than the one replayed (its summary.json changed); replay it again")
     write_results(out / "replay.json", again.results, replayed)
-    write_plots(out, summary, again.paths.fittest(cfg.evaluation.num_trajectories), cfg)  # the run's own figures
+    write_plots(out, summary, again.paths.fittest(cfg.evaluation.num_trajectories))  # the run's own figures
     if gif:  # the paths come fittest first, as `tested` is sorted
         period = cfg.output.record_every * cfg.env.sim.control_period
         path = again.paths.tests.paths[0]

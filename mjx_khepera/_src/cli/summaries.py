@@ -39,11 +39,11 @@ def invalid_reasons(summary) -> list[str]:
     """Why a run fails its validity checks: its recorded checks judged by the current rule (`reporting.validity`),
     so every run in a table is held to one rule; a summary of an earlier version that cannot be judged so keeps
     its own verdict. Empty for a valid run."""
-    from mjx_khepera._src.config import ConfigError, with_defaults  # noqa: PLC0415
+    from mjx_khepera._src.config import ConfigError  # noqa: PLC0415
     from mjx_khepera._src.reporting.validity import validity  # noqa: PLC0415
 
     try:
-        verdict = validity(summary, with_defaults(summary.config))
+        verdict = validity(summary)
     except (ConfigError, KeyError, TypeError, ValueError, ZeroDivisionError):
         verdict = summary.validity
     if verdict is None or verdict.valid:

@@ -27,7 +27,7 @@ from mjx_khepera._src.experiment import assess, budget, compiles, records, run_f
 from mjx_khepera._src.experiment.interrupt import Interrupted, deferred_interrupts, signalled, stoppable
 from mjx_khepera._src.experiment.outdir import CHECKPOINT
 from mjx_khepera._src.experiment.progress import Progress
-from mjx_khepera._src.files import clean, write_json
+from mjx_khepera._src.files import write_json
 from mjx_khepera._src.provenance import provenance
 from mjx_khepera._src.reporting import report, result_files
 from mjx_khepera._src.reporting.comparison import sweep_section
@@ -163,7 +163,7 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
     result_files.write_controllers(out / "controllers.csv", tested.controllers)
     summary = Summary(
         behaviour=cfg.behaviour,
-        config=clean(to_dict(cfg)),  # as summary.json holds it
+        config=cfg,
         protocol=protocol(plan.seeds),
         evolution=records.evolution_section(plan.seeds, controllers, log_rows),
         results=tested.results,
@@ -178,10 +178,10 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
         validity=None,
     )
     bar.phase("writing report.md, the plots and summary.json")
-    summary = dataclasses.replace(summary, validity=validity(summary, cfg))
+    summary = dataclasses.replace(summary, validity=validity(summary))
     if cfg.sweep:
-        summary = dataclasses.replace(summary, sweep=sweep_section(summary, cfg))
-    report.write_report(out, summary, tested.paths, cfg)
+        summary = dataclasses.replace(summary, sweep=sweep_section(summary))
+    report.write_report(out, summary, tested.paths)
     if signalled():  # a signal whose exception something on the way swallowed: the run stops all the same
         raise Interrupted(cfg.optimiser.generations, cfg.optimiser.generations, signum=signalled())
     result_files.write_summary(out / "summary.json", summary)  # last: a folder holding it holds a finished run

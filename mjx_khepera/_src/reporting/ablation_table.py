@@ -27,7 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from mjx_khepera._src.files import write_table
+from mjx_khepera._src.config import to_dict
+from mjx_khepera._src.files import clean, write_table
 from mjx_khepera._src.reporting.result_files import read_summary
 from mjx_khepera._src.reporting.results import Spread, Summary
 from mjx_khepera._src.reporting.tables import (
@@ -134,7 +135,7 @@ def rows_of(folder: Path, references: dict) -> list[Row]:
     """The rows of one experiment folder; `references` maps a behaviour to the config of its first folder, the base
     every later folder's one change is read against (a sweep's variants carry their own changes)."""
     summary = read_summary(folder / "summary.json")
-    config, repeats = summary.config, summary.config["optimiser"]["repeats"]
+    config, repeats = clean(to_dict(summary.config)), summary.config.optimiser.repeats  # leaf by leaf, as data
     reference = references.setdefault(summary.behaviour, config)
     if summary.sweep:
         return [row(summary, list(v.runs), dict(v.overrides), str(folder)) for v in summary.sweep]

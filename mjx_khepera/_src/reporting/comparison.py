@@ -49,9 +49,6 @@ def repeat_statistics(tests: tuple[RunRate, ...], fronts: list[tuple[FrontMember
     )
 
 
-LEGACY_SETTINGS = ("es_sigma", "es_learning_rate", "hidden_weight")  # summaries written before optimiser.params
-
-
 @dataclasses.dataclass(frozen=True)
 class Row:
     """One run's line of the comparison (comparison.json holds these fields in this order)."""
@@ -82,7 +79,7 @@ def row(
 ) -> Row:
     """The comparison row of one experiment; `evaluations`: the episodes its evolution evaluated
     (`evaluations_spent`), where its log says (otherwise generations x population x repeats x episodes)."""
-    cfg, o = summary.config, summary.config["optimiser"]
+    o = summary.config.optimiser
     fronts = [r.front for r in summary.evolution.runs]
     robustness = {
         family: spread([v.success_rate for v in table.values()]).mean for family, table in summary.robustness.items()
@@ -91,19 +88,19 @@ def row(
     return Row(
         run=str(folder),
         behaviour=summary.behaviour,
-        algorithm=o["algorithm"],
+        algorithm=o.algorithm,
         reading=summary.reading,
         seeds=summary.protocol.seeds if summary.protocol is not None else "unrecorded",
         success_interval_95=bootstrap_interval([t.rate.success_rate for t in trials]),
         **_statistics(repeat_statistics(trials, fronts)),
         global_front_hidden=tuple(g.hidden for g in summary.evolution.global_front),
         robustness_success=robustness,
-        evaluations=evaluations or o["generations"] * o["population"] * o["repeats"] * o["episodes_per_evaluation"],
+        evaluations=evaluations or o.generations * o.population * o.repeats * o.episodes_per_evaluation,
         wall_s=summary.timing.total_s,
         evolution_s=summary.timing.evolution_s,
         device=summary.timing.device,
-        settings={k: o[k] for k in LEGACY_SETTINGS if k in o} | o.get("params", {}),
-        episode_s=cfg["env"]["sim"]["episode_s"],
+        settings=dict(o.params),
+        episode_s=summary.config.env.sim.episode_s,
         hypervolume_at=hypervolume or {},
     )
 
@@ -138,8 +135,9 @@ def evaluations_spent(log: list[GenerationRow], episodes_per_evaluation: int) ->
     return int(sum(counts)) * episodes_per_evaluation
 
 
-def sweep_section(summary: Summary, cfg) -> tuple[SweepRow, ...]:
+def sweep_section(summary: Summary) -> tuple[SweepRow, ...]:
     """One row per sweep variant: its overrides, its repeats, and their test and front statistics."""
+    cfg = summary.config
     repeats, rows = cfg.optimiser.repeats, []
     for i, overrides in enumerate(cfg.sweep):
         runs = tuple(range(i * repeats, (i + 1) * repeats))
@@ -243,7 +241,7 @@ def compare(runs: list[str], out: str | None, left_out: dict[str, str] | None = 
             print(f"error: {path} not found", file=sys.stderr)
             return 2
         summary, log = read_summary(path), generation_log(Path(folder))
-        spent = evaluations_spent(log, summary.config["optimiser"]["episodes_per_evaluation"])
+        spent = evaluations_spent(log, summary.config.optimiser.episodes_per_evaluation)
         rows.append(row(summary, str(folder), hypervolume_at(log), spent))
     rows.sort(key=lambda r: (r.behaviour, r.algorithm != "pde", r.algorithm))
     text = markdown(rows) + left_out_note(left_out)

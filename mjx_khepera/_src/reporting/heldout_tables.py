@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-from mjx_khepera._src.config import ConfigError, with_defaults
+from mjx_khepera._src.config import ConfigError
 from mjx_khepera._src.files import write_table
 from mjx_khepera._src.reporting import published
 from mjx_khepera._src.reporting.result_files import read_controllers, read_summary
@@ -38,7 +38,6 @@ def held_out_protocol(folder: str, summary: Summary) -> None:
         raise ConfigError(f"{folder}: its seeds are {seeds or 'unrecorded'}, not held-out")
     if not summary.readings or not (Path(folder) / "controllers.csv").is_file():
         raise ConfigError(f"{folder}: no readings, config or controllers.csv (made by an earlier version?)")
-    with_defaults(summary.config)  # a config this version cannot read is named here
 
 
 Run = tuple[Summary, list[ControllerRow]]  # a folder's summary and controllers.csv

@@ -121,7 +121,7 @@ READING_WORDS = {
 def readings_section(summary: Summary) -> str:
     """The three readings of "all Pareto controllers generated" side by side, with the paper's denominators."""
     behaviour, readings = summary.behaviour, summary.readings
-    trials = summary.config["evaluation"]["test_trials"]
+    trials = summary.config.evaluation.test_trials
     rows = []
     for name, r in readings.items():
         sizes = [t.rate.episodes for t in r.trials]
@@ -175,7 +175,7 @@ def robustness_section(summary: Summary) -> str:
         "obstacles": "Two obstacles, moved (paper Table 7; Fig. 15)",
         "moving_source": "Moving source (paper Table 8, 60 s at each spot; here {period:g} s; Fig. 17)",
     }
-    period = (summary.config.get("evaluation") or {}).get("moving_source_period_s", 60.0)
+    period = summary.config.evaluation.moving_source_period_s
     robust_in_paper = summary.behaviour in published.ROBUSTNESS_BEHAVIOURS
     reading = summary.robustness_reading
     by_run = summary.readings[reading].robustness_by_run if reading in summary.readings else ()
@@ -207,17 +207,15 @@ def robustness_section(summary: Summary) -> str:
     return "\n\n".join(parts)
 
 
-def _spots_at_the_start(config: dict) -> str:
+def _spots_at_the_start(config: ExperimentConfig) -> str:
     """A caveat for each spot of the moving source within the success radius of the robot's start: a robot still
     near its start when the source arrives there succeeds at once, whatever its controller."""
-    from mjx_khepera._src.config import with_defaults  # noqa: PLC0415
-
-    env = with_defaults(config).env
+    env = config.env
     arena, radius = env.arena, success_radius(env)
     if arena.start not in arena.start_poses:
         return ""  # a random start
     x, y, _ = arena.start_poses[arena.start]
-    near = [s for s in dict.fromkeys(config["evaluation"]["moving_source"])
+    near = [s for s in dict.fromkeys(config.evaluation.moving_source)
             if np.hypot(arena.source_spots[s][0] - x, arena.source_spots[s][1] - y) <= radius]  # fmt: skip
     if not near:
         return ""
@@ -234,7 +232,8 @@ def _settings(algorithm, params) -> str:
     return algorithm.describe(params)
 
 
-def header_section(summary: Summary, cfg: ExperimentConfig) -> str:
+def header_section(summary: Summary) -> str:
+    cfg = summary.config
     o, t, algorithm, validity = cfg.optimiser, summary.timing, algorithm_of(cfg), summary.validity
     invalid = validity is not None and not validity.valid
     warning = "**THIS RUN IS INVALID**: " + "; ".join(validity.reasons) + ".\n\n" if invalid else ""
@@ -277,9 +276,9 @@ def _short_run_note(generations: int) -> list[str]:
             "near 0 % are expected here; this run checks the pipeline, not the science.*"]  # fmt: skip
 
 
-def write_plots(out: Path, summary: Summary, plotted: PlottedPaths, cfg: ExperimentConfig) -> None:
+def write_plots(out: Path, summary: Summary, plotted: PlottedPaths) -> None:
     """fronts.png, hypervolume.png and the paths' figures, each panel in the world its paths ran in."""
-    runs = summary.evolution.runs
+    cfg, runs = summary.config, summary.evolution.runs
     fronts = [[(p.hidden, p.fitness) for p in run.front] for run in runs]
     global_front = [(g.hidden, g.fitness) for g in summary.evolution.global_front]
     plots.save(plots.plot_fronts(fronts, global_front).figure, out / "fronts.png")
@@ -319,10 +318,10 @@ def _paths_figure(path: Path, cfg: ExperimentConfig, panels: list, labels=None, 
     plots.save(plots.paths_figure(panels, cfg.env, labels, title), path)
 
 
-def write_report(out: Path, summary: Summary, plotted: PlottedPaths, cfg: ExperimentConfig) -> None:
-    write_plots(out, summary, plotted, cfg)
+def write_report(out: Path, summary: Summary, plotted: PlottedPaths) -> None:
+    write_plots(out, summary, plotted)
     plot_tested_sets(out, summary)
-    sections = [header_section(summary, cfg), front_section(summary), tests_section(summary)]
+    sections = [header_section(summary), front_section(summary), tests_section(summary)]
     if summary.readings:
         sections.append(readings_section(summary))
     if summary.sweep:

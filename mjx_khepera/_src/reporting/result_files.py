@@ -17,8 +17,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from mjx_khepera._src.config import ConfigError
-from mjx_khepera._src.files import json_fault, load_json, parse_json, write_csv, write_json
+from mjx_khepera._src.config import ConfigError, ExperimentConfig, to_dict, with_defaults
+from mjx_khepera._src.files import clean, json_fault, load_json, parse_json, write_csv, write_json
 from mjx_khepera._src.reporting.results import (
     Average,
     Checks,
@@ -79,7 +79,7 @@ def read_summary(path: str | Path) -> Summary:
 
 def summary_json(s: Summary) -> dict:
     """The summary as summary.json holds it (format FORMAT), in its order."""
-    out = {"behaviour": s.behaviour, "config": s.config, "protocol": _protocol_json(s.protocol)}
+    out = {"behaviour": s.behaviour, "config": clean(to_dict(s.config)), "protocol": _protocol_json(s.protocol)}
     out |= {"evolution": _evolution_json(s.evolution), **results_json(s.results)}
     out |= {"diverged": {"evolution_member_evaluations": s.diverged_in_evolution}, "timing": _timing_json(s.timing)}
     out |= {"provenance": _provenance_json(s.provenance), "validity": _validity_json(s.validity)}
@@ -92,7 +92,7 @@ def summary_from_json(data: Mapping) -> Summary:
     """The summary of summary.json's data, of any format."""
     return Summary(
         behaviour=data["behaviour"],
-        config=data["config"],
+        config=_config(data["config"]),
         protocol=_protocol(data["protocol"]) if "protocol" in data else None,
         evolution=_evolution(data["evolution"]),
         results=results_from_json(data),
@@ -102,6 +102,14 @@ def summary_from_json(data: Mapping) -> Summary:
         validity=_validity(data["validity"]) if "validity" in data else None,
         sweep=tuple(_sweep_row(row) for row in data["sweep"]) if data.get("sweep") else None,
     )
+
+
+def _config(data: Mapping) -> ExperimentConfig:
+    """A summary's config, over today's defaults (a setting added since it was written takes its default)."""
+    try:
+        return with_defaults(dict(data))
+    except ConfigError as error:
+        raise ValueError(f"its config: {error}") from None
 
 
 def format_of(data: Mapping) -> int:

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 if TYPE_CHECKING:  # the types alone: importing this module stays light (no JAX, no MuJoCo)
     import numpy as np
 
+    from mjx_khepera._src.config import ExperimentConfig
     from mjx_khepera._src.sim.arena import World
 
 frozen = dataclasses.dataclass(frozen=True)
@@ -189,7 +190,7 @@ class Summary:
     """A finished run: its config (as config.json holds it), seeds, evolution, tests, checks and how it ran."""
 
     behaviour: str
-    config: Mapping[str, Any]  # plain data, `config.to_dict`'s form (`config.with_defaults` reads it back)
+    config: ExperimentConfig  # summary.json holds it as config.json does
     protocol: Protocol | None
     evolution: Evolution
     results: TestResults
@@ -218,12 +219,12 @@ class Summary:
     @property
     def reading(self) -> str:
         """The reading of the headline tests (`evaluation.test_controllers`)."""
-        return self.config["evaluation"]["test_controllers"]
+        return self.config.evaluation.test_controllers
 
     @property
     def robustness_reading(self) -> str:
         """The reading of the headline robustness tables (`evaluation.robustness_controllers`)."""
-        return self.config["evaluation"]["robustness_controllers"]
+        return self.config.evaluation.robustness_controllers
 
 
 @frozen

@@ -4,13 +4,15 @@ again from its recorded checks, so that every run in a table is held to the same
 
 from __future__ import annotations
 
-from mjx_khepera._src.config import ExperimentConfig, penetration_bound_m
+from mjx_khepera._src.config import penetration_bound_m
 from mjx_khepera._src.reporting.results import Summary, Validity
 
 
-def validity(summary: Summary, cfg: ExperimentConfig) -> Validity:
-    """Enough test episodes, few diverged worlds, no robot deep in a wall or obstacle; every failed check is a
-    reason. A ValueError for a summary that recorded no checks (the earliest format)."""
+def validity(summary: Summary) -> Validity:
+    """Enough test episodes, few diverged worlds, no robot deep in a wall or obstacle (the bounds of the summary's
+    own config); every failed check is a reason. A ValueError for a summary that recorded no checks (the earliest
+    format)."""
+    cfg = summary.config
     v, checks, o = cfg.validity, summary.checks, cfg.optimiser
     if checks is None:
         raise ValueError("the summary recorded no checks")
