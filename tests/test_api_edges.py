@@ -113,7 +113,8 @@ def test_registries_refuse_a_malformed_entry():
         ({"label": ""}, "label must be a non-empty string"),
         ({"bounds": {"sigma": "unit"}}, "bounds names ['sigma'], not fields of its params"),
         ({"bounds": {"crossover_rate": "small"}}, "not among ['non_negative', 'positive', 'unit']"),
-        ({"population_of": "survivors"}, "population_of must be callable"),
+        ({"algorithm": pde_entry.algorithm._replace(population_of="survivors")}, "population_of must be callable"),
+        ({"check": None}, "check must be callable"),
     ]:
         with pytest.raises((TypeError, ValueError)) as raised:
             mjx_khepera.register_algorithm(dataclasses.replace(pde_entry, name="mine", **bad))

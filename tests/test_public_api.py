@@ -7,7 +7,6 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 import pytest
 
@@ -65,8 +64,8 @@ def hold_init(key, population, params):
 
 
 def hold_step(key, state, population, objectives, params):
-    """The population unchanged: the smallest `Algorithm` there is."""
-    return state, population, {"num_parents": jnp.int32(0)}
+    """The population unchanged: the smallest `Algorithm` there is (its info: nothing)."""
+    return state, population, ()
 
 
 def test_a_registered_algorithm_is_configured_from_its_own_defaults(registered):

@@ -24,7 +24,7 @@ from pde.baselines.weighted_de import WeightedDEInfo, WeightedDEParams, Weighted
 
 ES = Algorithm(es.init, es.step, ESParams)
 WEIGHTED_DE = Algorithm(weighted_de.init, weighted_de.step, WeightedDEParams)
-NSGA2 = Algorithm(nsga2.init, nsga2.step, NSGA2Params)
+NSGA2 = Algorithm(nsga2.init, nsga2.step, NSGA2Params, population_of=nsga2.population_of)
 EVOSAX = {name: Algorithm(*library.make(name), LibraryESParams) for name in library.STRATEGIES}
 
 __all__ = [

@@ -390,6 +390,12 @@ def survivors(state: NSGA2State) -> tuple[object, jax.Array]:
     return state.survivors, state.objectives
 
 
+def population_of(state: NSGA2State, evaluated: object, objectives: jax.Array) -> tuple[object, jax.Array]:
+    """The run's population (`pde.algorithm.Algorithm.population_of`): the survivors, not the offspring evaluated."""
+    del evaluated, objectives
+    return survivors(state)
+
+
 def final_survivors(
     state: NSGA2State, population: object, objectives: jax.Array, key: jax.Array | None = None
 ) -> tuple[object, jax.Array]:

@@ -40,7 +40,7 @@ def test_nsga2_runs_generations_of_the_robot_experiment_through_the_registry(tmp
     first, _ = generation(start, settings)
     # The initial population (step 2.0, clipped into the bounds) was evaluated; the survivors are exactly it.
     assert np.all(np.isfinite(np.asarray(first.objectives)))
-    survivors, objectives = entry.population_of(first.state, first.evaluated, first.objectives)
+    survivors, objectives = evolve.run_population(first, entry.algorithm)
     assert all(members(survivors, r) == members(first.evaluated, r) for r in range(2))  # the same members
     assert np.asarray(objectives).shape == (2, 8, 2)
     bound = entry.params(cfg.optimiser).high
@@ -55,7 +55,7 @@ def test_nsga2_runs_generations_of_the_robot_experiment_through_the_registry(tmp
     again, _ = generation(loaded, settings)
     for a, b in zip(jax.tree.leaves(second), jax.tree.leaves(again)):
         np.testing.assert_array_equal(np.asarray(plain(a)), np.asarray(plain(b)))
-    survivors, objectives = entry.population_of(second.state, second.evaluated, second.objectives)
+    survivors, objectives = evolve.run_population(second, entry.algorithm)
     merged = np.concatenate([np.asarray(first.objectives), np.asarray(second.objectives)], axis=1)
     for r in range(2):  # every survivor is one of the 2P merged members, with the objectives it was scored with
         rows = {tuple(row) for row in merged[r]}

@@ -73,7 +73,7 @@ def run_work(cfg: ExperimentConfig) -> list[tuple[int, int]]:
     steps = round(sim.episode_s / sim.timestep)
     episodes = len(plan.seeds) * opt.population * plan.episodes
     rounds = max((getattr(p, "max_rounds", 0) for v, p in zip(plan.runs, plan.algorithm_params)
-                  if algorithm_of(v).evaluates(p)), default=0)  # fmt: skip
+                  if algorithm_of(v).algorithm.evaluates(p)), default=0)  # fmt: skip
     members = len(plan.seeds) * opt.population
     static = ev.test_trials
     if "start_positions" in ev.robustness:

@@ -14,11 +14,10 @@ import math
 from collections.abc import Callable, Mapping
 from typing import Any, NamedTuple
 
-import pde
 from mjx_khepera._src.config import ConfigError, ExperimentConfig, OptimiserConfig
 from mjx_khepera._src.registry import Registry
 from pde import baselines
-from pde.algorithm import PDE, Algorithm, pde_evaluates, pde_members
+from pde.algorithm import PDE, Algorithm
 from pde.params import ACCEPTANCES, ON_BOUND, PARENT_SELECTIONS, TRIAL_EPISODES
 
 # The bounds a param may be held to (`AlgorithmEntry.bounds`), each a test and the words of its error.
@@ -29,21 +28,13 @@ BOUNDS = {
 }
 
 
-def _evaluated(state: Any, evaluated: pde.MaskedNetwork, objectives: Any) -> tuple[pde.MaskedNetwork, Any]:
-    del state
-    return evaluated, objectives
-
-
 @dataclasses.dataclass(frozen=True)
 class AlgorithmEntry:
     """name: `optimiser.algorithm`; algorithm: its pure functions and defaults; label: the reports' name.
     choices: for an int-coded param, the names a config gives it by (index = code); bounds: param -> a key of
-    BOUNDS; check(optimiser, params, path) raises ConfigError for settings it cannot run;
-    population_of(state, evaluated, objectives) -> (population, objectives): the run's population after a
-    generation, the members to test (every leaf with the leading repeat axis): the evaluated members for most
-    algorithms; for NSGA-II, whose evaluated members are offspring still to be judged, its survivors; for PDE, the
-    evaluated members with the slots its acceptance left vacant NaN. evaluates(params) -> bool: whether a step with
-    these params scores candidates of its own (it then takes `evaluate=`, on the run's own episodes)."""
+    BOUNDS; check(optimiser, params, path) raises ConfigError for settings it cannot run. What the run needs of
+    the algorithm beyond its step (the population to test, the log, its own evaluations) is the algorithm's own
+    (`pde.algorithm.Algorithm`)."""
 
     name: str
     algorithm: Algorithm
@@ -51,8 +42,6 @@ class AlgorithmEntry:
     choices: Mapping[str, tuple[str, ...]] = dataclasses.field(default_factory=dict)
     bounds: Mapping[str, str] = dataclasses.field(default_factory=dict)
     check: Callable[[OptimiserConfig, Any, str], None] = lambda optimiser, params, path: None
-    population_of: Callable[[Any, pde.MaskedNetwork, Any], tuple[pde.MaskedNetwork, Any]] = _evaluated
-    evaluates: Callable[[Any], bool] = lambda params: False
 
     def fields(self) -> tuple[str, ...]:
         """The params a config may set: every field of the defaults but min_hidden (optimiser.min_hidden)."""
@@ -111,9 +100,12 @@ def check_entry(entry: AlgorithmEntry) -> None:
     """A TypeError or ValueError naming what a malformed entry gets wrong (before it is ever run)."""
     where = f"register: algorithm {entry.name!r}"
     algorithm = entry.algorithm
-    if not isinstance(algorithm, Algorithm) or not all(callable(f) for f in algorithm):
+    if not isinstance(algorithm, Algorithm):
         raise TypeError(f"{where}: algorithm must be a pde.algorithm.Algorithm(init, step, default_params), "
                         f"got {type(algorithm).__name__}")  # fmt: skip
+    for name, f in algorithm._asdict().items():
+        if not callable(f):
+            raise TypeError(f"{where}: algorithm.{name} must be callable, got {f!r}")
     defaults = algorithm.default_params()
     if not (isinstance(defaults, tuple) and hasattr(defaults, "_fields")):
         raise TypeError(f"{where}: default_params() must return a NamedTuple, got {type(defaults).__name__}")
@@ -126,9 +118,8 @@ def check_entry(entry: AlgorithmEntry) -> None:
     wrong = {k: v for k, v in entry.bounds.items() if v not in BOUNDS}
     if wrong:
         raise ValueError(f"{where}: bounds {wrong} not among {sorted(BOUNDS)}")
-    for name in ("check", "population_of", "evaluates"):
-        if not callable(getattr(entry, name)):
-            raise TypeError(f"{where}: {name} must be callable, got {getattr(entry, name)!r}")
+    if not callable(entry.check):
+        raise TypeError(f"{where}: check must be callable, got {entry.check!r}")
 
 
 ALGORITHMS = Registry("algorithm", "optimiser.algorithm", AlgorithmEntry, check_entry)
@@ -175,8 +166,6 @@ register(
         },
         bounds=UNIT_RATES | {"max_parent_fraction": "unit"},
         check=_pde_checks,
-        population_of=pde_members,
-        evaluates=pde_evaluates,
     )
 )
 # Baselines on the same genome, objectives and budget. OpenAI-ES on fitness alone with every hidden unit on
@@ -221,7 +210,6 @@ register(
         | {"crossover_eta": "positive", "mutation_eta": "positive"}
         | {"real_mutations": "non_negative", "bit_mutations": "non_negative"},
         check=_ordered_bounds,
-        population_of=lambda state, evaluated, objectives: baselines.nsga2.survivors(state),
     )
 )
 

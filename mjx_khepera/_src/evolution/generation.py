@@ -27,6 +27,7 @@ from mjx_khepera._src.evolution.algorithms import ALGORITHMS, algorithm_of
 from mjx_khepera._src.evolution.settings import RunPlan, RunSettings, algorithm_params, evolution_worlds, run_plan
 from mjx_khepera._src.sim.arena import mjx_model
 from mjx_khepera._src.tasks import task_of
+from pde.algorithm import Algorithm
 
 
 class Evolution(NamedTuple):
@@ -73,13 +74,13 @@ def objectives_from(fitness: jax.Array, episode_weight: jax.Array, population: p
 
 
 class GenerationLog(NamedTuple):
-    """A generation's log, (repeats,) leaves: the hypervolume and front size of the run's population, the parent
-    set's size, the evaluations made (step 3.1's and any the step made itself: PDE's acceptance "dominates") and
-    which evaluated slots held members ((repeats, pop) bool: PDE's acceptance leaves a slot vacant)."""
+    """A generation's log, (repeats,) leaves: the hypervolume and front size of the run's population, the evaluations
+    made (step 3.1's and any the step made itself: PDE's acceptance "dominates") and which evaluated slots held
+    members ((repeats, pop) bool: PDE's acceptance leaves a slot vacant); the last two from the algorithm's
+    `log` (`pde.algorithm.StepLog`)."""
 
     hypervolume: jax.Array
     front_size: jax.Array
-    num_parents: jax.Array
     evaluations: jax.Array
     members: jax.Array
 
@@ -141,14 +142,14 @@ def advance(
     generation's log. keys: (repeats,) the step's keys. evaluator(settings, episodes) -> `pde.emo.EvaluateFn` for
     one repeat (`trial_evaluator`), given to a step that scores candidates itself (None: no such step), with
     rounds_per_call (static: `optimiser.refill_rounds_per_call`)."""
-    entry = ALGORITHMS[algorithm_name]
+    algorithm = ALGORITHMS[algorithm_name].algorithm
     reference = hypervolume_reference(num_hidden)
     if evaluator is None:
-        state, children, info = jax.vmap(entry.algorithm.step)(keys, e.state, e.population, scores, settings.algorithm)
+        state, children, info = jax.vmap(algorithm.step)(keys, e.state, e.population, scores, settings.algorithm)
     else:
 
         def one(key, state, population, scores, settings, episodes):
-            return entry.algorithm.step(
+            return algorithm.step(
                 key,
                 state,
                 population,
@@ -159,14 +160,21 @@ def advance(
             )
 
         state, children, info = jax.vmap(one)(keys, e.state, e.population, scores, settings, episodes)
-    _, kept = entry.population_of(state, e.population, scores)  # the run's population (NSGA-II: its survivors)
+    new = Evolution(e.key, children, e.population, scores, e.generation + 1, state)
+    _, kept = run_population(new, algorithm)  # NSGA-II: its survivors
     front = jax.vmap(pde.nondominated_mask)(kept)
     volume = jax.vmap(lambda s, mask: pde.hypervolume(s, reference, mask))(kept, front)
-    num_members = scores.shape[1]
-    evaluations = num_members + getattr(info, "evaluations", jnp.zeros_like(info.num_parents))
-    members = getattr(info, "members", jnp.ones(scores.shape[:2], bool))
-    history = GenerationLog(volume, jnp.sum(front, axis=-1), info.num_parents, evaluations, members)
-    return Evolution(e.key, children, e.population, scores, e.generation + 1, state), history
+    step_log = jax.vmap(algorithm.log)(info, scores)
+    evaluations = scores.shape[1] + step_log.evaluations
+    return new, GenerationLog(volume, jnp.sum(front, axis=-1), evaluations, step_log.members)
+
+
+@functools.partial(jax.jit, static_argnums=1)  # one program, not an eager operation each
+def run_population(e: Evolution, algorithm: Algorithm) -> tuple[pde.MaskedNetwork, jax.Array]:
+    """Every repeat's population after its last generation, the members to test, with their objectives (the
+    algorithm's `population_of`: the evaluated members for most; NSGA-II's survivors; PDE's with vacant slots
+    NaN)."""
+    return jax.vmap(algorithm.population_of)(e.state, e.evaluated, e.objectives)
 
 
 def split_keys(e: Evolution) -> tuple[jax.Array, jax.Array, jax.Array]:
@@ -213,7 +221,7 @@ def trial_rounds(cfg: ExperimentConfig) -> int:
     acceptance "dominates"), else `optimiser.refill_rounds_per_call`: only then is that evaluation compiled into
     the generation, scoring that many rounds a rollout."""
     plan = run_plan(cfg)
-    within = any(algorithm_of(v).evaluates(p) for v, p in zip(plan.runs, plan.algorithm_params))
+    within = any(algorithm_of(v).algorithm.evaluates(p) for v, p in zip(plan.runs, plan.algorithm_params))
     return cfg.optimiser.refill_rounds_per_call if within else 0
 
 

@@ -21,7 +21,7 @@ from mjx_khepera._src.compile_cache import enable_compilation_cache
 from mjx_khepera._src.config import HELD_OUT_FROM, ExperimentConfig, to_dict
 from mjx_khepera._src.evolution import checkpoint
 from mjx_khepera._src.evolution.algorithms import algorithm_of
-from mjx_khepera._src.evolution.generation import generation_of, init_evolution, make_generations
+from mjx_khepera._src.evolution.generation import generation_of, init_evolution, make_generations, run_population
 from mjx_khepera._src.evolution.settings import RunPlan, RunSettings, run_plan, run_settings
 from mjx_khepera._src.experiment import assess, budget, compiles, records, run_folder
 from mjx_khepera._src.experiment.interrupt import Interrupted, deferred_interrupts, signalled, stoppable
@@ -151,7 +151,7 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
     warming = precompile_tests(plan, model, settings)
     bar.warming = warming.is_alive  # the estimate knows the generations share the machine with this compile
     evolution, log_rows, timing, earlier_s = evolve_all(plan, settings, out, resume, stop_after, bar)
-    population, objectives = algorithm_of(cfg).population_of(evolution.state, evolution.evaluated, evolution.objectives)
+    population, objectives = run_population(evolution, algorithm_of(cfg).algorithm)
     final = (population, np.asarray(objectives))  # the run's population: NSGA-II's survivors, not its offspring
     controllers = assess.pareto_controllers(*final)
     t_tests = time.perf_counter()
