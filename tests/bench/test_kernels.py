@@ -6,12 +6,15 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+import pytest
 
 import mjx_khepera
 from mjx_khepera._src.bench.kernels import control_step_kernels, loop_body_kernels, stage
 
-# Measured on the 2-core development CPU, jax 0.10.2 (2026-12-23): 122 fusions, 30 copies, 8 dots.
-CPU_STEP_KERNELS = 160
+# Measured on the 2-core development CPU, jax 0.10.2 (2026-12-24), phototaxis at batch 8, 20 control steps in
+# blocks of 10: 121.4 a step (105 every step, 164 a block). It was 160 (122 fusions, 30 copies, 8 dots) with the
+# noise drawn inside the step (2026-12-23).
+CPU_STEP_KERNELS = 122
 
 
 def test_the_loop_body_is_found_by_its_trip_count_and_its_kernels_counted():
@@ -29,8 +32,8 @@ def test_the_cpu_control_step_launches_no_more_kernels_than_measured():
     found = control_step_kernels(env.cfg, 8)
     assert found["backend"] == "cpu" and found["batch"] == 8
     assert 0 < found["kernels"] <= CPU_STEP_KERNELS, found
-    assert sum(found["by_stage"].values()) == found["kernels"]
-    assert {"noise", "collision", "network", "sums"} <= set(found["by_stage"]), found["by_stage"]
+    assert sum(found["by_stage"].values()) == pytest.approx(found["kernels"], abs=0.1)
+    assert {"keys", "collision", "network", "sums"} <= set(found["by_stage"]), found["by_stage"]
 
 
 def test_a_kernel_is_told_by_the_innermost_stage_it_was_traced_in():

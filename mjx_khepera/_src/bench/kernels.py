@@ -15,7 +15,7 @@ import numpy as np
 
 from mjx_khepera._src.config import EnvConfig, static_part
 from mjx_khepera._src.episode.model_params import model_params
-from mjx_khepera._src.episode.rollout import _evaluator
+from mjx_khepera._src.episode.rollout import _evaluator, noise_block
 from mjx_khepera._src.sim.arena import make_world, mjx_model
 from mjx_khepera._src.tasks import task_of
 from pde.genome import init_population
@@ -56,36 +56,61 @@ def stage(line: str) -> str:
     return next((s for s in STAGES if s in scopes), "score")
 
 
-def loop_body(hlo: str, trip_count: int) -> list[str]:
-    """The kernel instructions (not FREE) of the body of the while loop that runs `trip_count` times (the
-    rollout's scan over its control steps); [] where no loop has that count."""
+def _loops(lines: list[str]) -> list[tuple[int, str, str]]:
+    """(trip count, body computation, the while instruction) of each loop of known trip count among `lines`."""
+    found = []
+    for line in lines:
+        if " while(" in line and (trip := _TRIP.search(line)):
+            found.append((int(trip.group(1)), _BODY.search(line).group(1), line))
+    return found
+
+
+def _kernels(lines: list[str]) -> list[str]:
+    return [line for line in lines if (op := _OPCODE.search(line)) and op.group(1) not in FREE]
+
+
+def step_loop(hlo: str, num_steps: int, block: int = 1) -> tuple[list[str], list[str]]:
+    """The kernel instructions (not FREE) of the rollout's loop over its `num_steps` control steps: (those run every
+    step, those run once a block of `block` steps). The loop runs num_steps // block blocks, each a loop of
+    `block` steps (episode.rollout, its noise drawn a block ahead); with block 1, XLA may have folded the inner
+    loop away. ([], []) where no such loop is found."""
     parts = computations(hlo)
-    bodies = [
-        _BODY.search(line).group(1)
-        for lines in parts.values()
-        for line in lines
-        if " while(" in line and (trip := _TRIP.search(line)) and int(trip.group(1)) == trip_count
-    ]
-    if not bodies:
-        return []
-    return [line for line in parts[bodies[0]] if (op := _OPCODE.search(line)) and op.group(1) not in FREE]
+    for trip, outer, _ in (loop for lines in parts.values() for loop in _loops(lines)):
+        if trip != num_steps // block:
+            continue
+        inner = [(body, line) for t, body, line in _loops(parts[outer]) if t == block]
+        if inner:
+            body, loop = inner[0]
+            return _kernels(parts[body]), [line for line in _kernels(parts[outer]) if line != loop]
+        if block == 1:
+            return _kernels(parts[outer]), []
+    return [], []
 
 
-def loop_body_kernels(hlo: str, trip_count: int) -> dict[str, int]:
-    """Kernels of the rollout's loop body (`loop_body`) by opcode; {} where no loop has that count."""
-    counts = collections.Counter(_OPCODE.search(line).group(1) for line in loop_body(hlo, trip_count))
-    return dict(sorted(counts.items()))
+def _per_step(hlo: str, num_steps: int, block: int, key) -> dict[str, float]:
+    every, once = step_loop(hlo, num_steps, block)
+    counts = collections.Counter(map(key, every))
+    for line in once:
+        counts[key(line)] += 1 / block
+    return {k: round(v, 2) for k, v in counts.items()}
 
 
-def loop_body_stages(hlo: str, trip_count: int) -> dict[str, int]:
-    """Kernels of the rollout's loop body by the control-step stage they belong to (`stage`)."""
-    counts = collections.Counter(stage(line) for line in loop_body(hlo, trip_count))
-    return {s: counts[s] for s in (*STAGES, "score", "unnamed") if counts[s]}
+def loop_body_kernels(hlo: str, num_steps: int, block: int = 1) -> dict[str, float]:
+    """Kernels a control step launches (`step_loop`: those of each block shared by its steps) by opcode; {} where
+    no loop runs the episode's steps."""
+    return dict(sorted(_per_step(hlo, num_steps, block, lambda line: _OPCODE.search(line).group(1)).items()))
+
+
+def loop_body_stages(hlo: str, num_steps: int, block: int = 1) -> dict[str, float]:
+    """Kernels a control step launches by the stage they belong to (`stage`)."""
+    counts = _per_step(hlo, num_steps, block, stage)
+    return {s: counts[s] for s in (*STAGES, "score", "unnamed") if s in counts}
 
 
 def control_step_kernels(cfg: EnvConfig, batch: int) -> dict:
-    """The kernels one control step of `cfg`'s rollout launches at this batch on the default backend:
-    {"backend", "batch", "kernels" (total), "by_opcode", "by_stage"}. Compiles the rollout once (not run)."""
+    """The kernels one control step of `cfg`'s rollout launches at this batch on the default backend, those its
+    block of drawn-ahead noise launches shared by the block's steps: {"backend", "batch", "kernels" (total),
+    "by_opcode", "by_stage", "block", "every_step", "per_block"}. Compiles the rollout once (not run)."""
     genomes = init_population(jax.random.key(0), batch, task_of(cfg).num_inputs, cfg.controller.num_hidden, 2)
     world = make_world(cfg)
     worlds = jax.tree.map(lambda x: np.broadcast_to(x, (batch,) + np.shape(x)), world)
@@ -93,6 +118,9 @@ def control_step_kernels(cfg: EnvConfig, batch: int) -> dict:
         jax.random.key(0), mjx_model(cfg), genomes, worlds, model_params(cfg)
     )
     hlo, steps = lowered.compile().as_text(), cfg.sim.num_control_steps
-    by_opcode = loop_body_kernels(hlo, steps)
-    return {"backend": jax.default_backend(), "batch": batch, "kernels": sum(by_opcode.values()),
-            "by_opcode": by_opcode, "by_stage": loop_body_stages(hlo, steps)}  # fmt: skip
+    block = noise_block(steps)
+    every, once = step_loop(hlo, steps, block)
+    by_opcode = loop_body_kernels(hlo, steps, block)
+    return {"backend": jax.default_backend(), "batch": batch, "kernels": round(sum(by_opcode.values()), 1),
+            "by_opcode": by_opcode, "by_stage": loop_body_stages(hlo, steps, block), "block": block,
+            "every_step": len(every), "per_block": len(once)}  # fmt: skip

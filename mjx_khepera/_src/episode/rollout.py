@@ -56,38 +56,90 @@ def reset(k_reset: jax.Array, k_sense: jax.Array, model: mjx.Model, world: World
     return step.observed(jnp, physics, world, env.sense(k_sense, physics, world, params.world, cfg), params, cfg)
 
 
+class StepNoise(NamedTuple):
+    """One control step's noise: the drive's slip (substeps, 2) and the readings' after it (`env.SenseNoise`)."""
+
+    slip: jax.Array
+    sense: env.SenseNoise
+
+
+def step_noise(k_drive: jax.Array, k_sense: jax.Array, cfg: EnvConfig) -> StepNoise:
+    return StepNoise(env.slip_noise(k_drive, cfg), env.sense_noise(k_sense, cfg))
+
+
 def transition(
     k_drive: jax.Array, k_sense: jax.Array, model: mjx.Model, state: State, action, params: ModelParams, cfg: EnvConfig
 ) -> State:
     """`step.transition` on MJX: the drive's slip noise from `k_drive`, the new readings' noise from `k_sense`."""
+    return transition_with(step_noise(k_drive, k_sense, cfg), model, state, action, params, cfg)
+
+
+def transition_with(noise: StepNoise, model: mjx.Model, state: State, action, params: ModelParams, cfg: EnvConfig):
+    """`transition` with its noise drawn already."""
 
     def drive(physics, command):
         with jax.named_scope("drive"):
-            return env.step(k_drive, model, physics, command, params.world, cfg)
+            return env.step_with(noise.slip, model, physics, command, params.world, cfg)
 
     def sense(physics):
         with jax.named_scope("sense"):
-            return env.sense(k_sense, physics, state.world, params.world, cfg)
+            return env.sense_with(noise.sense, physics, state.world, params.world, cfg)
 
     return step.transition(jnp, drive, sense, state, action, params, cfg)
+
+
+def noisy_step(
+    carry: _Carry, noise: StepNoise, genome: MaskedNetwork, params: ModelParams, model: mjx.Model, cfg: EnvConfig
+) -> tuple[_Carry, StepRecord]:
+    """Decide from what the robot senses, drive for one control period with `noise`, score it (`transition_with`);
+    the carry's keys untouched. Its stages are named scopes of the compiled program, so that its kernels can be
+    told apart (`bench.kernels`)."""
+    before = carry.state
+    with jax.named_scope("network"):
+        command = control(jnp, genome, before.obs, params.controller)
+    after = transition_with(noise, model, before, command, params, cfg)
+    time = step.time_s(jnp, before.physics.step, cfg)
+    record = StepRecord(time, before.physics.pose, before.readings, before.obs, command, after.metrics.encoders)
+    with jax.named_scope("sums"):
+        sums = step.accumulate(jnp, carry.sums, before, after, cfg)
+    return carry._replace(state=after, sums=sums), record
 
 
 def control_step(
     carry: _Carry, genome: MaskedNetwork, params: ModelParams, model: mjx.Model, cfg: EnvConfig
 ) -> tuple[_Carry, StepRecord]:
-    """Decide from what the robot senses, drive for one control period, score it (`transition`). Its stages are
-    named scopes of the compiled program, so that its kernels can be told apart (`bench.kernels`)."""
+    """One control step (`noisy_step`), its noise drawn from the carry's key chain."""
     with jax.named_scope("keys"):
         key, k_sense, k_drive = jax.random.split(carry.key, 3)
-    before = carry.state
-    with jax.named_scope("network"):
-        command = control(jnp, genome, before.obs, params.controller)
-    after = transition(carry.drive_key, k_sense, model, before, command, params, cfg)
-    time = step.time_s(jnp, before.physics.step, cfg)
-    record = StepRecord(time, before.physics.pose, before.readings, before.obs, command, after.metrics.encoders)
-    with jax.named_scope("sums"):
-        sums = step.accumulate(jnp, carry.sums, before, after, cfg)
-    return _Carry(after, key, k_drive, sums), record
+        noise = step_noise(carry.drive_key, k_sense, cfg)
+    return noisy_step(carry._replace(key=key, drive_key=k_drive), noise, genome, params, model, cfg)
+
+
+def block_noise(carry: _Carry, size: int, cfg: EnvConfig) -> tuple[_Carry, StepNoise]:
+    """The noise of the carry's next `size` control steps, (size, ...) leaves, and the carry's key chain `size`
+    links on: the draws `control_step` would make, one step after another, made together (the chain's links are
+    sequential, the draws from them are not)."""
+    with jax.named_scope("keys"):
+        key, drive_key, links = carry.key, carry.drive_key, []
+        for _ in range(size):
+            key, k_sense, k_drive = jax.random.split(key, 3)
+            links.append((drive_key, k_sense))
+            drive_key = k_drive
+        drive_keys, sense_keys = (jnp.stack(k) for k in zip(*links))
+    noise = jax.vmap(step_noise, (0, 0, None))(drive_keys, sense_keys, cfg)
+    return carry._replace(key=key, drive_key=drive_key), noise
+
+
+# The most control steps whose noise is drawn at once (`block_noise`): the episode's loop runs over blocks of
+# `noise_block(steps)` steps, the largest divisor of its length up to this, each block's draws made together before
+# its steps. Why: drawn inside the step, each link of the key chain and each draw from it is a kernel of its own
+# every control step; drawn a block ahead, they are a few kernels a block (benchmarks/NOTES.md). The same numbers
+# either way (tests/episode/test_rollout_noise.py).
+MAX_NOISE_BLOCK = 16
+
+
+def noise_block(num_steps: int) -> int:
+    return max(d for d in range(1, MAX_NOISE_BLOCK + 1) if num_steps % d == 0)
 
 
 def start(key: jax.Array, model: mjx.Model, world: World, params: ModelParams, cfg: EnvConfig) -> _Carry:
@@ -112,15 +164,20 @@ def rollout(
     the pose after every record_every control steps, (1 + num_steps // record_every, 3) (else None)."""
     world, params = jax.tree.map(jnp.asarray, (world, params))
     first = start(key, model, world, params, cfg)
-    body = functools.partial(control_step, genome=genome, params=params, model=model, cfg=cfg)
-    num_steps, unroll = cfg.sim.num_control_steps, cfg.sim.scan_unroll
+    body = functools.partial(noisy_step, genome=genome, params=params, model=model, cfg=cfg)
+    num_steps, unroll, size = cfg.sim.num_control_steps, cfg.sim.scan_unroll, noise_block(cfg.sim.num_control_steps)
 
-    def one_step(c: _Carry, _) -> tuple[_Carry, jax.Array | None]:
-        c, _ = body(c)
+    def one_step(c: _Carry, noise: StepNoise) -> tuple[_Carry, jax.Array | None]:
+        c, _ = body(c, noise)
         return c, (c.state.physics.pose if record_every > 0 else None)
 
+    def block(c: _Carry, _) -> tuple[_Carry, jax.Array | None]:
+        c, noise = block_noise(c, size, cfg)
+        return jax.lax.scan(one_step, c, noise, unroll=unroll)
+
     # One copy of the step body: when recording, emit every pose and keep every record_every-th.
-    carry, poses = jax.lax.scan(one_step, first, None, length=num_steps, unroll=unroll)
+    carry, poses = jax.lax.scan(block, first, None, length=num_steps // size)
+    poses = None if poses is None else poses.reshape((num_steps,) + poses.shape[2:])
     begin = first.state.physics.pose[None]
     trajectory = jnp.concatenate([begin, poses[record_every - 1 :: record_every]]) if record_every > 0 else None
     return step.finish(jnp, carry.sums, carry.state, genome, num_steps), trajectory

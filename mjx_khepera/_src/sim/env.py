@@ -99,15 +99,31 @@ def reset(key: jax.Array, model: mjx.Model, world: World, success_radius: jax.Ar
     return EnvState(data=data, wheel_speed=jnp.zeros(2), step=jnp.int32(0), diverged=jnp.array(False))
 
 
-def sense(key: jax.Array, state: EnvState, world: World, params: WorldParams, cfg: EnvConfig) -> Readings:
-    """All sensor readings now, with Webots' lookup-table noise when cfg.sim.noise."""
+class SenseNoise(NamedTuple):
+    """The standard normals of one reading's lookup-table noise (zeros when cfg.sim.noise is off)."""
+
+    ir: jax.Array  # (8,)
+    light: jax.Array  # (8,)
+
+
+def sense_noise(key: jax.Array, cfg: EnvConfig) -> SenseNoise:
+    """The noise `sense(key, ...)` reads with: a function of the key alone, so it can be drawn ahead."""
     with jax.named_scope("noise"):
         k_ir, k_light = jax.random.split(key)
         noise = (lambda k: jax.random.normal(k, (8,))) if cfg.sim.noise else (lambda k: jnp.zeros(8))
-        ir_noise, light_noise = noise(k_ir), noise(k_light)
+        return SenseNoise(noise(k_ir), noise(k_light))
+
+
+def sense(key: jax.Array, state: EnvState, world: World, params: WorldParams, cfg: EnvConfig) -> Readings:
+    """All sensor readings now, with Webots' lookup-table noise when cfg.sim.noise."""
+    return sense_with(sense_noise(key, cfg), state, world, params, cfg)
+
+
+def sense_with(noise: SenseNoise, state: EnvState, world: World, params: WorldParams, cfg: EnvConfig) -> Readings:
+    """`sense` with its noise drawn already (`sense_noise`)."""
     source = source_at(world.source_xy, time_s(state, cfg), cfg.arena.source_period_s, jnp)
     boxes = arena_boxes(jnp, cfg.arena, world.obstacle_xy)
-    return readings(jnp, pose(state), source, boxes, ir_noise, light_noise, params, cfg)
+    return readings(jnp, pose(state), source, boxes, noise.ir, noise.light, params, cfg)
 
 
 def readings(xp, pose, source, boxes, ir_noise, light_noise, params: WorldParams, cfg: EnvConfig) -> Readings:
@@ -167,6 +183,15 @@ def wedged(xp, touching, push):
     return xp.any(opposed)
 
 
+def slip_noise(key: jax.Array, cfg: EnvConfig) -> jax.Array:
+    """(substeps, 2) uniforms in [-1, 1], each physics step's slip noise (zeros when cfg.sim.noise is off): the
+    noise `step(key, ...)` drives with, a function of the key alone, so it can be drawn ahead."""
+    with jax.named_scope("noise"):
+        keys = jax.random.split(key, cfg.sim.substeps)
+        uniform = lambda k: jax.random.uniform(k, (2,), minval=-1.0, maxval=1.0)  # noqa: E731
+        return jax.vmap(uniform)(keys) if cfg.sim.noise else jnp.zeros((cfg.sim.substeps, 2))
+
+
 def step(
     key: jax.Array, model: mjx.Model, state: EnvState, command: jax.Array, params: WorldParams, cfg: EnvConfig
 ) -> tuple[EnvState, jax.Array]:
@@ -174,13 +199,18 @@ def step(
     its own ramp step and slip noise. Returns the new state and the encoders' mean wheel speeds (2,) over the
     period, as a fraction of the maximum speed (a blocked "stop" step turns no encoder: the Webots manual; a
     sliding robot's encoders count, as in open-source Webots)."""
+    return step_with(slip_noise(key, cfg), model, state, command, params, cfg)
+
+
+def step_with(
+    slip: jax.Array, model: mjx.Model, state: EnvState, command: jax.Array, params: WorldParams, cfg: EnvConfig
+) -> tuple[EnvState, jax.Array]:
+    """`step` with its slip noise (substeps, 2) drawn already (`slip_noise`)."""
     dt = cfg.sim.timestep
 
-    def physics(carry: tuple[mjx.Data, jax.Array], k: jax.Array):
+    def physics(carry: tuple[mjx.Data, jax.Array], slip: jax.Array):
         data, actual = carry
         actual = kinematics.ramp(jnp, actual, command, params, dt)
-        with jax.named_scope("noise"):
-            slip = jax.random.uniform(k, (2,), minval=-1.0, maxval=1.0) if cfg.sim.noise else jnp.zeros(2)
         wheels = kinematics.slipping(actual, slip, params)
         move = kinematics.displacement(jnp, data.qpos[2], wheels, cfg.robot, dt)
         if cfg.robot.wall_contact == "solver":
@@ -190,9 +220,8 @@ def step(
 
     # Unrolled (up to 8 substeps): a nested loop costs a round trip per control step where the GPU is latency
     # bound (benchmarks/NOTES.md); the results are the same.
-    with jax.named_scope("noise"):
-        keys = jax.random.split(key, cfg.sim.substeps)
-    (data, actual), wheels = jax.lax.scan(physics, (state.data, state.wheel_speed), keys, unroll=min(len(keys), 8))
+    carry = (state.data, state.wheel_speed)
+    (data, actual), wheels = jax.lax.scan(physics, carry, slip, unroll=min(cfg.sim.substeps, 8))
     encoders = jnp.mean(wheels, axis=0) / params.max_wheel_speed
     new = EnvState(data=data, wheel_speed=actual, step=state.step + 1, diverged=state.diverged | escaped(data, cfg))
     return new, encoders
