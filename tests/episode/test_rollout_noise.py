@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from mjx_khepera._src.bench.kernels import control_step_kernels
-from mjx_khepera._src.config import static_part
+from mjx_khepera._src.config import SimConfig, static_part
 from mjx_khepera._src.episode.model_params import model_params
-from mjx_khepera._src.episode.rollout import MAX_NOISE_BLOCK, noise_block, rollout
+from mjx_khepera._src.episode.rollout import noise_block, rollout
 from mjx_khepera._src.episode.trace import trace
 from mjx_khepera._src.experiment import load_experiment
 from mjx_khepera._src.sim.arena import make_world, mjx_model
@@ -20,14 +20,19 @@ from pde.genome import init_population
 
 
 def test_the_block_is_the_largest_divisor_of_the_episode_up_to_the_bound():
-    assert [noise_block(n) for n in (1875, 200, 100, 97, 4688)] == [15, 10, 10, 1, 16]
-    assert all(n % noise_block(n) == 0 and noise_block(n) <= MAX_NOISE_BLOCK for n in range(1, 400))
+    sims = [SimConfig(episode_s=n * 0.032) for n in (1875, 200, 100, 97, 4688)]
+    assert [noise_block(s) for s in sims] == [15, 10, 10, 1, 16]
+    assert noise_block(SimConfig(noise_block=1)) == 1 and noise_block(SimConfig(noise_block=4)) == 3
+    for n in range(1, 200):
+        sim = SimConfig(episode_s=n * 0.032)
+        assert sim.num_control_steps % noise_block(sim) == 0 and noise_block(sim) <= sim.noise_block
 
 
-# 200 control steps (blocks of 10), 97 (a prime: one step a block), both with noise on and the lamp moving.
-@pytest.mark.parametrize("episode_s", [6.4, 3.104])
-def test_every_pose_is_the_one_the_step_by_step_draws_give(episode_s: float):
-    cfg = load_experiment("configs/phototaxis.yaml", [f"env.sim.episode_s={episode_s}"]).env
+# 200 control steps (blocks of 10, or of 1: drawn inside the step), 97 (a prime: one step a block); noise on.
+@pytest.mark.parametrize(("episode_s", "block"), [(6.4, 16), (3.104, 16), (6.4, 1)])
+def test_every_pose_is_the_one_the_step_by_step_draws_give(episode_s: float, block: int):
+    overrides = [f"env.sim.episode_s={episode_s}", f"env.sim.noise_block={block}"]
+    cfg = load_experiment("configs/phototaxis.yaml", overrides).env
     genome = jax.tree.map(
         lambda x: x[0], init_population(jax.random.key(0), 1, task_of(cfg).num_inputs, cfg.controller.num_hidden, 2)
     )

@@ -118,7 +118,7 @@ def control_step_kernels(cfg: EnvConfig, batch: int) -> dict:
         jax.random.key(0), mjx_model(cfg), genomes, worlds, model_params(cfg)
     )
     hlo, steps = lowered.compile().as_text(), cfg.sim.num_control_steps
-    block = noise_block(steps)
+    block = noise_block(cfg.sim)
     every, once = step_loop(hlo, steps, block)
     by_opcode = loop_body_kernels(hlo, steps, block)
     return {"backend": jax.default_backend(), "batch": batch, "kernels": round(sum(by_opcode.values()), 1),

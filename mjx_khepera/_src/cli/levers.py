@@ -53,6 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--unrolls", default="1,2,4,8", help="scan_unroll values, comma separated")
     p.add_argument("--ks", default="1,10", help="generations_per_call values, comma separated")
     p.add_argument("--rounds", default="1,4", help="refill_rounds_per_call values, comma separated")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a config override, every variant")
     sets = ", ".join(list(COMMAND_BUFFERS)[1:])
     p.add_argument("--command-buffers", default="cb_loops",
                    help=f"XLA flag sets ({sets}), each in a child process at u 1 and each k; '': none")  # fmt: skip
@@ -179,6 +180,7 @@ def child(args, flags: str, ks: list[int], baseline: np.ndarray, left_s: float) 
         flags,
     ]
     command += ["--quick"] if args.quick else []  # fmt: skip
+    command += [item for pair in (("--set", s) for s in args.set) for item in pair]
     print(f"{flags}: child process with XLA_FLAGS={env['XLA_FLAGS']!r}", flush=True)
     try:
         done = subprocess.run(command, env=env, timeout=max(30.0, left_s), text=True, capture_output=True)
@@ -207,12 +209,12 @@ def main(argv: list[str] | None = None) -> int:
     if args.out.exists() and not args.overwrite and args.flags == "default":
         parser.error(f"{args.out} exists; give --overwrite to replace it, or another --out")
     hooks.install()
-    args.overrides = ["devices=1"]
+    args.overrides = ["devices=1", *args.set]
     if args.quick:  # new defaults; what the command line names still wins
         parser.set_defaults(config="configs/smoke.yaml", unrolls="1,2", ks="1,3", generations=3)
         args = parser.parse_args(argv)
         args.overrides = ["devices=1", "env.sim.episode_s=1.28", "optimiser.repeats=1", "optimiser.population=6",
-                          "optimiser.params.acceptance=dominates"]  # fmt: skip
+                          "optimiser.params.acceptance=dominates", *args.set]  # fmt: skip
     import jax
 
     unrolls, ks, rounds = ([int(x) for x in values.split(",")] for values in (args.unrolls, args.ks, args.rounds))

@@ -291,6 +291,9 @@ class SimConfig:
     # iteration can cost a host round trip for its predicate; unrolling k steps makes 1/k as many, at k times the
     # compile. See benchmarks/NOTES.md for what it changes in the results and in time.
     scan_unroll: int = 1
+    # The most control steps whose noise is drawn together, ahead of them (episode.rollout.block_noise; static);
+    # 1 draws it inside every step. The same numbers whatever it is (tests/episode/test_rollout_noise.py).
+    noise_block: int = 16
 
     @property
     def substeps(self) -> int:
@@ -309,7 +312,7 @@ class SimConfig:
             raise ConfigError(f"{path}.episode_s: shorter than one control period ({self.control_period:g} s)")
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
             raise ConfigError(f"{path}.control_period: must be a whole multiple of {path}.timestep")
-        for name in ("solver_iterations", "solver_ls_iterations", "scan_unroll"):
+        for name in ("solver_iterations", "solver_ls_iterations", "scan_unroll", "noise_block"):
             if not 1 <= getattr(self, name) <= MAX_SOLVER_ITERATIONS:
                 raise ConfigError(f"{path}.{name}: must be in [1, {MAX_SOLVER_ITERATIONS}], got {getattr(self, name)}")
         check_episode_steps(self.episode_s, self.timestep, f"{path}.episode_s")

@@ -130,16 +130,13 @@ def block_noise(carry: _Carry, size: int, cfg: EnvConfig) -> tuple[_Carry, StepN
     return carry._replace(key=key, drive_key=drive_key), noise
 
 
-# The most control steps whose noise is drawn at once (`block_noise`): the episode's loop runs over blocks of
-# `noise_block(steps)` steps, the largest divisor of its length up to this, each block's draws made together before
-# its steps. Why: drawn inside the step, each link of the key chain and each draw from it is a kernel of its own
-# every control step; drawn a block ahead, they are a few kernels a block (benchmarks/NOTES.md). The same numbers
-# either way (tests/episode/test_rollout_noise.py).
-MAX_NOISE_BLOCK = 16
-
-
-def noise_block(num_steps: int) -> int:
-    return max(d for d in range(1, MAX_NOISE_BLOCK + 1) if num_steps % d == 0)
+def noise_block(sim) -> int:
+    """The control steps whose noise `block_noise` draws at once: the largest divisor of the episode's length up to
+    `sim.noise_block`. The episode's loop runs over blocks of that many steps, each block's draws made together
+    before its steps. Why: drawn inside the step, each link of the key chain and each draw from it is a kernel of
+    its own every control step; drawn a block ahead, they are a few kernels a block (benchmarks/NOTES.md)."""
+    steps = sim.num_control_steps
+    return max(d for d in range(1, min(sim.noise_block, steps) + 1) if steps % d == 0)
 
 
 def start(key: jax.Array, model: mjx.Model, world: World, params: ModelParams, cfg: EnvConfig) -> _Carry:
@@ -165,7 +162,7 @@ def rollout(
     world, params = jax.tree.map(jnp.asarray, (world, params))
     first = start(key, model, world, params, cfg)
     body = functools.partial(noisy_step, genome=genome, params=params, model=model, cfg=cfg)
-    num_steps, unroll, size = cfg.sim.num_control_steps, cfg.sim.scan_unroll, noise_block(cfg.sim.num_control_steps)
+    num_steps, unroll, size = cfg.sim.num_control_steps, cfg.sim.scan_unroll, noise_block(cfg.sim)
 
     def one_step(c: _Carry, noise: StepNoise) -> tuple[_Carry, jax.Array | None]:
         c, _ = body(c, noise)

@@ -23,10 +23,12 @@ from mjx_khepera._src.provenance import provenance
 
 FORMAT = 2  # 1 (no number): before checkpoints recorded their run
 # Settings that cannot change a checkpoint's state: its name and devices, the total and the grouping of its
-# generations and refill rounds (a checkpoint at generation g is the same whatever follows), and the tests, outputs
-# and validity (run after the evolution; config.json holds them, and a resume checks them there).
+# generations, refill rounds, control steps and noise draws (a checkpoint at generation g is the same whatever
+# follows), and the tests, outputs and validity (run after the evolution; config.json holds them, and a resume
+# checks them there).
 NEUTRAL = ("name", "devices", "optimiser.generations", "optimiser.generations_per_call",
-           "optimiser.refill_rounds_per_call", "evaluation", "output", "validity")  # fmt: skip
+           "optimiser.refill_rounds_per_call", "env.sim.scan_unroll", "env.sim.noise_block", "evaluation", "output",
+           "validity")  # fmt: skip
 # The settings named first when several differ: the ones a wrong checkpoint most often differs in.
 FIRST = ("env.task.behaviour", "optimiser.algorithm", "optimiser.population", "optimiser.repeats", "seed", "sweep")
 

@@ -34,7 +34,8 @@ from mjx_khepera._src.experiment.outdir import (
 from mjx_khepera._src.files import clean, load_json, npz_fault, open_npz, special_file
 
 # Results do not depend on the device count (per-episode keys), the name, or the generations per device call.
-RESULT_NEUTRAL = ("devices", "name", "optimiser.generations_per_call", "optimiser.refill_rounds_per_call")
+RESULT_NEUTRAL = ("devices", "name", "optimiser.generations_per_call", "optimiser.refill_rounds_per_call",
+                  "env.sim.scan_unroll", "env.sim.noise_block")  # fmt: skip
 
 
 class FolderError(ConfigError):
