@@ -68,6 +68,8 @@ class Environment:
         """The robot at rest at the world's start (default: the task's evolution world), sensing it: a `State`
         whose `obs` are the network's inputs (jitted)."""
         check_key(key, "reset")
+        if world is not None:
+            check_world(world, (), "reset", "world")
         world = jax.tree.map(jnp.asarray, self.world() if world is None else world)
         return self._reset(*jax.random.split(key), self.model, world, self.params)
 
@@ -77,7 +79,8 @@ class Environment:
         check_key(key, "step")
         _check_state(state, "step")
         if not _is_array(command) or jnp.shape(command) != (NUM_OUTPUTS,):
-            raise ValueError(f"step: command must be the wheel commands, shape ({NUM_OUTPUTS},), got {_shape(command)}")
+            raise ValueError(f"step: command must be an array of the wheel commands, shape ({NUM_OUTPUTS},), got "
+                             f"{_shape(command)}")  # fmt: skip
         if not jnp.issubdtype(command.dtype, jnp.floating):
             raise TypeError(f"step: command must be floating point (wheel commands in [-1, 1]), got {command.dtype}")
         if _concrete(command) and not np.isfinite(np.asarray(command)).all():
@@ -86,6 +89,10 @@ class Environment:
 
     def act(self, genome: pde.MaskedNetwork, inputs: jax.Array) -> jax.Array:
         """A network's wheel commands for inputs (the config's network family)."""
+        check_genomes(genome, self.task.num_inputs, self.cfg.controller.num_hidden, "act")
+        if not _is_array(inputs) or tuple(inputs.shape[-1:]) != (self.task.num_inputs,):
+            raise ValueError(f"act: inputs must be an array of the network's inputs, shape (..., "
+                             f"{self.task.num_inputs}) for this task, got {_shape(inputs)}")  # fmt: skip
         return control(jnp, genome, inputs, self.params.controller)
 
     def init_population(self, key: jax.Array, size: int, min_hidden: int = 1) -> pde.MaskedNetwork:
@@ -104,6 +111,8 @@ class Environment:
         check_key(key, "evaluate")
         batch = check_genomes(genomes, self.task.num_inputs, self.cfg.controller.num_hidden, "evaluate")
         _check_int(record_every, "evaluate: record_every", 0, None)
+        if worlds is not None:
+            check_world(worlds, batch, "evaluate", "worlds")
         world = jax.tree.map(jnp.asarray, self.world() if worlds is None else worlds)
         if world.start_pose.shape[:-1] != batch:
             world = jax.tree.map(lambda x: jnp.broadcast_to(x, batch + x.shape), world)
@@ -216,6 +225,18 @@ def check_genomes(genomes: Any, num_inputs: int, num_hidden: int, where: str) ->
                 f"{num_hidden} hidden units, {NUM_OUTPUTS} outputs), got {_shape(value)}"
             )
     return batch
+
+
+def check_world(world: Any, batch: tuple[int, ...], where: str, name: str) -> None:
+    """A `World` (env.world, or stacked: mjx_khepera.stack_worlds), one world or of the batch shape `batch`."""
+    if not isinstance(world, World):
+        raise TypeError(f"{where}: {name} must be a World (env.world(...); several: mjx_khepera.stack_worlds), "
+                        f"got {_shape(world)}")  # fmt: skip
+    pose = world.start_pose
+    lead = tuple(np.shape(pose)[:-1]) if _is_array(pose) else None
+    if lead not in {(), batch}:
+        allowed = "one world" if batch == () else f"one world or a batch of shape {batch}, the genomes'"
+        raise ValueError(f"{where}: {name} must be {allowed}, got a batch of shape {lead}")
 
 
 def _concrete(x: Any) -> bool:

@@ -18,7 +18,7 @@ from mujoco import mjx
 from mjx_khepera._src import cpu
 from mjx_khepera._src.bench.outputs import probe_line, row_line
 from mjx_khepera._src.bench.setup import _log, capped_episode, genomes, robot_steps, throughput_worlds, timed, with_sim
-from mjx_khepera._src.config import EnvConfig, apply_overrides, from_dict, to_dict
+from mjx_khepera._src.config import ConfigError, EnvConfig, apply_overrides, from_dict, to_dict
 from mjx_khepera._src.episode import rollout
 from mjx_khepera._src.episode.model_params import model_params
 from mjx_khepera._src.sim.arena import compile_model
@@ -85,37 +85,71 @@ def choose_cpu_sim(cfg: EnvConfig, args: argparse.Namespace) -> tuple[cpu.CpuSim
     return best[0], probes
 
 
+VARIANT_FORM = "NAME:KEY=VALUE[,KEY=VALUE...], entries separated by ';' (EnvConfig keys, or opt.NAME for MjOption)"
+
+
 def parse_variants(text: str) -> list[tuple[str, list[str]]]:
-    """'unroll4:sim.scan_unroll=4;dt64:sim.timestep=0.064' -> [(name, overrides)]."""
+    """'unroll4:sim.scan_unroll=4;dt64:sim.timestep=0.064' -> [(name, overrides)]; a ConfigError naming the entry
+    that is not of that form, or a name given twice."""
     out = []
     for item in filter(None, (part.strip() for part in text.split(";"))):
-        name, _, body = item.partition(":")
-        out.append((name, [kv for kv in body.split(",") if kv]))
+        name, colon, body = item.partition(":")
+        overrides = [kv.strip() for kv in body.split(",") if kv.strip()]
+        if not colon or not name.strip() or not overrides or any("=" not in kv for kv in overrides):
+            raise ConfigError(f"--variants {item!r}: write {VARIANT_FORM}")
+        if name in (n for n, _ in out):
+            raise ConfigError(f"--variants: the name {name!r} is given twice")
+        out.append((name.strip(), overrides))
     return out
 
 
-def variant_model(cfg: EnvConfig, overrides: list[str]) -> mujoco.MjModel:
+def variant_model(cfg: EnvConfig, overrides: list[str], name: str = "") -> mujoco.MjModel:
     """The arena model with "opt.*" overrides: opt.disable=warmstart+passive sets mjtDisableBit flags,
-    opt.NAME=VALUE sets a numeric MjOption field."""
+    opt.NAME=VALUE sets a numeric MjOption field; a ConfigError for a flag or field MuJoCo lacks, or no number."""
     model = compile_model(cfg)
     for key, _, value in (o.partition("=") for o in overrides if o.startswith("opt.")):
-        name = key.removeprefix("opt.")
-        if name == "disable":
+        field, where = key.removeprefix("opt."), f"--variants {name}:{key}={value}"
+        if field == "disable":
             for flag in value.split("+"):
-                model.opt.disableflags |= int(getattr(mujoco.mjtDisableBit, f"mjDSBL_{flag.upper()}"))
-        else:
-            setattr(model.opt, name, type(getattr(model.opt, name))(float(value)))
+                bit = getattr(mujoco.mjtDisableBit, f"mjDSBL_{flag.upper()}", None)
+                if bit is None:
+                    raise ConfigError(f"{where}: {flag!r} is not a MuJoCo disable flag (mjtDisableBit: e.g. warmstart)")
+                model.opt.disableflags |= int(bit)
+            continue
+        current = getattr(model.opt, field, None)
+        if isinstance(current, bool) or not isinstance(current, (int, float)):
+            raise ConfigError(f"{where}: {field!r} is not a numeric MuJoCo option (MjOption: e.g. timestep)")
+        try:
+            setattr(model.opt, field, type(current)(float(value)))
+        except ValueError:
+            raise ConfigError(f"{where}: not a number") from None
     return model
 
 
 def variant_settings(cfg: EnvConfig, args: argparse.Namespace) -> list[tuple[str, list[str], EnvConfig, mjx.Model]]:
-    """(name, overrides, config, MJX model) of each --variants entry: EnvConfig overrides and model options."""
+    """(name, overrides, config, MJX model) of each --variants entry: EnvConfig overrides and model options; a
+    ConfigError naming the entry whose settings cannot be."""
+    return [
+        (name, overrides, variant, mjx.put_model(model)) for name, overrides, variant, model in _variants(cfg, args)
+    ]
+
+
+def _variants(cfg: EnvConfig, args: argparse.Namespace) -> list[tuple[str, list[str], EnvConfig, mujoco.MjModel]]:
     out = []
     for name, overrides in parse_variants(args.variants):
         env_overrides = [o for o in overrides if not o.startswith("opt.")]
-        variant = from_dict(EnvConfig, apply_overrides(to_dict(cfg), env_overrides), "env").validate()
-        out.append((name, overrides, variant, mjx.put_model(variant_model(variant, overrides))))
+        try:
+            variant = from_dict(EnvConfig, apply_overrides(to_dict(cfg), env_overrides), "env").validate()
+        except ConfigError as error:
+            raise ConfigError(f"--variants {name}: {error}") from None
+        out.append((name, overrides, variant, variant_model(variant, overrides, name)))
     return out
+
+
+def check_variants(cfg: EnvConfig, args: argparse.Namespace) -> None:
+    """Every --variants entry's settings made (their MuJoCo models compiled, not put on a device): a ConfigError
+    before anything is measured."""
+    _variants(cfg, args)
 
 
 def bench_variants(variants: list, args: argparse.Namespace, cache: dict) -> list[dict]:

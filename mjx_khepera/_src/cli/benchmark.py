@@ -100,11 +100,16 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def quick_args(args: argparse.Namespace) -> argparse.Namespace:
+def quick_args(args: argparse.Namespace, parser: argparse.ArgumentParser) -> argparse.Namespace:
     """--quick: one JAX batch of each backend (each batch size is a compile), two C twin ones, short episodes, a
-    tiny experiment whose batch reuses the MJX row's compiled evaluator; for CI on 2 cores."""
+    tiny experiment whose batch reuses the MJX row's compiled evaluator; for CI on 2 cores. A flag given that it
+    replaces is named on stderr."""
     quick = {"batches": "30", "cpu_batches": "30,60", "xla_cpu_batches": "30", "episode_s": 1.28, "reps": 1}
     quick |= {"runs": 2, "members": 15, "parity_episode_s": 1.28, "variants": "", "paper_run": False}
+    given = [k for k in quick if k in vars(args) and getattr(args, k) != parser.get_default(k)]
+    if given:
+        words = ", ".join(f"--{k.replace('_', '-')} {getattr(args, k)!r} -> {quick[k]!r}" for k in given)
+        print(f"--quick replaces {words}", file=sys.stderr)
     return argparse.Namespace(**(vars(args) | quick | {"cpu_mode": "threads"}))
 
 
@@ -174,12 +179,19 @@ def main(argv: list[str] | None = None) -> int:
     args.xla_cpu_batches = None if args.skip_xla_cpu else args.cpu_batches
     check_flags(parser, args)  # the flags as given: --quick replaces some, but a bad one is still an error
     if args.quick:
-        args = quick_args(args)
+        args = quick_args(args, parser)
         args.xla_cpu_batches = None if args.skip_xla_cpu else args.xla_cpu_batches
     if args.xla_cpu_batches:
         host_devices(args.xla_cpu_devices)
     from mjx_khepera._src.bench.measure import cpu_only_notice, markdown, run, write  # noqa: PLC0415 (JAX: a moment)
+    from mjx_khepera._src.bench.setup import env_config  # noqa: PLC0415
+    from mjx_khepera._src.bench.throughput import check_variants  # noqa: PLC0415
+    from mjx_khepera._src.config import ConfigError  # noqa: PLC0415
 
+    try:
+        check_variants(env_config(args), args)
+    except ConfigError as error:
+        parser.error(str(error))
     hooks.say_device()
     notice = cpu_only_notice(args)
     if notice:

@@ -52,15 +52,39 @@ def main(argv: list[str] | None = None) -> int:
         if args.time_limit is not None and not 0 < args.time_limit < math.inf:  # NaN fails it too
             raise ConfigError(f"--time-limit: a positive number of seconds, got {args.time_limit:g}")
         out = Path(args.out or f"runs/campaigns/{campaign.path.stem}")
+        archive = _archive_path(args.archive) if args.archive else None
+        _check_own_folder(out)
         if args.dry_run:
             return dry_run(campaign, out, args.only)
         code = execute.run_campaign(campaign, out, args.only, args.time_limit, _cache(args), args.quiet)
-        if args.archive:
-            size = execute.archive(out, Path(args.archive))
+        if archive is not None:
+            size = execute.archive(out, archive)
             print(f"archive: {args.archive} ({size / 2**20:.1f} MiB)")
         return code
 
     return one_line_faults(checked_run, "the campaign stopped", signals=False)  # its steps handle their own stops
+
+
+def _archive_path(text: str) -> Path:
+    """--archive's file, checked before anything runs: a new .tgz, never a file that is already there."""
+    from mjx_khepera._src.experiment.outdir import check_not_owned  # noqa: PLC0415
+
+    path = Path(text)
+    if not path.name.endswith((".tgz", ".tar.gz")):
+        raise ConfigError(f"--archive {text}: name a .tgz file")
+    check_not_owned(path, "mjx-khepera campaign", "--archive")  # a folder, or a file another command owns
+    if path.exists():
+        raise ConfigError(f"--archive {text}: exists; an archive never replaces a file: remove it or name another")
+    return path
+
+
+def _check_own_folder(out: Path) -> None:
+    """A campaign writes into a folder of its own, never into one another command marked (a run's, a replay's)."""
+    from mjx_khepera._src.experiment.outdir import read_marker  # noqa: PLC0415
+
+    marker = read_marker(out) if out.is_dir() else None
+    if marker is not None:
+        raise ConfigError(f"--out {out}: is the folder of `{marker['made_by']}`; a campaign needs a folder of its own")
 
 
 def _cache(args: argparse.Namespace) -> Path:

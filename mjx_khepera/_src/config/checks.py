@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextvars
 import difflib
-import math
 import re
 from collections.abc import Iterable
 from typing import Any
@@ -53,8 +52,13 @@ def did_you_mean(name: Any, known: Iterable[Any]) -> str:
     return f" (did you mean {close!r}?)" if close else ""
 
 
+# The largest float32: every setting reaches the device as float32, where a larger number is inf.
+FLOAT32_MAX = 3.4028234663852886e38
+
+
 def finite(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    """A number (not a bool) that is finite in float32."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and abs(value) <= FLOAT32_MAX
 
 
 def number(value: Any, path: str) -> None:

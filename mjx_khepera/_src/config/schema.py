@@ -52,6 +52,9 @@ SPEED_READINGS = ("command", "encoders", "motion")
 WHEEL_DRIVES = ("signed", "forward")
 
 
+MIN_BODY_MASS = 1e-4  # kg: a tenth of a gram; far lighter bodies have inertias MuJoCo's compiler refuses
+
+
 @dataclasses.dataclass(frozen=True)
 class RobotConfig:
     """The Khepera I body and drive (Webots Khepera1.proto unless said otherwise)."""
@@ -95,6 +98,10 @@ class RobotConfig:
     def validate(self, path: str) -> None:
         for name in ("body_radius", "body_height", "body_mass", "wheel_radius", "axle_length"):
             positive(getattr(self, name), f"{path}.{name}")
+        if self.body_mass < MIN_BODY_MASS:  # MuJoCo refuses a body whose inertia is below its mjMINVAL
+            raise ConfigError(
+                f"{path}.body_mass: at least {MIN_BODY_MASS} kg (a Khepera weighs 0.07), got {self.body_mass}"
+            )
         positive(self.max_wheel_speed, f"{path}.max_wheel_speed")
         positive(self.max_acceleration, f"{path}.max_acceleration")
         in_range(self.slip_noise, 0.0, 1.0, f"{path}.slip_noise")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import re
 import types
 import typing
@@ -72,8 +73,11 @@ def _coerce(hint: Any, value: Any, path: str) -> Any:
 
 
 def yaml_text(value: Any) -> str:
-    """A value as the YAML text `apply_overrides` parses back to it (JSON is YAML); TypeError for anything but
-    plain data."""
+    """A value as the YAML text `apply_overrides` parses back to it (JSON is YAML, but for JSON's NaN and Infinity,
+    which YAML reads as words: YAML's own .nan and .inf are written instead); TypeError for anything but plain
+    data."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return ".nan" if math.isnan(value) else ("-.inf" if value < 0 else ".inf")
     return json.dumps(value)
 
 

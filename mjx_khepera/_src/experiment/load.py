@@ -44,6 +44,9 @@ def check(cfg: ExperimentConfig) -> ExperimentConfig:
     start pose lies inside the success zone (it would count as a success before the test). Every sweep variant
     is checked, naming its entry. Returned with every param of its algorithm spelled out in optimiser.params, so
     config.json says what ran whatever later defaults."""
+    if not isinstance(cfg, ExperimentConfig):
+        raise TypeError(f"check: cfg must be an ExperimentConfig (mjx_khepera.load_experiment(PATH) makes one), "
+                        f"got {type(cfg).__name__} {cfg!r:.60}")  # fmt: skip
     for i, variant in enumerate(variants(cfg)):
         try:
             get_task(variant.env.task.behaviour)

@@ -242,7 +242,7 @@ def header_section(summary: Summary) -> str:
         [
             f"# {_title(cfg.name, summary.behaviour)} with {algorithm.label}\n\n{warning}".rstrip(),
             f"{o.repeats} repeats x {o.generations} generations x population {o.population}, "
-            f"{cfg.env.sim.episode_s:g} s episodes, {_settings(algorithm, algorithm.params(o))}, "
+            f"{_episode_words(cfg.env.sim)}, {_settings(algorithm, algorithm.params(o))}, "
             f"{cfg.env.controller.num_hidden} hidden units at most, noise {'on' if cfg.env.sim.noise else 'off'}. "
             f"Device: {t.device}; compile {t.compile_s:.1f} s, evolution {t.evolution_s:.1f} s{_over(t.sittings)}, "
             f"tests {t.tests_s:.1f} s, total {t.total_s:.1f} s. {_provenance(summary)}",
@@ -254,6 +254,15 @@ def header_section(summary: Summary) -> str:
             *_short_run_note(o.generations),
         ]
     )
+
+
+def _episode_words(sim) -> str:
+    """The episodes' length as simulated: whole control periods (episode_s rounded to them, said where it was)."""
+    simulated = sim.num_control_steps * sim.control_period
+    if abs(simulated - sim.episode_s) <= 1e-6 * sim.episode_s:
+        return f"{sim.episode_s:g} s episodes"
+    periods = f"{sim.num_control_steps} control periods of {sim.control_period:g} s"
+    return f"{simulated:g} s episodes ({periods}: episode_s {sim.episode_s:g} rounded)"
 
 
 def _title(name: str, behaviour: str) -> str:
