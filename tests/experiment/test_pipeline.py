@@ -698,3 +698,32 @@ def test_a_library_caller_that_stops_a_run_and_exits_exits_cleanly(tmp_path):
     )
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=900)
     assert done.returncode == 0 and done.stdout.strip().endswith("stopped 1"), done.stderr[-2000:]
+
+
+def test_a_stop_swallowed_inside_a_callback_leaves_one_line_and_no_traceback(capfd):
+    """A signal's exception raised where Python cannot pass it on (XLA's garbage-collector callback, for one) is
+    "ignored" with a traceback by default; within a run it is one line, and other such exceptions are untouched."""
+    import gc
+
+    from mjx_khepera._src.experiment.interrupt import Terminated, stoppable
+
+    class StopsWhenCollected:
+        def __init__(self, error):
+            self.error, self.cycle = error, self
+
+        def __del__(self):
+            raise self.error
+
+    passed_on, before = [], sys.unraisablehook
+    sys.unraisablehook = lambda unraisable: passed_on.append(unraisable.exc_value)
+    try:
+        with stoppable():
+            StopsWhenCollected(Terminated())
+            gc.collect()
+            err = capfd.readouterr().err
+            assert "stopping at the next safe point" in err and "Traceback" not in err and not passed_on
+            StopsWhenCollected(ValueError("other"))
+            gc.collect()
+        assert [str(e) for e in passed_on] == ["other"]  # the hook in place before has it
+    finally:
+        sys.unraisablehook = before

@@ -96,10 +96,11 @@ def _load(run: Path):
     """The run's config, summary and controllers, or a ConfigError naming the file that is corrupt."""
     import zipfile  # noqa: PLC0415
 
-    from mjx_khepera._src.config import ConfigError, with_defaults  # noqa: PLC0415
+    from mjx_khepera._src.config import ConfigError, to_dict, with_defaults  # noqa: PLC0415
     from mjx_khepera._src.experiment import check, retest  # noqa: PLC0415
     from mjx_khepera._src.files import json_fault, load_json, npz_fault  # noqa: PLC0415
     from mjx_khepera._src.reporting.result_files import read_summary  # noqa: PLC0415
+    from mjx_khepera._src.tasks import task_of  # noqa: PLC0415
 
     try:
         config = load_json(run / "config.json")
@@ -112,12 +113,27 @@ def _load(run: Path):
         cfg = check(with_defaults(config))
     except ConfigError as error:
         raise ConfigError(f"{run / 'config.json'}: {error}") from None
+    disagree = _differences(to_dict(cfg), to_dict(check(summary.config)))
+    if disagree:
+        raise ConfigError(f"{run}: config.json and summary.json disagree on {', '.join(disagree[:3])}: the folder "
+                          "was edited since its run; replay needs the config the run ran")  # fmt: skip
     try:
         final = retest.load_final(run / "genomes.npz")
         tested = retest.fittest_first(retest.load_controllers(run / "genomes.npz", cfg.evaluation.test_controllers))
     except (zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError) as error:
         raise ConfigError(f"{run / 'genomes.npz'}: {npz_fault(error)}") from None
+    sizes = (task_of(cfg.env).num_inputs, cfg.env.controller.num_hidden)
+    if tuple(final[0].w_in.shape[-2:]) != sizes:
+        raise ConfigError(f"{run / 'genomes.npz'}: networks of {tuple(final[0].w_in.shape[-2:])} (inputs, hidden "
+                          f"units), not the config's {sizes}: not this run's genomes")  # fmt: skip
     return cfg, summary, final, tested
+
+
+def _differences(a, b, prefix: str = "") -> list[str]:
+    """The dotted keys whose values differ between two plain configs."""
+    if not (isinstance(a, dict) and isinstance(b, dict)):
+        return [] if a == b else [prefix.rstrip(".") or "the config"]
+    return [d for key in sorted(set(a) | set(b)) for d in _differences(a.get(key), b.get(key), f"{prefix}{key}.")]
 
 
 def _replay(run: Path, out: Path, gif: bool, frames: int, progress) -> list[Path]:

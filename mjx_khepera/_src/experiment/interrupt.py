@@ -56,11 +56,27 @@ def _handlers(handler) -> Iterator[None]:
         yield
         return
     previous = {s: signal.signal(s, handler) for s in SIGNALS}
+    unraisable, sys.unraisablehook = sys.unraisablehook, _swallowed_stop(sys.unraisablehook)
     try:
         yield
     finally:
+        sys.unraisablehook = unraisable
         for s, h in previous.items():
             signal.signal(s, h)
+
+
+def _swallowed_stop(hook):
+    """sys.unraisablehook for a stop raised where Python cannot pass it on (a garbage collector's callback, such as
+    XLA's): no traceback, one line; the signal is noted, so the run stops at its next check. Other exceptions go to
+    `hook`."""
+
+    def on_unraisable(unraisable) -> None:
+        if not isinstance(unraisable.exc_value, KeyboardInterrupt):
+            hook(unraisable)
+            return
+        print("the stop arrived inside a callback; stopping at the next safe point", file=sys.stderr, flush=True)
+
+    return on_unraisable
 
 
 @contextlib.contextmanager
