@@ -125,8 +125,11 @@ def unwritable_ancestor(folder: str | os.PathLike) -> Path | None:
 
 def require_writable(folder: str | os.PathLike) -> None:
     """A PermissionError naming the nearest ancestor of `folder` in which nothing can be created (a read-only or
-    foreign folder: a file-system fault, said as `describe` says one), else nothing."""
+    foreign folder: a file-system fault, said as `describe` says one), a NotADirectoryError where that ancestor is
+    a file, else nothing."""
     blocked = unwritable_ancestor(folder)
+    if blocked is not None and not blocked.is_dir():  # a file where a folder must be
+        raise NotADirectoryError(errno.ENOTDIR, "is a file, where a folder would have to be", str(blocked))
     if blocked is not None:
         raise PermissionError(errno.EACCES, "nothing can be written here", str(blocked))
 

@@ -43,7 +43,8 @@ def build_parser() -> argparse.ArgumentParser:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="override a config value, e.g. --set optimiser.generations=20 (repeatable)",
+        help="override a config value, e.g. --set optimiser.generations=20 (repeatable); a section given whole, "
+        "e.g. --set 'optimiser.params={}', replaces it, its other keys at their defaults",
     )
     parser.add_argument("--resume", action="store_true", help="continue the interrupted run in --out")
     parser.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
@@ -195,6 +196,8 @@ def _run(args: argparse.Namespace, argv: list[str]) -> int:
         enable_compilation_cache()
     overrides = args.set + ([f"devices={args.devices}"] if args.devices is not None else [])
     cfg = load_experiment(args.config, overrides)
+    if args.out is not None and not str(args.out).strip():
+        raise ConfigError("--out: empty; name a folder (or leave --out out for a fresh one under runs/)")
     if args.out is None:
         if args.resume:
             raise ConfigError("--resume: name the run's folder with --out")

@@ -112,6 +112,8 @@ class ExperimentConfig:
                     f"config.sweep[{i}]: {unknown} cannot be swept (it changes the compiled program); sweepable: "
                     f"seed, optimiser tunables and the traced env settings, e.g. {sweepable[:6]} (see sweepable_keys)"
                 )
+            if variant in self.sweep[:i]:  # the same runs twice would count as twice the evidence
+                raise ConfigError(f"config.sweep[{i}]: the same as sweep[{self.sweep.index(variant)}] ({variant})")
         variants(self)  # each variant is built and validated, naming the entry
         return self
 

@@ -85,11 +85,12 @@ class OptimiserConfig:
             raise ConfigError(f"{path}.algorithm: name an algorithm, got {self.algorithm!r}")
         if self.start_sampling not in START_SAMPLINGS:
             raise ConfigError(f"{path}.start_sampling: {self.start_sampling!r} is not one of {list(START_SAMPLINGS)}")
-        for name in ("generations", "population", "repeats", "episodes_per_evaluation"):
+        if self.population < 3:
+            raise ConfigError(f"{path}.population: at least 3 (differential evolution's three parents), got "
+                              f"{self.population}")  # fmt: skip
+        for name in ("generations", "repeats", "episodes_per_evaluation"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"{path}.{name}: must be >= 1, got {getattr(self, name)}")
-        if self.population < 3:
-            raise ConfigError(f"{path}.population: differential evolution needs at least 3 members")
         if self.min_hidden < 0:
             raise ConfigError(f"{path}.min_hidden: must be >= 0")
         _at_most(self, path)

@@ -259,12 +259,13 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
             raise ConfigError(f"--set {item[:60]!r}...: a key of more than {MAX_KEY_PARTS} parts")
         node = data
         *parents, leaf = parts
-        for part in parents:
+        for i, part in enumerate(parents):
             node = node.setdefault(part, {})
             if not isinstance(node, dict):
-                raise ConfigError(f"--set {item!r}: {part!r} is not a section")
+                where = ".".join(parents[: i + 1])
+                raise ConfigError(f"--set {item!r}: the config's {where} is {node!r:.40}, not a section of settings")
         value = _parse(raw, f"--set {item!r}: the value")
-        node[leaf] = value
+        node[leaf] = value  # a section given whole replaces it: 'optimiser.params={}' starts from the defaults
     return data
 
 
