@@ -7,6 +7,7 @@
   validators that name the key (`ConfigError`).
 """
 
+from mjx_khepera._src.config.arena import DEFAULT_SOURCE_SPOTS, DEFAULT_START_POSES, ArenaConfig, ObstacleConfig
 from mjx_khepera._src.config.checks import ConfigError
 from mjx_khepera._src.config.experiment_config import (
     DEFAULT,
@@ -33,15 +34,11 @@ from mjx_khepera._src.config.experiment_sections import (
 )
 from mjx_khepera._src.config.schema import (
     ALL_SENSORS,
-    DEFAULT_SOURCE_SPOTS,
-    DEFAULT_START_POSES,
     KHEPERA_IR_TABLE,
     KHEPERA_LIGHT_TABLE,
     WEBOTS_SENSOR_POSES,
-    ArenaConfig,
     ControllerConfig,
     EnvConfig,
-    ObstacleConfig,
     RobotConfig,
     SensorConfig,
     SimConfig,

@@ -14,6 +14,7 @@ import dataclasses
 import re
 import typing
 
+from mjx_khepera._src.config.arena import ArenaConfig, ObstacleConfig
 from mjx_khepera._src.config.checks import ConfigError
 from mjx_khepera._src.config.experiment_sections import (
     EvaluationConfig,
@@ -22,7 +23,7 @@ from mjx_khepera._src.config.experiment_sections import (
     ValidityConfig,
 )
 from mjx_khepera._src.config.migrate import migrate
-from mjx_khepera._src.config.schema import ArenaConfig, EnvConfig, ObstacleConfig, TaskConfig, check_episode_steps
+from mjx_khepera._src.config.schema import EnvConfig, TaskConfig, check_episode_steps
 from mjx_khepera._src.config.serialise import apply_overrides, from_dict, to_dict, yaml_text
 from mjx_khepera._src.config.traced import is_traced
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import dataclasses
 
+from mjx_khepera._src.config.arena import ArenaConfig
 from mjx_khepera._src.config.checks import ConfigError, in_range, non_negative
-from mjx_khepera._src.config.schema import ArenaConfig
 
 ROBUSTNESS_TESTS = ("start_positions", "obstacles", "moving_source")
 START_SAMPLINGS = ("episode", "generation", "run")
