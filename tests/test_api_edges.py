@@ -38,7 +38,17 @@ def calls(env, genomes):
     float_mask = genomes._replace(hidden_mask=genomes.w_out[:, :, 0])
     nan_command, int_command = jnp.array([jnp.nan, 0.5]), jnp.array([1, 0])
     nan_genomes = genomes._replace(w_in=genomes.w_in.at[0, 0, 0].set(jnp.nan))
+    two_worlds, one = mjx_khepera.stack_worlds([env.world(), env.world()]), jax.tree.map(lambda x: x[0], genomes)
     return [
+        (lambda: env.evaluate(key, genomes, worlds="TL"), TypeError, ["evaluate: worlds", "a World", "str 'TL'"]),
+        (lambda: env.evaluate(key, genomes, worlds=two_worlds), ValueError, ["worlds", "(4,)", "shape (2,)"]),
+        (lambda: env.reset(key, world="TL"), TypeError, ["reset: world", "a World"]),
+        (lambda: env.reset(key, world=two_worlds), ValueError, ["reset: world", "one world", "(2,)"]),
+        (lambda: env.act(one, three), ValueError, ["act: inputs", "(..., 9)", "shape (3,)"]),
+        (lambda: env.act(one.w_in, state.obs), TypeError, ["act: genomes", "MaskedNetwork"]),
+        (lambda: env.step(key, state, [0.5, 0.5]), ValueError, ["command", "an array", "list"]),
+        (lambda: mjx_khepera.check("x"), TypeError, ["check: cfg", "ExperimentConfig", "str 'x'"]),
+        (lambda: mjx_khepera.make("phototaxis", sim__episode_s=float("nan")), ValueError, ["episode_s", "nan"]),
         (lambda: env.evaluate(key, wrong_inputs), ValueError, ["genomes.w_in", "(4, 9, 15)", "(4, 3, 15)"]),
         (lambda: env.evaluate(key, genomes.w_in), TypeError, ["genomes", "MaskedNetwork"]),
         (lambda: env.evaluate({"seed": 0}, genomes), TypeError, ["key", "jax.random.key(0)", "dict"]),

@@ -75,6 +75,47 @@ def test_the_dry_run_prints_each_step_with_both_estimates(capsys):
     assert not Path("/nonexistent/out").exists()
 
 
+def _one_step(folder: Path, args: str = "") -> Path:
+    path = folder / "one.yaml"
+    path.write_text(f"steps:\n  - {{name: a, run: configs/smoke.yaml{args}}}\n")
+    return path
+
+
+@pytest.mark.parametrize(
+    "flags, words",
+    [
+        (["--archive", "HOLDS"], "an archive never replaces a file"),
+        (["--archive", "run.txt"], "name a .tgz file"),
+        (["--archive", "FOLDER"], "name a .tgz file"),
+        (["--archive", "RUN/summary.tgz"], None),  # allowed: a new .tgz, no command owns that name
+        (["--out", "RUN"], "is the folder of `python -m mjx_khepera.run`; a campaign needs a folder of its own"),
+    ],
+)
+def test_an_archive_or_a_folder_that_is_not_the_campaigns_is_refused_before_anything_runs(
+    tmp_path, capsys, flags, words
+):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / ".mjx_khepera.json").write_text(json.dumps({"made_by": "python -m mjx_khepera.run", "files": []}))
+    (tmp_path / "holds.tgz").write_bytes(b"someone's file")
+    names = {"HOLDS": tmp_path / "holds.tgz", "FOLDER": tmp_path, "RUN": run, "run.txt": tmp_path / "run.txt"}
+    flags = [str(names[f]) if f in names else f.replace("RUN", str(run)) for f in flags]
+    code = main([str(_one_step(tmp_path)), "--dry-run", *flags, *([] if "--out" in flags else ["--out", "/x/o"])])
+    err = capsys.readouterr().err
+    assert (code, words is None or words in err) == (0 if words is None else 2, True), err
+    assert (tmp_path / "holds.tgz").read_bytes() == b"someone's file" and not (tmp_path / "run.txt").exists()
+
+
+def test_a_step_flag_its_command_does_not_take_fails_the_dry_run(tmp_path, capsys):
+    assert main([str(_one_step(tmp_path, ", args: [--frobnicate]")), "--dry-run", "--out", "/x/o"]) == 2
+    assert "steps[0] (a).args: mjx-khepera run: error: unrecognized arguments: --frobnicate" in capsys.readouterr().err
+
+
+def test_a_folder_given_as_the_campaign_file_is_named_as_one(tmp_path, capsys):
+    assert main([str(tmp_path), "--dry-run"]) == 2
+    assert "is a folder; name a campaign YAML file" in capsys.readouterr().err
+
+
 def test_an_unknown_only_step_is_exit_code_2(capsys):
     assert main([str(ROOT / "campaigns" / "heldout.yaml"), "--only", "nope", "--dry-run"]) == 2
     assert "--only nope: no such step" in capsys.readouterr().err

@@ -44,7 +44,7 @@ BAD_SETTINGS = [
     (["optimiser.params.crossover_rate=1.5"], ["optimiser.params.crossover_rate", "[0, 1]"]),
     (["optimiser.mutation_rate=.nan"], ["optimiser.params.mutation_rate", "[0, 1]"]),  # the old key: the new named
     (["optimiser.params.sigma=0.1"], ["optimiser.params", "'sigma'", "not a param of pde", "crossover_rate"]),
-    (["optimiser.population=2"], ["optimiser.population", "3 members"]),
+    (["optimiser.population=2"], ["optimiser.population", "at least 3"]),
     (["optimiser.generations=0"], ["optimiser.generations", ">= 1"]),
     (["optimiser.repeats=0"], ["optimiser.repeats", ">= 1"]),
     (["optimiser.episodes_per_evaluation=0"], ["optimiser.episodes_per_evaluation", ">= 1"]),
@@ -115,6 +115,11 @@ BAD_SETTINGS = [
     (["optimiser.generations=2026-12-17"], ["optimiser.generations", "integer", "'2026-12-17'"]),
     (["optimiser.generations=!!binary aGk="], ["--set", "not plain data"]),
     ([".generations=3"], ["KEY=VALUE", "e.g. optimiser.generations=20"]),
+    (["env.robot.body_mass=1e-30"], ["env.robot.body_mass", "at least 0.0001 kg"]),  # MuJoCo's traceback before
+    (["env.sensors.light_intensity=1e300"], ["env.sensors.light_intensity", "1e+300"]),  # inf in float32
+    (["sweep=[{seed: 1}, {seed: 1}]"], ["config.sweep[1]", "the same as sweep[0]"]),
+    (["optimiser.refill_rounds_per_call=0"], ["optimiser.refill_rounds_per_call", ">= 1"]),
+    (["env.sim.noise_block=0"], ["env.sim.noise_block", "[1, 100]"]),
 ]
 
 
@@ -259,6 +264,22 @@ def test_an_unreachable_coordinator_is_one_line_within_its_timeout(tmp_path):
     assert time.perf_counter() - start < 60 and not (tmp_path / "out").exists()
 
 
+def test_an_empty_out_is_refused_not_read_as_the_current_folder(capsys):
+    code, err = run(["--config", SMOKE, "--out", ""], capsys)
+    assert code == 2 and "--out: empty" in error_line(err)
+
+
+def test_an_out_below_a_file_names_the_file(tmp_path, capsys):
+    code, err = run(["--config", SMOKE, "--out", str(Path(_file(tmp_path, "afile", b"x")) / "sub")], capsys)
+    assert code == 1 and "afile: is a file, where a folder would have to be" in error_line(err)
+
+
+def test_a_config_value_that_is_no_section_is_named_in_the_file(tmp_path, capsys):
+    config = _file(tmp_path, "scalar_env.yaml", b"env: 5\n")
+    code, err = run(["--config", config, "--set", "env.sim.episode_s=0.64"], capsys)
+    assert code == 2 and "the config's env is 5, not a section" in error_line(err)
+
+
 def test_an_out_that_is_a_file(tmp_path, capsys):
     code, err = run(["--config", SMOKE, "--out", _file(tmp_path, "taken", b"x")], capsys)
     assert code == 2 and "not a folder" in error_line(err)
@@ -389,6 +410,12 @@ def test_pde_benchmarks_bad_flags(argv, words, tmp_path, capsys):
         (["--out", "FILE/b.json"], ["--out", "not a writable folder"]),
         (["--out", "/proc/mjx_khepera_nope/b.json"], ["--out", "/proc is not a writable folder"]),
         (["--set", "sim.episode_s=-1"], ["env.sim.episode_s"]),
+        (["--variants", "garbage"], ["--variants 'garbage'", "NAME:KEY=VALUE"]),
+        (["--variants", "v:opt.nosuch=1"], ["opt.nosuch", "not a numeric MuJoCo option"]),
+        (["--variants", "v:opt.disable=bogus"], ["'bogus' is not a MuJoCo disable flag"]),
+        (["--variants", "v:opt.timestep=abc"], ["opt.timestep=abc", "not a number"]),
+        (["--variants", "v:sim.nosuch=1"], ["--variants v", "env.sim", "nosuch"]),
+        (["--variants", "a:sim.noise=false;a:sim.noise=true"], ["'a' is given twice"]),
     ],
 )
 def test_bench_bad_flags(argv, words, tmp_path, capsys):

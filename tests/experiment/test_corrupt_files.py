@@ -6,6 +6,7 @@ traceback, and change nothing on disk."""
 from __future__ import annotations
 
 import io
+import json
 import random
 import shutil
 import zipfile
@@ -127,3 +128,23 @@ def test_a_corrupt_checkpoint_is_one_line_for_resume(tmp_path, capsys, corruptio
     errors = [line for line in err.splitlines() if line.startswith("error:")]
     assert len(errors) == 1 and "checkpoint.npz" in errors[0] and "Traceback" not in err, err[-800:]
     assert snapshot(out) == before
+
+
+@pytest.mark.parametrize(
+    "edit, words",
+    [
+        (lambda c: c["env"]["controller"].update(num_hidden=10), "disagree on env.controller.num_hidden"),
+        (lambda c: c["env"]["task"].update(behaviour="rf_localization"), "disagree on env.task.behaviour"),
+    ],
+)
+def test_a_replay_of_an_edited_config_is_refused(tmp_path, capsys, edit, words):
+    """A config.json edited since its run (another behaviour, another network) would replay other controllers
+    than the run's, or fail deep in JAX: it disagrees with summary.json, which says so."""
+    run = tmp_path / "run"
+    shutil.copytree(RUN, run, ignore=shutil.ignore_patterns("*.png"))
+    config = json.loads((run / "config.json").read_text())
+    edit(config)
+    (run / "config.json").write_text(json.dumps(config))
+    assert replay_main([str(run), "--out", str(tmp_path / "replay"), "--quiet", "--no-cache"]) == 2
+    err = capsys.readouterr().err
+    assert words in err and "Traceback" not in err and not (tmp_path / "replay" / "replay.json").exists(), err

@@ -142,7 +142,6 @@ def _step(entry: object, where: str, earlier: list[str], every: list[object]) ->
     if step.sets and kind not in ("run", "paper", "landscape"):
         raise ConfigError(f"{where}.set: only run, paper and landscape steps take overrides")
     _check_args(step.args, f"{where}.args")
-    _check_flags(step, f"{where}.args")
     _check_reads(step, earlier, every, f"{where}.{kind}")
     return step
 
@@ -153,27 +152,6 @@ def _check_args(args: tuple[str, ...], where: str) -> None:
     if moved:
         raise ConfigError(f"{where}: {moved[0]} is the campaign's to set (a step writes to its 'out' inside the "
                           "campaign's folder); give the step an 'out' instead")  # fmt: skip
-
-
-def _check_flags(step: Step, where: str) -> None:
-    """The step's command line parsed by its command's own parser, so that a flag it does not take, or a value of
-    the wrong form, fails when the campaign loads rather than when the step runs."""
-    import contextlib  # noqa: PLC0415
-    import importlib  # noqa: PLC0415
-    import io  # noqa: PLC0415
-
-    from mjx_khepera._src.campaign.execute import command  # noqa: PLC0415 (execute reads this module)
-    from mjx_khepera._src.cli import COMMANDS  # noqa: PLC0415
-
-    parser = importlib.import_module(COMMANDS[step.kind][0]).build_parser()
-    argv = command(step, Path("OUT"), Path("OUT") / step.name)[4:]  # python -m mjx_khepera KIND
-    said = io.StringIO()
-    try:
-        with contextlib.redirect_stderr(said):
-            parser.parse_args(argv)
-    except SystemExit:
-        words = said.getvalue().strip().splitlines()
-        raise ConfigError(f"{where}: {words[-1] if words else 'not flags its command takes'}") from None
 
 
 def _check_reads(step: Step, earlier: list[str], every: list[object], where: str) -> None:

@@ -46,6 +46,7 @@ def main(argv: list[str] | None = None) -> int:
 
     def checked_run() -> int:
         campaign = plan.load_campaign(args.file)
+        check_step_flags(campaign, args.file)
         unknown = [n for n in args.only if n not in {s.name for s in campaign.steps}]
         if unknown:
             raise ConfigError(f"--only {unknown[0]}: no such step in {args.file}")
@@ -63,6 +64,28 @@ def main(argv: list[str] | None = None) -> int:
         return code
 
     return one_line_faults(checked_run, "the campaign stopped", signals=False)  # its steps handle their own stops
+
+
+def check_step_flags(campaign, file: str) -> None:
+    """Each step's command line parsed by its command's own parser, so that a flag it does not take, or a value of
+    the wrong form, fails when the campaign loads rather than when the step runs."""
+    import contextlib  # noqa: PLC0415
+    import importlib  # noqa: PLC0415
+    import io  # noqa: PLC0415
+
+    from mjx_khepera._src.campaign.execute import command  # noqa: PLC0415
+    from mjx_khepera._src.cli import COMMANDS  # noqa: PLC0415
+
+    for i, step in enumerate(campaign.steps):
+        parser = importlib.import_module(COMMANDS[step.kind][0]).build_parser()
+        said = io.StringIO()
+        try:
+            with contextlib.redirect_stderr(said):
+                parser.parse_args(command(step, Path("OUT"), Path("OUT") / step.name)[4:])  # after -m mjx_khepera KIND
+        except SystemExit:
+            words = said.getvalue().strip().splitlines()
+            said_last = words[-1] if words else f"{list(step.args)}: not flags its command takes"
+            raise ConfigError(f"campaign {file}: steps[{i}] ({step.name}).args: {said_last}") from None
 
 
 def _archive_path(text: str) -> Path:
