@@ -11,10 +11,10 @@ import pytest
 import mjx_khepera
 from mjx_khepera._src.bench.kernels import control_step_kernels, loop_body_kernels, stage
 
-# Measured on the 2-core development CPU, jax 0.10.2 (2026-12-24), phototaxis at batch 8, 20 control steps in
-# blocks of 10: 121.4 a step (105 every step, 164 a block). It was 160 (122 fusions, 30 copies, 8 dots) with the
-# noise drawn inside the step (2026-12-23).
-CPU_STEP_KERNELS = 122
+# Measured on the 2-core development CPU, jax 0.10.2, phototaxis at batch 8, 20 control steps: 160 with the noise
+# drawn inside the step, the default (122 fusions, 30 copies, 8 dots; 2026-12-23), and 121.4 with it drawn in
+# blocks of 10 (env.sim.noise_block 16: 105 every step, 164 a block; 2026-12-24).
+CPU_STEP_KERNELS = {1: 160, 16: 122}
 
 
 def test_the_loop_body_is_found_by_its_trip_count_and_its_kernels_counted():
@@ -27,11 +27,12 @@ def test_the_loop_body_is_found_by_its_trip_count_and_its_kernels_counted():
     assert loop_body_kernels(hlo, 8) == {}
 
 
-def test_the_cpu_control_step_launches_no_more_kernels_than_measured():
-    env = mjx_khepera.make("phototaxis", sim__episode_s=0.64)
+@pytest.mark.parametrize("block", sorted(CPU_STEP_KERNELS))
+def test_the_cpu_control_step_launches_no_more_kernels_than_measured(block: int):
+    env = mjx_khepera.make("phototaxis", sim__episode_s=0.64, sim__noise_block=block)
     found = control_step_kernels(env.cfg, 8)
-    assert found["backend"] == "cpu" and found["batch"] == 8
-    assert 0 < found["kernels"] <= CPU_STEP_KERNELS, found
+    assert found["backend"] == "cpu" and found["batch"] == 8 and found["block"] == min(block, 10)
+    assert 0 < found["kernels"] <= CPU_STEP_KERNELS[block], found
     assert sum(found["by_stage"].values()) == pytest.approx(found["kernels"], abs=0.1)
     assert {"keys", "collision", "network", "sums"} <= set(found["by_stage"]), found["by_stage"]
 

@@ -20,11 +20,11 @@ from pde.genome import init_population
 
 
 def test_the_block_is_the_largest_divisor_of_the_episode_up_to_the_bound():
-    sims = [SimConfig(episode_s=n * 0.032) for n in (1875, 200, 100, 97, 4688)]
+    sims = [SimConfig(episode_s=n * 0.032, noise_block=16) for n in (1875, 200, 100, 97, 4688)]
     assert [noise_block(s) for s in sims] == [15, 10, 10, 1, 16]
     assert noise_block(SimConfig(noise_block=1)) == 1 and noise_block(SimConfig(noise_block=4)) == 3
     for n in range(1, 200):
-        sim = SimConfig(episode_s=n * 0.032)
+        sim = SimConfig(episode_s=n * 0.032, noise_block=16)
         assert sim.num_control_steps % noise_block(sim) == 0 and noise_block(sim) <= sim.noise_block
 
 
@@ -46,7 +46,8 @@ def test_every_pose_is_the_one_the_step_by_step_draws_give(episode_s: float, blo
 
 
 def test_the_kernel_count_shares_a_blocks_draws_among_its_steps():
-    cfg = load_experiment("configs/phototaxis.yaml", ["env.sim.episode_s=3.2"]).env  # 100 steps: 10 blocks of 10
+    overrides = ["env.sim.episode_s=3.2", "env.sim.noise_block=16"]  # 100 steps: 10 blocks of 10
+    cfg = load_experiment("configs/phototaxis.yaml", overrides).env
     found = control_step_kernels(cfg, 4)
     assert found["block"] == 10 and found["every_step"] > 0 and found["per_block"] > 0
     assert found["kernels"] == pytest.approx(found["every_step"] + found["per_block"] / 10, abs=0.1)

@@ -26,7 +26,7 @@ COMMANDS = {  # sub-command -> (module, what it does)
     "bench": ("mjx_khepera._src.cli.benchmark", "robot-steps per second on MJX, XLA:CPU and MuJoCo C"),
     "levers": (
         "mjx_khepera._src.cli.levers",
-        "a generation's time by scan_unroll, generations_per_call, command buffers",
+        "a generation's time by scan_unroll, generations_per_call, refill rounds, command buffers",
     ),
     "campaign": (
         "mjx_khepera._src.cli.campaign",

@@ -196,8 +196,10 @@ class SimConfig:
     # compile. See benchmarks/NOTES.md for what it changes in the results and in time.
     scan_unroll: int = 1
     # The most control steps whose noise is drawn together, ahead of them (episode.rollout.block_noise; static);
-    # 1 draws it inside every step. The same numbers whatever it is (tests/episode/test_rollout_noise.py).
-    noise_block: int = 16
+    # 1 draws it inside every step. The same numbers whatever it is (tests/episode/test_rollout_noise.py). Choice:
+    # 1 until a GPU measures the blocks; on the 2-core CPU 16 made a generation 7 % slower and its compile 8 s
+    # longer, though the step has 120 kernels instead of 160 (benchmarks/NOTES.md).
+    noise_block: int = 1
 
     @property
     def substeps(self) -> int:
