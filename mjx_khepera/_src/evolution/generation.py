@@ -211,8 +211,9 @@ def make_generation(cfg: ExperimentConfig):
     """The jitted generation of all repeats, (Evolution, RunSettings) -> (Evolution, GenerationLog): evaluate
     every member (step 3.1), then one step of the algorithm (PDE: 3.2-4.2) makes the next population. Compiled
     for the static part of the experiment only (the env's static part, the algorithm, the device count, and
-    whether any run's step scores candidates itself), so one compiled function serves every generation and every
-    setting of the traced values: a resumed run repeats the uninterrupted one exactly."""
+    whether any run's step scores candidates itself, with how many refill rounds a rollout: `trial_rounds`), so one
+    compiled function serves every generation and every setting of the traced values: a resumed run repeats the
+    uninterrupted one exactly."""
     return _generation(static_part(cfg.env), cfg.optimiser.algorithm, cfg.devices, trial_rounds(cfg))
 
 
