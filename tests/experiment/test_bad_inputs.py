@@ -116,7 +116,7 @@ BAD_SETTINGS = [
     (["optimiser.generations=!!binary aGk="], ["--set", "not plain data"]),
     ([".generations=3"], ["KEY=VALUE", "e.g. optimiser.generations=20"]),
     (["env.robot.body_mass=1e-30"], ["env.robot.body_mass", "at least 0.0001 kg"]),  # MuJoCo's traceback before
-    (["env.sensors.light_intensity=1e300"], ["env.sensors.light_intensity", "1e+300"]),  # inf in float32
+    (["env.sensors.light_intensity=1e300"], ["env.sensors.light_intensity", "float32", "1e+300"]),  # inf in float32
     (["sweep=[{seed: 1}, {seed: 1}]"], ["config.sweep[1]", "the same as sweep[0]"]),
     (["optimiser.refill_rounds_per_call=0"], ["optimiser.refill_rounds_per_call", ">= 1"]),
     (["env.sim.noise_block=0"], ["env.sim.noise_block", "[1, 100]"]),

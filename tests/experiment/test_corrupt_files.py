@@ -147,4 +147,4 @@ def test_a_replay_of_an_edited_config_is_refused(tmp_path, capsys, edit, words):
     (run / "config.json").write_text(json.dumps(config))
     assert replay_main([str(run), "--out", str(tmp_path / "replay"), "--quiet", "--no-cache"]) == 2
     err = capsys.readouterr().err
-    assert words in err and "Traceback" not in err and not (tmp_path / "replay" / "replay.json").exists(), err
+    assert words in err and "Traceback" not in err and not (tmp_path / "replay").exists(), err  # nothing left

@@ -406,12 +406,13 @@ def test_a_replay_holds_the_run_folder_for_its_whole_life(tmp_path, capsys, monk
     old_run(run, ("summary.json", "config.json", "genomes.npz"))
     seen = []
 
-    def replaying(run_folder, out, gif, frames, progress):
+    def replaying(run_folder, out, gif, frames, progress, replayed, loaded):
         with pytest.raises(ConfigError, match="is in use by"):
             outdir.Lock(run_folder).acquire("python -m mjx_khepera.run")
         seen.append(run_folder)
         return []
 
+    monkeypatch.setattr(replay, "_load", lambda run_folder: None)  # its files are stand-ins
     monkeypatch.setattr(replay, "_replay", replaying)
     assert replay.main([str(run), "--quiet"]) == 0 and seen == [run]
     lock = outdir.Lock(run)

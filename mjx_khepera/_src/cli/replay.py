@@ -67,6 +67,7 @@ def _guarded(args: argparse.Namespace, out: Path) -> list[Path]:
     from mjx_khepera._src.config import ConfigError  # noqa: PLC0415
     from mjx_khepera._src.experiment import outdir  # noqa: PLC0415
     from mjx_khepera._src.experiment.progress import Progress  # noqa: PLC0415
+    from mjx_khepera._src.reporting.result_files import run_identity  # noqa: PLC0415
 
     for folder in (args.run, out):
         for note in outdir.settle(folder):
@@ -84,10 +85,14 @@ def _guarded(args: argparse.Namespace, out: Path) -> list[Path]:
     if os.access(args.run, os.W_OK):  # a folder nobody can write (committed results, read-only) needs no lock
         run_lock.acquire(outdir.REPLAY)
     try:
+        progress = Progress(0, not args.quiet)
+        progress.phase(f"loading {args.run}")
+        replayed = run_identity(args.run)
+        loaded = _load(args.run)  # before --out is made: a run that cannot be replayed leaves nothing behind
         with outdir.hold(out, outdir.REPLAY, marker) as held:
             if args.overwrite:
                 held.marker = outdir.set_aside(out, held.marker)
-            return _replay(args.run, out, args.gif, args.frames, Progress(0, not args.quiet))
+            return _replay(args.run, out, args.gif, args.frames, progress, replayed, loaded)
     finally:
         run_lock.release()
 
@@ -136,15 +141,15 @@ def _differences(a, b, prefix: str = "") -> list[str]:
     return [d for key in sorted(set(a) | set(b)) for d in _differences(a.get(key), b.get(key), f"{prefix}{key}.")]
 
 
-def _replay(run: Path, out: Path, gif: bool, frames: int, progress) -> list[Path]:
+def _replay(run: Path, out: Path, gif: bool, frames: int, progress, replayed: dict, loaded: tuple) -> list[Path]:
+    """The run's final members tested again (`loaded`: `_load`'s, of the run `replayed` identifies), its files
+    written into `out`."""
     from mjx_khepera._src.config import ConfigError  # noqa: PLC0415
     from mjx_khepera._src.experiment import retest  # noqa: PLC0415
     from mjx_khepera._src.reporting.report import write_plots  # noqa: PLC0415
     from mjx_khepera._src.reporting.result_files import run_identity, write_results  # noqa: PLC0415
 
-    progress.phase(f"loading {run}")
-    replayed = run_identity(run)
-    cfg, summary, final, tested = _load(run)
+    cfg, summary, final, tested = loaded
     progress.phase(f"testing {final[1].shape[0] * final[1].shape[1]} final members again (compiling the tests first)")
     again = retest.replay(cfg, *final)
     progress.phase("drawing the paths")

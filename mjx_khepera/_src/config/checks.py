@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextvars
 import difflib
+import math
 import re
 from collections.abc import Iterable
 from typing import Any
@@ -61,24 +62,33 @@ def finite(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and abs(value) <= FLOAT32_MAX
 
 
+def _refuse(value: Any, path: str, words: str) -> ConfigError:
+    """The error for a value that fails a check: beyond float32 said as such (1e300 is >= 0, but inf on the device)."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
+        if abs(value) > FLOAT32_MAX:
+            return ConfigError(f"{path}: at most {FLOAT32_MAX:.3g} in magnitude (float32, as the device holds it), "
+                               f"got {value!r}")  # fmt: skip
+    return ConfigError(f"{path}: {words}, got {value!r}")
+
+
 def number(value: Any, path: str) -> None:
     if not finite(value):
-        raise ConfigError(f"{path}: must be a finite number, got {value!r}")
+        raise _refuse(value, path, "must be a finite number")
 
 
 def positive(value: float, path: str) -> None:
     if not (finite(value) and value > 0):
-        raise ConfigError(f"{path}: must be a positive number, got {value!r}")
+        raise _refuse(value, path, "must be a positive number")
 
 
 def non_negative(value: float, path: str) -> None:
     if not (finite(value) and value >= 0):
-        raise ConfigError(f"{path}: must be >= 0, got {value!r}")
+        raise _refuse(value, path, "must be >= 0")
 
 
 def in_range(value: float, low: float, high: float, path: str) -> None:
     if not (finite(value) and low <= value <= high):
-        raise ConfigError(f"{path}: must be in [{low}, {high}], got {value!r}")
+        raise _refuse(value, path, f"must be in [{low}, {high}]")
 
 
 def one_of(value: str, options: tuple[str, ...], path: str) -> None:
