@@ -172,3 +172,23 @@ def test_stop_after_is_a_number_of_generations(stop_after, tmp_path):
     with pytest.raises(ValueError, match="stop_after must be a whole number of generations >= 1"):
         mjx_khepera.run_experiment(cfg, tmp_path / "run", stop_after=stop_after)
     assert not (tmp_path / "run").exists()
+
+
+def test_bench_quick_names_each_flag_it_replaces(capsys):
+    from mjx_khepera._src.cli.benchmark import build_parser, quick_args
+
+    parser = build_parser()
+    args = quick_args(parser.parse_args(["--quick", "--members", "2", "--variants", "v:sim.noise=false"]), parser)
+    err = capsys.readouterr().err
+    assert args.members == 15 and args.variants == ""
+    assert "--quick replaces" in err and "--members 2 -> 15" in err and "--variants 'v:sim.noise=false' -> ''" in err
+
+
+def test_a_report_gives_the_episode_as_simulated_where_episode_s_was_rounded():
+    from mjx_khepera._src.config import SimConfig
+    from mjx_khepera._src.reporting.report import _episode_words
+
+    assert _episode_words(SimConfig(episode_s=60.0)) == "60 s episodes"
+    assert _episode_words(SimConfig(episode_s=0.65)) == (
+        "0.64 s episodes (20 control periods of 0.032 s: episode_s 0.65 rounded)"
+    )
