@@ -87,24 +87,27 @@ def step_loop(hlo: str, num_steps: int, block: int = 1) -> tuple[list[str], list
     return [], []
 
 
-def _per_step(hlo: str, num_steps: int, block: int, key) -> dict[str, float]:
-    every, once = step_loop(hlo, num_steps, block)
+def _per_step(every: list[str], once: list[str], block: int, key) -> dict[str, float]:
+    """`step_loop`'s kernels counted by `key(line)`, each block's shared by its steps."""
     counts = collections.Counter(map(key, every))
     for line in once:
         counts[key(line)] += 1 / block
     return {k: round(v, 2) for k, v in counts.items()}
 
 
+def _opcode(line: str) -> str:
+    return _OPCODE.search(line).group(1)
+
+
+def _by_stage(every: list[str], once: list[str], block: int) -> dict[str, float]:
+    counts = _per_step(every, once, block, stage)
+    return {s: counts[s] for s in (*STAGES, "score", "unnamed") if s in counts}
+
+
 def loop_body_kernels(hlo: str, num_steps: int, block: int = 1) -> dict[str, float]:
     """Kernels a control step launches (`step_loop`: those of each block shared by its steps) by opcode; {} where
     no loop runs the episode's steps."""
-    return dict(sorted(_per_step(hlo, num_steps, block, lambda line: _OPCODE.search(line).group(1)).items()))
-
-
-def loop_body_stages(hlo: str, num_steps: int, block: int = 1) -> dict[str, float]:
-    """Kernels a control step launches by the stage they belong to (`stage`)."""
-    counts = _per_step(hlo, num_steps, block, stage)
-    return {s: counts[s] for s in (*STAGES, "score", "unnamed") if s in counts}
+    return dict(sorted(_per_step(*step_loop(hlo, num_steps, block), block, _opcode).items()))
 
 
 def control_step_kernels(cfg: EnvConfig, batch: int) -> dict:
@@ -117,10 +120,9 @@ def control_step_kernels(cfg: EnvConfig, batch: int) -> dict:
     lowered = _evaluator(static_part(cfg), 0, None).lower(
         jax.random.key(0), mjx_model(cfg), genomes, worlds, model_params(cfg)
     )
-    hlo, steps = lowered.compile().as_text(), cfg.sim.num_control_steps
     block = noise_block(cfg.sim)
-    every, once = step_loop(hlo, steps, block)
-    by_opcode = loop_body_kernels(hlo, steps, block)
+    every, once = step_loop(lowered.compile().as_text(), cfg.sim.num_control_steps, block)  # the HLO read once
+    by_opcode = dict(sorted(_per_step(every, once, block, _opcode).items()))
     return {"backend": jax.default_backend(), "batch": batch, "kernels": round(sum(by_opcode.values()), 1),
-            "by_opcode": by_opcode, "by_stage": loop_body_stages(hlo, steps, block), "block": block,
+            "by_opcode": by_opcode, "by_stage": _by_stage(every, once, block), "block": block,
             "every_step": len(every), "per_block": len(once)}  # fmt: skip

@@ -97,11 +97,15 @@ def _guarded(args: argparse.Namespace, out: Path) -> list[Path]:
         run_lock.release()
 
 
+MISSING = object()  # a setting one of two configs lacks
+
+
 def _load(run: Path):
     """The run's config, summary and controllers, or a ConfigError naming the file that is corrupt."""
     import zipfile  # noqa: PLC0415
 
     from mjx_khepera._src.config import ConfigError, to_dict, with_defaults  # noqa: PLC0415
+    from mjx_khepera._src.evolution.checkpoint import flat_settings  # noqa: PLC0415
     from mjx_khepera._src.experiment import check, retest  # noqa: PLC0415
     from mjx_khepera._src.files import json_fault, load_json, npz_fault  # noqa: PLC0415
     from mjx_khepera._src.reporting.result_files import read_summary  # noqa: PLC0415
@@ -118,7 +122,8 @@ def _load(run: Path):
         cfg = check(with_defaults(config))
     except ConfigError as error:
         raise ConfigError(f"{run / 'config.json'}: {error}") from None
-    disagree = _differences(to_dict(cfg), to_dict(check(summary.config)))
+    ran, edited = flat_settings(to_dict(check(summary.config))), flat_settings(to_dict(cfg))
+    disagree = sorted(k for k in ran.keys() | edited.keys() if ran.get(k, MISSING) != edited.get(k, MISSING))
     if disagree:
         raise ConfigError(f"{run}: config.json and summary.json disagree on {', '.join(disagree[:3])}: the folder "
                           "was edited since its run; replay needs the config the run ran")  # fmt: skip
@@ -132,13 +137,6 @@ def _load(run: Path):
         raise ConfigError(f"{run / 'genomes.npz'}: networks of {tuple(final[0].w_in.shape[-2:])} (inputs, hidden "
                           f"units), not the config's {sizes}: not this run's genomes")  # fmt: skip
     return cfg, summary, final, tested
-
-
-def _differences(a, b, prefix: str = "") -> list[str]:
-    """The dotted keys whose values differ between two plain configs."""
-    if not (isinstance(a, dict) and isinstance(b, dict)):
-        return [] if a == b else [prefix.rstrip(".") or "the config"]
-    return [d for key in sorted(set(a) | set(b)) for d in _differences(a.get(key), b.get(key), f"{prefix}{key}.")]
 
 
 def _replay(run: Path, out: Path, gif: bool, frames: int, progress, replayed: dict, loaded: tuple) -> list[Path]:

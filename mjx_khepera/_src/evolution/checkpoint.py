@@ -89,15 +89,16 @@ def load_sittings(path: Path) -> Sittings:
 
 def fingerprint(config: dict) -> dict:
     """A config's settings that shape the evolution (plain data, `to_dict`'s form), flat: dotted key -> value."""
-    flat = _flat(config)
+    flat = flat_settings(config)
     return {k: v for k, v in flat.items() if not any(k == n or k.startswith(n + ".") for n in NEUTRAL)}
 
 
-def _flat(data: dict, prefix: str = "") -> dict:
+def flat_settings(data: dict, prefix: str = "") -> dict:
+    """Plain config data (`to_dict`'s form) flat: dotted key -> value (an empty mapping is a value)."""
     out = {}
     for key, value in data.items():
         path = f"{prefix}{key}"
-        out |= _flat(value, path + ".") if isinstance(value, dict) and value else {path: value}
+        out |= flat_settings(value, path + ".") if isinstance(value, dict) and value else {path: value}
     return out
 
 
