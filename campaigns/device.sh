@@ -19,7 +19,7 @@ for spec in "$@"; do
   [[ $spec == *:* ]] && { IFS=, read -ra steps <<< "${spec#*:}"; only=(--only "${steps[@]}"); }
   left=$((budget - SECONDS - 20))
   [ "$left" -gt 60 ] || { echo "$name: no time left"; break; }
-  python3 -m mjx_khepera._src.cli campaign "campaigns/$name.yaml" "${only[@]}" --out "runs/campaigns/$name" \
+  python3 -m mjx_khepera campaign "campaigns/$name.yaml" "${only[@]}" --out "runs/campaigns/$name" \
     --time-limit "$left" --quiet > "$OUT/$name.log" 2>&1
   echo "$name: rc $? at $SECONDS s"
   tail -n 3 "$OUT/$name.log"
