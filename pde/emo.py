@@ -54,7 +54,8 @@ from pde.variation import VariationFn, masked_network_variation, real_vector_var
 
 MIN_PARENTS = 3  # DE needs a main parent and two supporting ones (step 3.2).
 # evaluate(key, population, episodes_of) -> (pop, m) objectives; episodes_of (pop,) int32: for each member, the slot
-# whose episodes of the last evaluation it replays (the same starts and noise), -1 for episodes of its own.
+# whose episodes of the last evaluation it replays (the same starts and noise), -1 for episodes of its own. It may
+# carry `rounds`: the same scoring of R rounds in one call, each argument with a leading (R,) axis (`scored_rounds`).
 EvaluateFn = Callable[[jax.Array, object, jax.Array], jax.Array]
 
 
@@ -250,11 +251,11 @@ def refill(
     vacant, at most `max_rounds`; what a slot vacant at the bound holds follows `on_bound`. Returns (population,
     (pop, 3) parents of each slot's child, vacant, evaluations, rounds).
 
-    rounds_per_call (static): rounds bred and scored in one call of `evaluate` (vmapped over them), then judged
-    one after another. A round's children and scores depend only on its key, never on what earlier rounds
-    placed, so the result is that of one round a call; rounds past the end are scored and thrown away. Why: on a
-    GPU a call's cost is its sequential control steps, nearly whatever its batch, so R rounds in one call cost
-    about what one does."""
+    rounds_per_call (static): rounds bred and scored in one call (`scored_rounds(evaluate)`), then judged one
+    after another. A round's children and scores depend only on its key, never on what earlier rounds placed, so
+    the result is that of one round a call wherever the rounds' scores are those of one round a call;
+    rounds past the end are scored and thrown away. Why: on a GPU a call's cost is its sequential control steps,
+    nearly whatever its batch, so R rounds in one call cost about what one does."""
     num_members = parent_mask.shape[0]
     slots = jnp.arange(num_members)
     paired = jnp.asarray(params.trial_episodes) == TRIAL_EPISODES.index("parents")
@@ -262,11 +263,16 @@ def refill(
     def more(r: _Refill) -> jax.Array:
         return (r.rounds < jnp.asarray(params.max_rounds)) & jnp.any(r.vacant)
 
-    def trial(round_key: jax.Array) -> tuple[object, jax.Array, jax.Array]:
-        """One round's children, their (pop, 3) parents and their scores."""
+    def bred(round_key: jax.Array) -> tuple[jax.Array, object, jax.Array, jax.Array]:
+        """One round's evaluation key, children, their (pop, 3) parents, and the episodes each replays."""
         _, k_breed, k_eval = jax.random.split(round_key, 3)
         children, indices = offspring(k_breed, population, parent_mask, params, variation_fn)
-        return children, indices, evaluate(k_eval, children, jnp.where(paired, indices[:, 0], -1))
+        return k_eval, children, indices, jnp.where(paired, indices[:, 0], -1)
+
+    def trial(round_key: jax.Array) -> tuple[object, jax.Array, jax.Array]:
+        """One round's children, their (pop, 3) parents and their scores."""
+        k_eval, children, indices, episodes_of = bred(round_key)
+        return children, indices, evaluate(k_eval, children, episodes_of)
 
     def judge(r: _Refill, children: object, indices: jax.Array, scores: jax.Array) -> _Refill:
         order = jnp.argsort(~r.vacant, stable=True)  # the vacant slots first, in slot order
@@ -288,7 +294,8 @@ def refill(
 
     def rounds_together(r: _Refill) -> _Refill:
         round_keys = jax.lax.scan(lambda k, _: (jax.random.split(k, 3)[0], k), r.key, length=rounds_per_call)[1]
-        trials = jax.vmap(trial)(round_keys)
+        k_eval, children, indices, episodes_of = jax.vmap(bred)(round_keys)
+        trials = children, indices, scored_rounds(evaluate)(k_eval, children, episodes_of)
 
         def judged_in_turn(r: _Refill, one: tuple) -> tuple[_Refill, None]:
             return jax.lax.cond(more(r), lambda: judge(r, *one), lambda: r), None
@@ -301,6 +308,16 @@ def refill(
     placed_anyway = end.vacant & (jnp.asarray(params.on_bound) == ON_BOUND.index("last_child"))
     final = place(end.population, end.last_child, placed_anyway)
     return final, end.parents, end.vacant & ~placed_anyway, end.evaluations, end.rounds
+
+
+def scored_rounds(evaluate: EvaluateFn) -> Callable[[jax.Array, object, jax.Array], jax.Array]:
+    """How `refill` scores R rounds in one call: (keys (R,), candidates and episodes_of with a leading (R,) axis)
+    -> (R, pop, m). `evaluate.rounds` where it has one, else `jax.vmap(evaluate)`. Why both: vmap leaves what
+    `evaluate` closes over (a robot's worlds and settings) unbatched, and XLA may then lay out and sum a batch
+    differently, so that a score differs from one round a call in its last bit, enough to change a run
+    (benchmarks/NOTES.md); an evaluator that puts the rounds in its batch as it does members scores each as
+    one round a call does."""
+    return getattr(evaluate, "rounds", None) or jax.vmap(evaluate)
 
 
 def default_variation(population: object, bounds: tuple[float, float] | None = None) -> VariationFn:

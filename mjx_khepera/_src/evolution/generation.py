@@ -111,19 +111,34 @@ def objectives(
 def trial_evaluator(model: mjx.Model, settings: RunSettings, episodes: Episodes, env_cfg: EnvConfig, mesh=None):
     """For ONE repeat (settings and episodes without the repeat axis): `pde.emo.EvaluateFn`, its candidates (pop,)
     scored on the repeat's evolution worlds, each on the episodes of the member `episodes_of` names (-1: episodes
-    of its own, from `key`)."""
+    of its own, from `key`). Its `rounds` scores R rounds' candidates in one rollout (`pde.emo.scored_rounds`)."""
+    shape = episodes.keys.shape  # (pop, episodes)
 
-    def evaluate(key: jax.Array, candidates: pde.MaskedNetwork, episodes_of: jax.Array) -> jax.Array:
-        shape = episodes.keys.shape  # (pop, episodes)
+    def episode_keys(key: jax.Array, episodes_of: jax.Array) -> jax.Array:
         fresh = jax.random.key_data(jax.random.split(key, math.prod(shape)).reshape(shape))
         replayed = jax.random.key_data(episodes.keys)[jnp.maximum(episodes_of, 0)]
         own = (episodes_of < 0).reshape(shape[:1] + (1,) * (fresh.ndim - 1))
-        keys = jax.random.wrap_key_data(jnp.where(own, fresh, replayed))
+        return jax.random.wrap_key_data(jnp.where(own, fresh, replayed))
+
+    def evaluate(key: jax.Array, candidates: pde.MaskedNetwork, episodes_of: jax.Array) -> jax.Array:
         genomes = jax.tree.map(lambda x: jnp.broadcast_to(x[:, None], shape + x.shape[1:]), candidates)
+        keys = episode_keys(key, episodes_of)
         stats, _ = evaluate_with_keys(keys, model, genomes, episodes.worlds, settings.model, env_cfg, mesh=mesh)
         one = lambda x: x[None]  # noqa: E731  (objectives_from takes a repeat axis)
         return objectives_from(stats.fitness[None], settings.episode_weight[None], jax.tree.map(one, candidates))[0]
 
+    def rounds(keys: jax.Array, candidates: pde.MaskedNetwork, episodes_of: jax.Array) -> jax.Array:
+        """R rounds' candidates (R, pop) in one batch, each with its worlds broadcast to it, so that every leaf
+        of the rollout is batched as the members are (`pde.emo.scored_rounds`)."""
+        batch = keys.shape + shape  # (R, pop, episodes)
+        genomes = jax.tree.map(lambda x: jnp.broadcast_to(x[:, :, None], batch + x.shape[2:]), candidates)
+        worlds = jax.tree.map(lambda x: jnp.broadcast_to(x, batch + x.shape[2:]), episodes.worlds)
+        all_keys = jax.vmap(episode_keys)(keys, episodes_of)
+        stats, _ = evaluate_with_keys(all_keys, model, genomes, worlds, settings.model, env_cfg, mesh=mesh)
+        weight = jnp.broadcast_to(settings.episode_weight, keys.shape + settings.episode_weight.shape)
+        return objectives_from(stats.fitness, weight, candidates)
+
+    evaluate.rounds = rounds
     return evaluate
 
 
