@@ -8,7 +8,7 @@ Autonomous Mobile Cognition" (2008). The public API is what this module exports 
 - `load_experiment(path, overrides)` / `run_experiment(cfg, out)`: the paper's whole experiment (evolve every
   repeat, test, write summary.json, report.md, plots), which returns its `Summary`;
 - the results as typed values (`Summary`, `TestResults`, `Reading`, `Tests`, `Rate`, `RunRate`, `Average`,
-  `Checks`, `Evolution`, `FrontMember`, `ControllerRow`) and their files (`read_summary`, `read_controllers`);
+  `Checks`, `EvolutionSummary`, `FrontMember`, `ControllerRow`) and their files (`read_summary`, `read_controllers`);
 - the registries a new behaviour or optimiser is added to, one file and one registration each: `Task`,
   `register_task`, `TASKS`; `Algorithm` (`pde.algorithm`'s), `AlgorithmEntry`, `register_algorithm`, `ALGORITHMS`;
 - `EnvConfig`, `ExperimentConfig`: the typed configs; `config`, every config section and its defaults (`DEFAULT`,
@@ -67,7 +67,7 @@ if TYPE_CHECKING:
         Average,
         Checks,
         ControllerRow,
-        Evolution,
+        EvolutionSummary,
         FrontMember,
         Rate,
         Reading,
@@ -84,8 +84,8 @@ if TYPE_CHECKING:
     from mjx_khepera._src.tasks import register as register_task
     from pde.algorithm import Algorithm
 
-RESULT_TYPES = ("Summary", "TestResults", "Reading", "Tests", "Rate", "RunRate", "Average", "Checks", "Evolution",
-                "FrontMember", "ControllerRow")  # fmt: skip
+RESULT_TYPES = ("Summary", "TestResults", "Reading", "Tests", "Rate", "RunRate", "Average", "Checks",
+                "EvolutionSummary", "FrontMember", "ControllerRow")  # fmt: skip
 __getattr__, __dir__ = attach(
     __name__,
     {
@@ -188,7 +188,7 @@ __all__ = [
     "Average",
     "Checks",
     "ControllerRow",
-    "Evolution",
+    "EvolutionSummary",
     "FrontMember",
     "Rate",
     "Reading",

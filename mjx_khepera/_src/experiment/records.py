@@ -1,5 +1,5 @@
 """Records of a run: the per-generation log's rows (generations.csv), the evolved genomes (npz), the evolution's
-fronts (summary.json's `evolution`, a typed `results.Evolution`).
+fronts (summary.json's `evolution`, a typed `results.EvolutionSummary`).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import numpy as np
 import pde
 from mjx_khepera._src.experiment.assess import Controllers
 from mjx_khepera._src.files import open_npz, write_npz
-from mjx_khepera._src.reporting.results import Evolution, FrontMember, GenerationRow, RunEvolution
+from mjx_khepera._src.reporting.results import EvolutionSummary, FrontMember, GenerationRow, RunEvolution
 
 
 def generation_rows(generation: int, objectives: np.ndarray, history, num_hidden: int) -> list[GenerationRow]:
@@ -56,7 +56,9 @@ def load_genome(path: str | Path, run: int, member: int) -> pde.MaskedNetwork:
         )
 
 
-def evolution_section(seeds: tuple[int, ...], controllers: Controllers, log_rows: list[GenerationRow]) -> Evolution:
+def evolution_section(
+    seeds: tuple[int, ...], controllers: Controllers, log_rows: list[GenerationRow]
+) -> EvolutionSummary:
     """Each run's final front and hypervolume by generation, and the global front over all runs."""
     member = lambda i, run=None: FrontMember(  # noqa: E731
         _fitness(controllers.fitness[i]), int(controllers.hidden[i]), int(controllers.member[i]), run
@@ -71,7 +73,7 @@ def evolution_section(seeds: tuple[int, ...], controllers: Controllers, log_rows
     global_mask = np.asarray(jax.jit(pde.global_front_mask)(obj.astype(np.float32))) if len(obj) else np.zeros(0, bool)
     picked = np.nonzero(global_mask)[0]
     picked = picked[np.argsort(controllers.hidden[picked])]
-    return Evolution(tuple(runs), tuple(member(i, int(controllers.run[i]) + 1) for i in picked))
+    return EvolutionSummary(tuple(runs), tuple(member(i, int(controllers.run[i]) + 1) for i in picked))
 
 
 def _fitness(value) -> float | None:

@@ -23,7 +23,7 @@ from mjx_khepera._src.reporting.results import (
     Average,
     Checks,
     ControllerRow,
-    Evolution,
+    EvolutionSummary,
     FrontMember,
     GenerationRow,
     Protocol,
@@ -275,7 +275,7 @@ def _member(data: Mapping) -> FrontMember:
     return FrontMember(data["fitness"], data["hidden"], data["member"], data.get("run"))
 
 
-def _evolution_json(e: Evolution) -> dict:
+def _evolution_json(e: EvolutionSummary) -> dict:
     runs = [
         {"seed": r.seed, "front": [_member_json(m) for m in r.front], "hypervolume": list(r.hypervolume)}
         for r in e.runs
@@ -283,11 +283,11 @@ def _evolution_json(e: Evolution) -> dict:
     return {"runs": runs, "global_front": [_member_json(m) for m in e.global_front]}
 
 
-def _evolution(data: Mapping) -> Evolution:
+def _evolution(data: Mapping) -> EvolutionSummary:
     runs = tuple(
         RunEvolution(r["seed"], tuple(_member(m) for m in r["front"]), tuple(r["hypervolume"])) for r in data["runs"]
     )
-    return Evolution(runs, tuple(_member(m) for m in data["global_front"]))
+    return EvolutionSummary(runs, tuple(_member(m) for m in data["global_front"]))
 
 
 def _protocol_json(p: Protocol | None) -> dict | None:

@@ -119,7 +119,7 @@ class RunEvolution:
 
 
 @frozen
-class Evolution:
+class EvolutionSummary:
     """Tables 2/3: each run's final front and hypervolume by generation, and the global front over all runs."""
 
     runs: tuple[RunEvolution, ...]
@@ -192,7 +192,7 @@ class Summary:
     behaviour: str
     config: ExperimentConfig  # summary.json holds it as config.json does
     protocol: Protocol | None
-    evolution: Evolution
+    evolution: EvolutionSummary
     results: TestResults
     diverged_in_evolution: int  # member evaluations whose world diverged
     timing: Timing
