@@ -1,6 +1,6 @@
 description: >
   PDE's refill rounds scored in one rollout with every leaf of the rollout batched over the rounds
-  (pde.emo.scored_rounds: the robot's evaluator puts the rounds in its batch as it does members, instead of a vmap
+  (pde.breeding.scored_rounds: the robot's evaluator puts the rounds in its batch as it does members, instead of a vmap
   over them that leaves the worlds and settings unbatched), at the paper's phototaxis batch (10 repeats x 30 members
   x 5 episodes of 60 s, acceptance "dominates"): 2 and 4 rounds a rollout, alone and with 10 generations a device
   call, each checked bit for bit against one round a rollout. The vmapped form of 2026-12-24

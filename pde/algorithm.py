@@ -15,7 +15,7 @@ a default that fits most algorithms, say what a caller needs beyond the step:
 - `log(info, objectives) -> StepLog`: what a generation's log records of the step (default: no evaluations of its
   own, every slot a member);
 - `evaluates(params) -> bool`: whether a step with these params scores candidates of its own (PDE's acceptance
-  "dominates"); it then also takes `evaluate=` (`pde.emo.EvaluateFn`), which scores a population of children on
+  "dominates"); it then also takes `evaluate=` (`pde.breeding.EvaluateFn`), which scores a population of children on
   the run's own episodes, and `rounds_per_call=` (static: how many such populations one call of `evaluate`,
   vmapped, scores at once).
 

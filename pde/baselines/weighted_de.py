@@ -27,7 +27,7 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
-from pde.emo import MIN_PARENTS, breed
+from pde.breeding import MIN_PARENTS, breed
 from pde.genome import MaskedNetwork
 from pde.params import PDEParams
 from pde.variation import VariationFn, masked_network_variation

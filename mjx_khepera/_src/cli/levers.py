@@ -8,7 +8,7 @@ more (launch, the log's fetch). The levers, each a compiled program of its own:
 - `env.sim.scan_unroll` u: control steps per iteration of the episode's loop (1/u as many iterations);
 - `optimiser.generations_per_call` k: generations per device call (evolution.generation.make_generations);
 - `optimiser.refill_rounds_per_call` r: PDE's refill rounds (acceptance "dominates") bred and scored in one rollout
-  (pde.emo.refill), where one round a rollout runs up to `max_rounds` rollouts after the members' one;
+  (pde.breeding.refill), where one round a rollout runs up to `max_rounds` rollouts after the members' one;
 - XLA's command buffers (CUDA graphs) with WHILE and CONDITIONAL commands, so a loop can run without the host:
   `--xla_gpu_enable_command_buffer=...`, read when jax starts, so those variants run in a child process.
 

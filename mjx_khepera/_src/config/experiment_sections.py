@@ -65,7 +65,7 @@ class OptimiserConfig:
     # depend on it (tests/experiment/test_pipeline.py); checkpoints, the log and Ctrl-C act between calls.
     # It changes the compiled program (one more compile), so it is not sweepable.
     generations_per_call: int = 1
-    # PDE's acceptance "dominates": refill rounds bred and scored in one rollout (pde.emo.refill), then judged in
+    # PDE's acceptance "dominates": refill rounds bred and scored in one rollout (pde.breeding.refill), then judged in
     # turn. Results do not depend on it (tests/pde/test_pde_acceptance.py, tests/evolution/test_acceptance.py);
     # rounds past the last one needed are scored and thrown away. On a GPU a rollout costs its sequential control
     # steps nearly whatever its batch, so R rounds in one rollout cost about what one does (benchmarks/NOTES.md).

@@ -109,9 +109,9 @@ def objectives(
 
 
 def trial_evaluator(model: mjx.Model, settings: RunSettings, episodes: Episodes, env_cfg: EnvConfig, mesh=None):
-    """For ONE repeat (settings and episodes without the repeat axis): `pde.emo.EvaluateFn`, its candidates (pop,)
+    """For ONE repeat (settings and episodes without the repeat axis): `pde.breeding.EvaluateFn`, its candidates (pop,)
     scored on the repeat's evolution worlds, each on the episodes of the member `episodes_of` names (-1: episodes
-    of its own, from `key`). Its `rounds` scores R rounds' candidates in one rollout (`pde.emo.scored_rounds`)."""
+    of its own, from `key`). Its `rounds` scores R rounds' candidates in one rollout (`pde.breeding.scored_rounds`)."""
     shape = episodes.keys.shape  # (pop, episodes)
 
     def episode_keys(key: jax.Array, episodes_of: jax.Array) -> jax.Array:
@@ -129,7 +129,7 @@ def trial_evaluator(model: mjx.Model, settings: RunSettings, episodes: Episodes,
 
     def rounds(keys: jax.Array, candidates: pde.MaskedNetwork, episodes_of: jax.Array) -> jax.Array:
         """R rounds' candidates (R, pop) in one batch, each with its worlds broadcast to it, so that every leaf
-        of the rollout is batched as the members are (`pde.emo.scored_rounds`)."""
+        of the rollout is batched as the members are (`pde.breeding.scored_rounds`)."""
         batch = keys.shape + shape  # (R, pop, episodes)
         genomes = jax.tree.map(lambda x: jnp.broadcast_to(x[:, :, None], batch + x.shape[2:]), candidates)
         worlds = jax.tree.map(lambda x: jnp.broadcast_to(x, batch + x.shape[2:]), episodes.worlds)
@@ -154,7 +154,7 @@ def advance(
     rounds_per_call: int = 1,
 ) -> tuple[Evolution, GenerationLog]:
     """The algorithm's step for every repeat (PDE: steps 3.2-4.2) from the evaluated population's scores, and the
-    generation's log. keys: (repeats,) the step's keys. evaluator(settings, episodes) -> `pde.emo.EvaluateFn` for
+    generation's log. keys: (repeats,) the step's keys. evaluator(settings, episodes) -> `pde.breeding.EvaluateFn` for
     one repeat (`trial_evaluator`), given to a step that scores candidates itself (None: no such step), with
     rounds_per_call (static: `optimiser.refill_rounds_per_call`)."""
     algorithm = ALGORITHMS[algorithm_name].algorithm
