@@ -48,6 +48,7 @@ if TYPE_CHECKING:
     from mjx_khepera._src.bench.outputs import ratios as benchmark_ratios
     from mjx_khepera._src.cli.benchmark import main as benchmark
     from mjx_khepera._src.compile_cache import enable_compilation_cache
+    from mjx_khepera._src.config.traced import traced_names
     from mjx_khepera._src.control import braitenberg
     from mjx_khepera._src.control.network import NUM_OUTPUTS
     from mjx_khepera._src.environment import Environment, make
@@ -79,7 +80,7 @@ if TYPE_CHECKING:
     from mjx_khepera._src.sim import sensors
     from mjx_khepera._src.sim.arena import arena_boxes, compile_model, make_world, mjx_model, stack_worlds
     from mjx_khepera._src.sim.world_params import SECTIONS as WORLD_SECTIONS
-    from mjx_khepera._src.sim.world_params import WorldParams, traced_names
+    from mjx_khepera._src.sim.world_params import WorldParams
     from mjx_khepera._src.tasks import TASKS, Task, task_of
     from mjx_khepera._src.tasks import register as register_task
     from pde.algorithm import Algorithm
@@ -110,7 +111,7 @@ __getattr__, __dir__ = attach(
         **dict.fromkeys(("make_world", "stack_worlds", "mjx_model", "compile_model", "arena_boxes"),
                         "mjx_khepera._src.sim.arena"),
         "WorldParams": "mjx_khepera._src.sim.world_params",
-        "traced_names": "mjx_khepera._src.sim.world_params",
+        "traced_names": "mjx_khepera._src.config.traced",
         "WORLD_SECTIONS": "mjx_khepera._src.sim.world_params:SECTIONS",
         "model_params": "mjx_khepera._src.episode.model_params",
         "param_ranks": "mjx_khepera._src.episode.model_params",

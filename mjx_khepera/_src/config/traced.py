@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
+
+import numpy as np
 
 
 @dataclasses.dataclass(frozen=True)
@@ -73,3 +75,19 @@ def _shape(value: Any) -> tuple[int, ...]:
         inner = {_shape(v) for v in value}
         return (len(value), *next(iter(inner))) if len(inner) == 1 else (len(value),)
     return ()
+
+
+def traced_params(name: str, *sections: type) -> type:
+    """A NamedTuple of one field per traced field of `sections` (config classes), in their order, with `of(*configs)`:
+    the fields' values of those sections' instances as float32 numpy arrays (bool for a bool or an encoded choice)."""
+    names = [n for section in sections for n in traced_names(section)]
+
+    def of(cls, *configs: Any) -> Any:
+        return cls(**{n: _array(encoded(config, n)) for config in configs for n in traced_names(type(config))})
+
+    return type(name, (NamedTuple(name, [(n, Any) for n in names]),), {"__slots__": (), "of": classmethod(of)})
+
+
+def _array(value: Any) -> np.ndarray:
+    array = np.asarray(value)
+    return array if array.dtype == bool else np.asarray(value, np.float32)

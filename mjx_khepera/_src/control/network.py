@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any
 
 from mjx_khepera._src.config import ControllerConfig
-from mjx_khepera._src.sim.world_params import traced_params
+from mjx_khepera._src.config.traced import traced_params
 from pde.genome import MaskedNetwork
 
 NUM_OUTPUTS = 2  # the left and right wheel (Section II)

@@ -1,6 +1,6 @@
 """Traced settings as arrays: every `traced` field of a config section becomes one field of its group's NamedTuple
-(`traced_params`), in the section's order, so a new traced setting is its config field (`traced(default)`, with an
-`encode` where its value is not a number) and its use; nothing else is written for it.
+(`config.traced.traced_params`), in the section's order, so a new traced setting is its config field
+(`traced(default)`, with an `encode` where its value is not a number) and its use; nothing else is written for it.
 
 The compiled rollout depends on a config's static part only (`config.static_part`: shapes, the arena's geometry,
 episode length); the traced settings reach it as arguments. So changing a lamp's intensity or a noise level never
@@ -11,30 +11,10 @@ is here (`WorldParams`: the robot's and the sensors' fields); the task's and the
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
-
-import numpy as np
-
 from mjx_khepera._src.config import EnvConfig, RobotConfig, SensorConfig
-from mjx_khepera._src.config.traced import encoded, traced_names
+from mjx_khepera._src.config.traced import traced_params
 
 SECTIONS = {"robot": RobotConfig, "sensors": SensorConfig}  # EnvConfig's sections whose traced fields these are
-
-
-def traced_params(name: str, *sections: type) -> type:
-    """A NamedTuple of one field per traced field of `sections` (config classes), in their order, with `of(*configs)`:
-    the fields' values of those sections' instances as float32 numpy arrays (bool for a bool or an encoded choice)."""
-    names = [n for section in sections for n in traced_names(section)]
-
-    def of(cls, *configs: Any) -> Any:
-        return cls(**{n: _array(encoded(config, n)) for config in configs for n in traced_names(type(config))})
-
-    return type(name, (NamedTuple(name, [(n, Any) for n in names]),), {"__slots__": (), "of": classmethod(of)})
-
-
-def _array(value: Any) -> np.ndarray:
-    array = np.asarray(value)
-    return array if array.dtype == bool else np.asarray(value, np.float32)
 
 
 class WorldParams(traced_params("WorldParams", *SECTIONS.values())):
@@ -49,4 +29,4 @@ class WorldParams(traced_params("WorldParams", *SECTIONS.values())):
         return cls.of(cfg.robot, cfg.sensors)
 
 
-__all__ = ["SECTIONS", "WorldParams", "traced_names", "traced_params"]
+__all__ = ["SECTIONS", "WorldParams"]

@@ -13,9 +13,10 @@ from collections.abc import Callable
 from typing import Any
 
 from mjx_khepera._src.config import EnvConfig, SensorConfig, TaskConfig
+from mjx_khepera._src.config.traced import traced_params
 from mjx_khepera._src.registry import Registry
 from mjx_khepera._src.sim.env import Readings
-from mjx_khepera._src.sim.world_params import WorldParams, traced_params
+from mjx_khepera._src.sim.world_params import WorldParams
 from mjx_khepera._src.tasks.terms import StepTerms
 
 
