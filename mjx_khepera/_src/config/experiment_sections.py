@@ -66,10 +66,11 @@ class OptimiserConfig:
     # It changes the compiled program (one more compile), so it is not sweepable.
     generations_per_call: int = 1
     # PDE's acceptance "dominates": refill rounds bred and scored in one rollout (pde.breeding.refill), then judged in
-    # turn. Results do not depend on it (tests/pde/test_pde_acceptance.py, tests/evolution/test_acceptance.py);
-    # rounds past the last one needed are scored and thrown away. On a GPU a rollout costs its sequential control
-    # steps nearly whatever its batch, so R rounds in one rollout cost about what one does (benchmarks/NOTES.md).
-    # Static, like generations_per_call: not sweepable.
+    # turn; rounds past the last one needed are scored and thrown away. On a GPU a rollout costs its sequential
+    # control steps nearly whatever its batch: 4 rounds a rollout made a generation 2.2 times faster on one H200.
+    # On the CPU the results are those of one round a rollout, bit for bit (tests/pde/test_pde_acceptance.py,
+    # tests/evolution/test_acceptance.py); on that GPU an earlier form that vmapped the rounds was not, so a resume
+    # keeps its value (benchmarks/NOTES.md). Static, like generations_per_call: not sweepable.
     refill_rounds_per_call: int = 1
 
     def __hash__(self) -> int:  # params is a dict: hash its sorted items

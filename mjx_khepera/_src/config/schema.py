@@ -196,9 +196,10 @@ class SimConfig:
     # compile. See benchmarks/NOTES.md for what it changes in the results and in time.
     scan_unroll: int = 1
     # The most control steps whose noise is drawn together, ahead of them (episode.rollout.block_noise; static);
-    # 1 draws it inside every step. The same numbers whatever it is (tests/episode/test_rollout_noise.py). Choice:
-    # 1 until a GPU measures the blocks; on the 2-core CPU 16 made a generation 7 % slower and its compile 8 s
-    # longer, though the step has 120 kernels instead of 160 (benchmarks/NOTES.md).
+    # 1 draws it inside every step. The same draws whatever it is (tests/episode/test_rollout_noise.py), though XLA
+    # may fuse the arithmetic around them differently (one ulp seen in a CPU run), so a resume keeps its value.
+    # Choice: 1. Blocks of 15 made a generation slower on both backends: 16 % on one H200 (0.548 s against
+    # 0.472 s, with 46 kernels a step instead of 51) and 7 % on the 2-core CPU (benchmarks/NOTES.md).
     noise_block: int = 1
 
     @property

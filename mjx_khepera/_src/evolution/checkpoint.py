@@ -23,12 +23,11 @@ from mjx_khepera._src.provenance import provenance
 
 FORMAT = 2  # 1 (no number): before checkpoints recorded their run
 # Settings that cannot change a checkpoint's state: its name and devices, the total and the grouping of its
-# generations, refill rounds, control steps and noise draws (a checkpoint at generation g is the same whatever
-# follows), and the tests, outputs and validity (run after the evolution; config.json holds them, and a resume
-# checks them there).
-NEUTRAL = ("name", "devices", "optimiser.generations", "optimiser.generations_per_call",
-           "optimiser.refill_rounds_per_call", "env.sim.scan_unroll", "env.sim.noise_block", "evaluation", "output",
-           "validity")  # fmt: skip
+# generations and control steps (a checkpoint at generation g is the same whatever follows), and the tests, outputs
+# and validity (run after the evolution; config.json holds them, and a resume checks them there). The refill
+# rounds a rollout and the noise drawn ahead are not here: they have changed a last bit (run_folder.RESULT_NEUTRAL).
+NEUTRAL = ("name", "devices", "optimiser.generations", "optimiser.generations_per_call", "env.sim.scan_unroll",
+           "evaluation", "output", "validity")  # fmt: skip
 # The settings named first when several differ: the ones a wrong checkpoint most often differs in.
 FIRST = ("env.task.behaviour", "optimiser.algorithm", "optimiser.population", "optimiser.repeats", "seed", "sweep")
 

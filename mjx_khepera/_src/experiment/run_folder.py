@@ -33,9 +33,10 @@ from mjx_khepera._src.experiment.outdir import (
 )
 from mjx_khepera._src.files import clean, load_json, npz_fault, open_npz, special_file
 
-# Results do not depend on the device count (per-episode keys), the name, or the generations per device call.
-RESULT_NEUTRAL = ("devices", "name", "optimiser.generations_per_call", "optimiser.refill_rounds_per_call",
-                  "env.sim.scan_unroll", "env.sim.noise_block")  # fmt: skip
+# Results do not depend on the device count (per-episode keys), the name, the generations per device call or the
+# loop's unroll (each bit for bit on one H200: benchmarks/levers_h200.json). The refill rounds a rollout and the
+# noise drawn ahead change how XLA fuses a generation, which has changed a last bit: a resume keeps them.
+RESULT_NEUTRAL = ("devices", "name", "optimiser.generations_per_call", "env.sim.scan_unroll")
 
 
 class FolderError(ConfigError):
