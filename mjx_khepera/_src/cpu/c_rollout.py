@@ -82,17 +82,12 @@ def _chunk(batch: _Batch, start: int, stop: int) -> _Batch:
 def _reset(rng: np.random.Generator, batch: _Batch, cfg: EnvConfig) -> _Physics:
     """Start poses: the world's, or like env.random_pose where random_start (the first of RANDOM_START_CANDIDATES
     uniform poses that env.start_allowed)."""
-    size, count = batch.world.start_pose.shape[0], env.RANDOM_START_CANDIDATES
-    margin = cfg.arena.half - cfg.robot.body_radius - env.START_CLEARANCE_M
+    size, count, margin = batch.world.start_pose.shape[0], env.RANDOM_START_CANDIDATES, env.start_margin(cfg)
     xy = rng.uniform(-margin, margin, (size, count, 2))
     heading = rng.uniform(-np.pi, np.pi, (size, count, 1))
-    w = batch.world
-    allowed = env.start_allowed(
-        np, xy, w.source_xy[:, :1], w.obstacle_xy, batch.params.task.success_radius[:, None], cfg
-    )
-    first = np.argmax(allowed, -1)
-    random = np.concatenate([xy, heading], -1)[np.arange(size), first]
-    qpos = np.where(batch.world.random_start[:, None], random, batch.world.start_pose)
+    w, radius = batch.world, batch.params.task.success_radius[:, None]
+    random = env.first_allowed(np, xy, heading, w.source_xy[:, :1], w.obstacle_xy, radius, cfg)
+    qpos = np.where(w.random_start[:, None], random, w.start_pose)
     return _Physics(qpos, np.zeros((size, 2)), np.zeros((size, 3)), np.zeros(size, bool), 0)
 
 
@@ -100,7 +95,7 @@ def _sense(rng: np.random.Generator, batch: _Batch, cfg: EnvConfig, physics: _Ph
     """env.sense for the whole batch: the same readings (`env.readings`), numpy's normals."""
     size = physics.qpos.shape[0]
     noise = (lambda: rng.standard_normal((size, 8))) if cfg.sim.noise else (lambda: np.zeros((size, 8)))
-    time = step.time_s(np, physics.step, cfg)
+    time = env.time_s(np, physics.step, cfg)
     source = source_at(batch.world.source_xy, time, cfg.arena.source_period_s, np).astype(np.float64)
     ir_noise = noise()  # drawn before the light's, as ever
     return env.readings(np, physics.qpos, source, batch.boxes, ir_noise, noise(), batch.params.world, cfg)
@@ -115,10 +110,8 @@ def _drive(rng: np.random.Generator, stepper: Stepper, batch: _Batch, physics: _
     qpos, actual, warmstart, diverged, steps = physics
     qvel, dt, encoders = np.zeros_like(qpos), cfg.sim.timestep, []
     for _ in range(cfg.sim.substeps):
-        actual = kinematics.ramp(np, actual, command, batch.params.world, dt)
         slip = rng.uniform(-1.0, 1.0, command.shape) if cfg.sim.noise else np.zeros(command.shape)
-        wheels = kinematics.slipping(actual, slip, batch.params.world)
-        move = kinematics.displacement(np, qpos[:, 2], wheels, cfg.robot, dt)
+        actual, wheels, move = kinematics.wheel_move(np, qpos[:, 2], actual, command, slip, batch.params.world, cfg)
         finite = np.all(np.isfinite(move), -1)
         diverged = diverged | ~finite
         move = np.where(finite[:, None], move, 0.0)
@@ -139,10 +132,8 @@ def _drive(rng: np.random.Generator, stepper: Stepper, batch: _Batch, physics: _
                 batch.params.world.wedge_rule,
             )
             encoders.append(np.where(blocked[:, None], 0.0, wheels))
-    finite = np.all(np.isfinite(qpos), -1) & np.all(np.isfinite(qvel), -1)
-    outside = np.any(np.abs(qpos[:, :2]) > cfg.arena.half, -1)
     measured = np.mean(encoders, axis=0) / batch.params.world.max_wheel_speed[:, None]
-    return _Physics(qpos, actual, warmstart, diverged | ~finite | outside, steps + 1), measured
+    return _Physics(qpos, actual, warmstart, diverged | env.escaped(np, qpos, qvel, cfg), steps + 1), measured
 
 
 def _episodes(rng, stepper: Stepper, batch: _Batch, cfg: EnvConfig, record_every: int):

@@ -98,7 +98,7 @@ def noisy_step(
     with jax.named_scope("network"):
         command = control(jnp, genome, before.obs, params.controller)
     after = transition_with(noise, model, before, command, params, cfg)
-    time = step.time_s(jnp, before.physics.step, cfg)
+    time = env.time_s(jnp, before.physics.step, cfg)
     record = StepRecord(time, before.physics.pose, before.readings, before.obs, command, after.metrics.encoders)
     with jax.named_scope("sums"):
         sums = step.accumulate(jnp, carry.sums, before, after, cfg)

@@ -21,7 +21,7 @@ import jax
 from mjx_khepera._src.config import EnvConfig
 from mjx_khepera._src.episode.model_params import ModelParams
 from mjx_khepera._src.sim.arena import World, schedule_index
-from mjx_khepera._src.sim.env import Readings
+from mjx_khepera._src.sim.env import Readings, time_s
 from mjx_khepera._src.sim.kinematics import rolling_speeds
 from mjx_khepera._src.tasks import StepTerms, task_of, terms
 from pde.genome import MaskedNetwork
@@ -67,11 +67,6 @@ class EpisodeStats(NamedTuple):
     diverged: Any  # () bool
     final_pose: Any  # (3,)
     hidden_units: Any  # () int, formula (3)
-
-
-def time_s(xp: Any, steps: Any, cfg: EnvConfig) -> Any:
-    """s after `steps` control steps, on the float32 clock every backend shares (the same schedule boundaries)."""
-    return xp.asarray(steps, xp.float32) * cfg.sim.control_period
 
 
 def observed(xp: Any, physics: Any, world: World, readings: Readings, params: ModelParams, cfg: EnvConfig) -> State:

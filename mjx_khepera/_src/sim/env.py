@@ -56,8 +56,10 @@ def pose(state: EnvState) -> jax.Array:
     return state.pose
 
 
-def time_s(state: EnvState, cfg: EnvConfig) -> jax.Array:
-    return state.step.astype(jnp.float32) * cfg.sim.control_period
+def time_s(xp, steps, cfg: EnvConfig):
+    """s after `steps` control steps, for numpy and JAX: the float32 clock every backend shares (the same schedule
+    boundaries)."""
+    return xp.asarray(steps, xp.float32) * cfg.sim.control_period
 
 
 RANDOM_START_CANDIDATES = 16  # poses drawn per random start; the first `start_allowed` is taken
@@ -75,18 +77,30 @@ def start_allowed(xp, xy, source_xy, obstacle_xy, success_radius, cfg: EnvConfig
     return outside & (box_clearance(xy, boxes, xp) > cfg.robot.body_radius + START_CLEARANCE_M)
 
 
+def start_margin(cfg: EnvConfig) -> float:
+    """How far from the centre a random start's x and y may be drawn: a body radius and START_CLEARANCE_M inside
+    the walls."""
+    return cfg.arena.half - cfg.robot.body_radius - START_CLEARANCE_M
+
+
+def first_allowed(xp, xy, heading, source_xy, obstacle_xy, success_radius, cfg: EnvConfig):
+    """The random start from candidates drawn uniformly, xy (..., K, 2) within `start_margin` and heading
+    (..., K, 1), for numpy and JAX: the first that `start_allowed` (or the first candidate, should none be)."""
+    allowed = start_allowed(xp, xy, source_xy, obstacle_xy, success_radius, cfg)
+    first = xp.argmax(allowed, axis=-1)[..., None, None]
+    return xp.take_along_axis(xp.concatenate([xy, heading], axis=-1), first, axis=-2)[..., 0, :]
+
+
 def random_pose(key: jax.Array, world: World, success_radius: jax.Array, cfg: EnvConfig) -> jax.Array:
     """A pose uniform over the floor, START_CLEARANCE_M plus a body radius clear of the walls and obstacles, any
     heading (phototaxis, IV.A), outside the success zone of the first source: the first of the candidates drawn
     that `start_allowed`. Obstacles are avoided too: Table 7's worlds with random starts could otherwise start a
     robot inside one."""
-    margin = cfg.arena.half - cfg.robot.body_radius - START_CLEARANCE_M
+    margin = start_margin(cfg)
     k_xy, k_heading = jax.random.split(key)
     xy = jax.random.uniform(k_xy, (RANDOM_START_CANDIDATES, 2), minval=-margin, maxval=margin)
     heading = jax.random.uniform(k_heading, (RANDOM_START_CANDIDATES, 1), minval=-jnp.pi, maxval=jnp.pi)
-    allowed = start_allowed(jnp, xy, world.source_xy[0], world.obstacle_xy, success_radius, cfg)
-    first = jnp.argmax(allowed)  # the first allowed (or the first candidate, should none be)
-    return jnp.concatenate([xy[first], heading[first]])
+    return first_allowed(jnp, xy, heading, world.source_xy[0], world.obstacle_xy, success_radius, cfg)
 
 
 def reset(key: jax.Array, model: mjx.Model, world: World, success_radius: jax.Array, cfg: EnvConfig) -> EnvState:
@@ -121,7 +135,7 @@ def sense(key: jax.Array, state: EnvState, world: World, params: WorldParams, cf
 
 def sense_with(noise: SenseNoise, state: EnvState, world: World, params: WorldParams, cfg: EnvConfig) -> Readings:
     """`sense` with its noise drawn already (`sense_noise`)."""
-    source = source_at(world.source_xy, time_s(state, cfg), cfg.arena.source_period_s, jnp)
+    source = source_at(world.source_xy, time_s(jnp, state.step, cfg), cfg.arena.source_period_s, jnp)
     boxes = arena_boxes(jnp, cfg.arena, world.obstacle_xy)
     return readings(jnp, pose(state), source, boxes, noise.ir, noise.light, params, cfg)
 
@@ -210,9 +224,7 @@ def step_with(
 
     def physics(carry: tuple[mjx.Data, jax.Array], slip: jax.Array):
         data, actual = carry
-        actual = kinematics.ramp(jnp, actual, command, params, dt)
-        wheels = kinematics.slipping(actual, slip, params)
-        move = kinematics.displacement(jnp, data.qpos[2], wheels, cfg.robot, dt)
+        actual, wheels, move = kinematics.wheel_move(jnp, data.qpos[2], actual, command, slip, params, cfg)
         if cfg.robot.wall_contact == "solver":
             return (mjx.step(model, data.replace(qvel=move / dt)), actual), wheels
         qpos, blocked = resolve(model, data, data.qpos + move, cfg.robot.wall_contact, params.wedge_rule)
@@ -223,12 +235,13 @@ def step_with(
     carry = (state.data, state.wheel_speed)
     (data, actual), wheels = jax.lax.scan(physics, carry, slip, unroll=min(cfg.sim.substeps, 8))
     encoders = jnp.mean(wheels, axis=0) / params.max_wheel_speed
-    new = EnvState(data=data, wheel_speed=actual, step=state.step + 1, diverged=state.diverged | escaped(data, cfg))
-    return new, encoders
+    diverged = state.diverged | escaped(jnp, data.qpos, data.qvel, cfg)
+    return EnvState(data=data, wheel_speed=actual, step=state.step + 1, diverged=diverged), encoders
 
 
-def escaped(data: mjx.Data, cfg: EnvConfig) -> jax.Array:
-    """A diverged world: non-finite state, or the robot's centre more than a body radius past a wall."""
-    finite = jnp.all(jnp.isfinite(data.qpos)) & jnp.all(jnp.isfinite(data.qvel))
-    outside = jnp.any(jnp.abs(data.qpos[:2]) > cfg.arena.half)
+def escaped(xp, qpos, qvel, cfg: EnvConfig):
+    """A diverged world, for numpy and JAX (qpos, qvel (..., 3)): non-finite state, or the robot's centre more than
+    a body radius past a wall."""
+    finite = xp.all(xp.isfinite(qpos), axis=-1) & xp.all(xp.isfinite(qvel), axis=-1)
+    outside = xp.any(xp.abs(qpos[..., :2]) > cfg.arena.half, axis=-1)
     return ~finite | outside

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from mjx_khepera._src.config import RobotConfig
+from mjx_khepera._src.config import EnvConfig, RobotConfig
 from mjx_khepera._src.sim.world_params import WorldParams
 
 
@@ -36,6 +36,15 @@ def displacement(xp: Any, heading: Any, wheels: Any, robot: RobotConfig, dt: flo
     advance = robot.wheel_radius * (left + right) * dt / 2
     mid = heading + turn / 2
     return xp.stack([advance * xp.cos(mid), advance * xp.sin(mid), turn], axis=-1)
+
+
+def wheel_move(xp: Any, heading: Any, actual: Any, command: Any, slip: Any, params: WorldParams, cfg: EnvConfig):
+    """One physics step of the drive, for numpy and JAX: the wheels' actual speeds after the ramp toward `command`,
+    their speeds with `slip` ((..., 2) uniforms in [-1, 1]), and the pose's move (..., 3) before any contact."""
+    dt = cfg.sim.timestep
+    actual = ramp(xp, actual, command, params, dt)
+    wheels = slipping(actual, slip, params)
+    return actual, wheels, displacement(xp, heading, wheels, cfg.robot, dt)
 
 
 def rolling_speeds(xp: Any, before: Any, after: Any, robot: RobotConfig, period: float) -> Any:
