@@ -23,25 +23,25 @@ def results():
 
 
 def test_each_setting_scores_the_whole_panel_and_seekers_beat_the_dash(results):
-    assert [r["overrides"] for r in results] == [{"seed": 0}, {"env.controller.wheel_drive": "forward"}]
+    assert [r.overrides for r in results] == [{"seed": 0}, {"env.controller.wheel_drive": "forward"}]
     for r in results:
-        rows = {row["controller"]: row for row in r["rows"]}
-        seekers = [row for row in r["rows"] if row["kind"] == "hand-wired"]
+        rows = {row.controller: row for row in r.rows}
+        seekers = [row for row in r.rows if row.kind == "hand-wired"]
         assert len(seekers) == 13 and {"straight dash", "wide curve"} <= set(rows)  # 10 two-unit, 3 one-unit
-        best = max(s["success_rate"] for s in seekers)
-        assert best >= 50.0 and best > rows["straight dash"]["success_rate"]
-        one_unit = [s for s in seekers if s["controller"].startswith("one-unit")]
-        assert len(one_unit) == 3 and max(s["success_rate"] for s in one_unit) > rows["straight dash"]["success_rate"]
-        assert all(0.0 <= row["fitness"] <= 1.0 for row in r["rows"])
-        assert r["saturation_radius_m"] == pytest.approx(0.05 / 0.2, rel=1e-6)  # the 1/d lamp at 0.05
-        assert -1.0 <= r["spearman_rho"] <= 1.0 and isinstance(r["points_at_source"], bool)
+        best = max(s.success_rate for s in seekers)
+        assert best >= 50.0 and best > rows["straight dash"].success_rate
+        one_unit = [s for s in seekers if s.controller.startswith("one-unit")]
+        assert len(one_unit) == 3 and max(s.success_rate for s in one_unit) > rows["straight dash"].success_rate
+        assert all(0.0 <= row.fitness <= 1.0 for row in r.rows)
+        assert r.saturation_radius_m == pytest.approx(0.05 / 0.2, rel=1e-6)  # the 1/d lamp at 0.05
+        assert -1.0 <= r.spearman_rho <= 1.0 and isinstance(r.points_at_source, bool)
 
 
 def test_the_ceiling_is_the_most_successful_hand_wired_vehicle(results):
     ceiling = hand_wired_ceiling(load_experiment("configs/phototaxis.yaml", SHORT[:1]), episodes=8)
-    seekers = [row for row in results[0]["rows"] if row["kind"] == "hand-wired"]
-    assert ceiling["kind"] == "hand-wired" and ceiling["success_rate"] == max(s["success_rate"] for s in seekers)
-    assert ceiling["episodes"] == 8
+    seekers = [row for row in results[0].rows if row.kind == "hand-wired"]
+    assert ceiling.kind == "hand-wired" and ceiling.success_rate == max(s.success_rate for s in seekers)
+    assert ceiling.episodes == 8
 
 
 @pytest.mark.parametrize(

@@ -27,6 +27,7 @@ from mjx_khepera._src.experiment.outdir import CHECKPOINT
 from mjx_khepera._src.experiment.pipeline import run_experiment
 from mjx_khepera._src.experiment.records import load_genome
 from mjx_khepera._src.files import TEMPORARY
+from mjx_khepera._src.reporting.landscape_results import HandWiredCeiling
 from mjx_khepera._src.reporting.result_files import read_controllers, read_summary
 from pde import nondominated_mask
 
@@ -186,7 +187,7 @@ def test_the_paper_report_gathers_the_experiments_tables(smoke, tmp_path):
     from mjx_khepera._src.reporting.paper_report import write_paper_report
 
     _, out, summary = smoke
-    ceiling = {"controller": "wall follower", "episodes": 64, "success_rate": 98.4, "time_s": 48.0, "fitness": 0.5}
+    ceiling = HandWiredCeiling("wall follower", "hand-wired", 0.5, 98.4, None, 48.0, episodes=64, seed=0)
     write_paper_report(tmp_path / "paper", {"rf_localization": out}, wall_s=12.5, ceilings={"rf_localization": ceiling})
     text = (tmp_path / "paper" / "report.md").read_text()
     assert "Both experiments in 12 s" in text

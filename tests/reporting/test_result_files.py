@@ -26,7 +26,7 @@ ROOT = Path(__file__).parents[2]
 FORMAT_1 = Path(__file__).parent / "data" / "summary_format1.json"
 SUMMARIES = sorted(p for p in (ROOT / "results").rglob("summary.json") if p.parent.name != "paper") + [FORMAT_1]
 # The keys of summary.json's results: `x["success_rate"]` in another module would read the file's structure
-# rather than the typed value. The benchmark's files and the landscape check's rows are other formats.
+# rather than the typed value. The benchmark's files are another format.
 RESULT_KEYS = (
     "success_rate", "time_taken_s", "stayed_rate", "successes", "episodes", "diverged", "trials", "average",
     "readings", "robustness", "robustness_by_run", "robustness_by_variant", "checks", "evolution", "global_front",
@@ -36,8 +36,6 @@ RESULT_KEYS = (
 LOOKUP = re.compile(r"\[\s*[\"'](" + "|".join(RESULT_KEYS) + r")[\"']\s*\]")
 OTHER_FORMATS = (
     "mjx_khepera/_src/bench/",
-    "mjx_khepera/_src/experiment/landscape.py",
-    "mjx_khepera/_src/reporting/landscape_table.py",
     "mjx_khepera/_src/reporting/result_files.py",  # the one place that names them
 )
 

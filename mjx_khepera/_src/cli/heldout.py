@@ -43,7 +43,7 @@ def main(argv: list[str] | None = None) -> int:
     return guarded(args.runs, args.out, "mjx-khepera heldout", body, held_out_protocol)
 
 
-def hand_wired_ceilings(folders: list[str]) -> dict[str, dict]:
+def hand_wired_ceilings(folders: list[str]) -> dict:
     """behaviour -> the hand-wired ceiling under the config of its first run (`landscape.hand_wired_ceiling`)."""
     from pathlib import Path  # noqa: PLC0415
 

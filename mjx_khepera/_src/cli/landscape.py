@@ -46,6 +46,7 @@ def _landscape(args: argparse.Namespace, argv: list[str]) -> int:
     from mjx_khepera._src.experiment.landscape import landscape  # noqa: PLC0415
     from mjx_khepera._src.experiment.load import load_experiment  # noqa: PLC0415
     from mjx_khepera._src.files import write_table  # noqa: PLC0415
+    from mjx_khepera._src.reporting.landscape_results import LandscapeContext, as_json  # noqa: PLC0415
     from mjx_khepera._src.reporting.landscape_table import landscape_markdown, summary_table  # noqa: PLC0415
 
     if args.episodes < 1:
@@ -67,12 +68,12 @@ def _landscape(args: argparse.Namespace, argv: list[str]) -> int:
         if runs
         else ""
     )
-    context = {"command": shlex.join(["mjx-khepera", "landscape", *argv]), "episodes": args.episodes,
-               "seed": args.seed, "panel": panel}  # fmt: skip
+    context = LandscapeContext(shlex.join(["mjx-khepera", "landscape", *argv]), args.episodes, args.seed, panel)
     if args.out is None:
         print(summary_table(results))
         return 0
-    write_table(args.out, landscape_markdown(results, context) + "\n", {"context": context, "settings": results})
+    data = {"context": as_json(context), "settings": [as_json(r) for r in results]}
+    write_table(args.out, landscape_markdown(results, context) + "\n", data)
     print(f"done: {args.out}, {Path(args.out).with_suffix('.json')}")
     return 0
 

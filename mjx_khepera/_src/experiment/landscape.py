@@ -36,6 +36,7 @@ from mjx_khepera._src.episode.model_params import model_params
 from mjx_khepera._src.episode.rollout import evaluate_with_keys
 from mjx_khepera._src.experiment.assess import reading_masks
 from mjx_khepera._src.files import npz_fault, open_npz
+from mjx_khepera._src.reporting.landscape_results import HandWiredCeiling, LandscapeSetting, PanelRow
 from mjx_khepera._src.sim.arena import make_world, mjx_model
 from mjx_khepera._src.tasks import success_radius
 
@@ -126,8 +127,8 @@ def panel_size(cfg: ExperimentConfig, args: tuple[str, ...] = ()) -> int:
 
 def landscape(
     cfg: ExperimentConfig, runs: list[Path], members: str = "fittest", episodes: int = EPISODES, seed: int = 0
-) -> list[dict]:
-    """Every variant's panel, scored in one program per success radius; a dict per variant (`variant_result`)."""
+) -> list[LandscapeSetting]:
+    """Every variant's panel, scored in one program per success radius (`variant_result`)."""
     versions, entries = variants(cfg), list(cfg.sweep) or [{}]
     panels = [hand_wired(v.env) + evolved(runs, members) for v in versions]
     stack = lambda trees: jax.tree.map(lambda *x: jnp.stack(x), *trees)  # noqa: E731
@@ -167,7 +168,7 @@ def _evaluator(cfg: EnvConfig):
     return jax.jit(functools.partial(evaluate_with_keys, cfg=cfg))
 
 
-def variant_result(overrides: dict, panel: list[Controller], radii, stats, wide=None) -> dict:
+def variant_result(overrides: dict, panel: list[Controller], radii, stats, wide=None) -> LandscapeSetting:
     """One setting's rows (per controller) and its summary: rank correlation, the fittest's success, verdict.
     `wide`: the same episodes scored at the lamp's saturation radius (None without a lamp)."""
     reached = np.isfinite(stats.first_reach_s[..., 0])
@@ -175,17 +176,17 @@ def variant_result(overrides: dict, panel: list[Controller], radii, stats, wide=
     success = 100.0 * reached.mean(axis=-1)
     wide_success = 100.0 * np.isfinite(wide.first_reach_s[..., 0]).mean(axis=-1) if wide is not None else None
     times = np.where(reached, stats.first_reach_s[..., 0], np.nan)
-    rows = [
-        {
-            "controller": c.name,
-            "kind": c.kind,
-            "fitness": float(fitness[i]),
-            "success_rate": float(success[i]),
-            "success_rate_saturation": float(wide_success[i]) if wide is not None else None,
-            "time_s": float(np.nanmean(times[i])) if reached[i].any() else None,
-        }
+    rows = tuple(
+        PanelRow(
+            controller=c.name,
+            kind=c.kind,
+            fitness=float(fitness[i]),
+            success_rate=float(success[i]),
+            success_rate_saturation=float(wide_success[i]) if wide is not None else None,
+            time_s=float(np.nanmean(times[i])) if reached[i].any() else None,
+        )
         for i, c in enumerate(panel)
-    ]
+    )
     rho = spearman(fitness, success)
     fittest = int(np.nanargmax(fitness))
     quarter = max(1, len(panel) // 4)
@@ -193,19 +194,19 @@ def variant_result(overrides: dict, panel: list[Controller], radii, stats, wide=
     best_quarter = float(np.mean(np.sort(success)[::-1][:quarter]))
     kinds = np.array([c.kind for c in panel])
     evolved = kinds == "evolved"
-    return {
-        "overrides": dict(overrides),
-        "success_radius_m": radii[0],
-        "saturation_radius_m": radii[1],
-        "spearman_rho": rho,
-        "spearman_rho_evolved": spearman(fitness[evolved], success[evolved]) if evolved.sum() > 2 else None,
-        "fittest": rows[fittest],
-        "fittest_quarter_success_rate": fittest_quarter,
-        "best_quarter_success_rate": best_quarter,
-        "hand_wired_fitness": float(np.nanmax(np.where(kinds == "hand-wired", fitness, np.nan))),
-        "points_at_source": bool(rho >= RHO_MIN and fittest_quarter >= best_quarter - WITHIN_POINTS),
-        "rows": rows,
-    }
+    return LandscapeSetting(
+        overrides=dict(overrides),
+        success_radius_m=radii[0],
+        saturation_radius_m=radii[1],
+        spearman_rho=rho,
+        spearman_rho_evolved=spearman(fitness[evolved], success[evolved]) if evolved.sum() > 2 else None,
+        fittest=rows[fittest],
+        fittest_quarter_success_rate=fittest_quarter,
+        best_quarter_success_rate=best_quarter,
+        hand_wired_fitness=float(np.nanmax(np.where(kinds == "hand-wired", fitness, np.nan))),
+        points_at_source=bool(rho >= RHO_MIN and fittest_quarter >= best_quarter - WITHIN_POINTS),
+        rows=rows,
+    )
 
 
 def spearman(x: np.ndarray, y: np.ndarray) -> float:
@@ -226,14 +227,14 @@ def _ranks(x: np.ndarray) -> np.ndarray:
     return ranks
 
 
-def hand_wired_ceiling(cfg: ExperimentConfig, episodes: int = 64, seed: int = 0) -> dict | None:
+def hand_wired_ceiling(cfg: ExperimentConfig, episodes: int = 64, seed: int = 0) -> HandWiredCeiling | None:
     """The best hand-wired vehicle of the task's grid (highest success, then shortest time) on the evolution
     world's episodes: what a controller that homes in achieves in this model, beside the evolved figures. None for
     a task without hand-wired vehicles."""
     one = dataclasses.replace(cfg, sweep=())
     result = landscape(one, [], episodes=episodes, seed=seed)[0]
-    wired = [r for r in result["rows"] if r["kind"] == "hand-wired"]
+    wired = [r for r in result.rows if r.kind == "hand-wired"]
     if not wired:
         return None
-    best = max(wired, key=lambda r: (r["success_rate"], -(r["time_s"] or math.inf)))
-    return {**best, "episodes": episodes, "seed": seed}
+    best = max(wired, key=lambda r: (r.success_rate, -(r.time_s or math.inf)))
+    return HandWiredCeiling(**dataclasses.asdict(best), episodes=episodes, seed=seed)

@@ -16,6 +16,7 @@ from pathlib import Path
 from mjx_khepera._src.config import ConfigError
 from mjx_khepera._src.files import write_table
 from mjx_khepera._src.reporting import published
+from mjx_khepera._src.reporting.landscape_results import HandWiredCeiling, as_json
 from mjx_khepera._src.reporting.result_files import read_controllers, read_summary
 from mjx_khepera._src.reporting.results import TESTS, ControllerRow, Rate, Summary
 from mjx_khepera._src.reporting.tables import bootstrap_interval, left_out_note, markdown_table, spread
@@ -153,11 +154,11 @@ def _pct(value, digits: int = 1) -> str:
     return "—" if value is None else f"{value:.{digits}f}"
 
 
-def markdown(behaviour: str, runs: list, readings: dict, ceiling: dict | None = None) -> str:
+def markdown(behaviour: str, runs: list, readings: dict, ceiling: HandWiredCeiling | None = None) -> str:
     seeds = sorted(s for summary, _ in runs for s in summary.protocol.run_seeds)
     parts = [f"## {behaviour}: {len(seeds)} held-out repeats (seeds {_spans(seeds)})"]
     if ceiling:
-        parts.append(ceiling_text(**ceiling))
+        parts.append(ceiling_text(ceiling))
     for reading, body in readings.items():
         table = [
             [
@@ -179,13 +180,13 @@ def markdown(behaviour: str, runs: list, readings: dict, ceiling: dict | None = 
     return "\n\n".join(parts) + "\n"
 
 
-def ceiling_text(controller: str, episodes: int, success_rate, time_s, fitness: float, **row) -> str:
-    """The hand-wired ceiling beside the evolved figures (a row of `landscape.hand_wired_ceiling`): what a vehicle
-    that homes in achieves in this model."""
+def ceiling_text(c: HandWiredCeiling) -> str:
+    """The hand-wired ceiling beside the evolved figures (`landscape.hand_wired_ceiling`): what a vehicle that
+    homes in achieves in this model."""
     return (
-        f"Hand-wired ceiling (the most successful of the task's Braitenberg vehicles, {episodes} episodes "
-        f"of the evolution environment, this model): {controller}, success {_pct(success_rate)} "
-        f"%, time taken {_pct(time_s)} s, fitness {fitness:.3f}."
+        f"Hand-wired ceiling (the most successful of the task's Braitenberg vehicles, {c.episodes} episodes "
+        f"of the evolution environment, this model): {c.controller}, success {_pct(c.success_rate)} "
+        f"%, time taken {_pct(c.time_s)} s, fitness {c.fitness:.3f}."
     )
 
 
@@ -211,7 +212,7 @@ def heldout(
     out: str,
     notes: str | None = None,
     left_out: dict[str, str] | None = None,
-    ceilings: dict[str, dict] | None = None,
+    ceilings: dict[str, HandWiredCeiling] | None = None,
 ) -> dict[str, dict[str, ReadingTables]]:
     """The held-out tables of `folders` (behaviour -> reading -> its tables), written to `out` (Markdown) and its
     JSON. `left_out` (folder -> why) names the invalid runs left out; `ceilings` (behaviour -> `landscape.
@@ -224,7 +225,8 @@ def heldout(
     if notes:
         text = Path(notes).read_text(encoding="utf-8").rstrip() + "\n\n" + text
     tables = {b: {r: dataclasses.asdict(t) for r, t in readings.items()} for b, readings in data.items()}
-    write_table(Path(out), text, {**tables, "left_out": left_out or {}, "hand_wired_ceiling": ceilings})
+    ceiling_data = {b: as_json(c) for b, c in ceilings.items()}
+    write_table(Path(out), text, {**tables, "left_out": left_out or {}, "hand_wired_ceiling": ceiling_data})
     return data
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 from mjx_khepera._src.files import write_text
 from mjx_khepera._src.reporting import report
 from mjx_khepera._src.reporting.heldout_tables import ceiling_text
+from mjx_khepera._src.reporting.landscape_results import HandWiredCeiling
 from mjx_khepera._src.reporting.result_files import read_summary, write_paper_summary
 
 TITLES = {"phototaxis": "Phototaxis (Sections IV.A, VI.A, VII.A)", "rf_localization": "RF-localization (IV.B-VIII)"}
@@ -20,7 +21,9 @@ def _relink(text: str, folder: Path, out: Path) -> str:
     return text.replace("](", f"]({os.path.relpath(folder, out)}/")
 
 
-def write_paper_report(out: Path, folders: dict[str, Path], wall_s: float, ceilings: dict | None = None) -> None:
+def write_paper_report(
+    out: Path, folders: dict[str, Path], wall_s: float, ceilings: dict[str, HandWiredCeiling] | None = None
+) -> None:
     """`ceilings` (behaviour -> `landscape.hand_wired_ceiling`): the hand-wired vehicles' figures, put beside each
     experiment's tests."""
     summaries = {b: read_summary(f / "summary.json") for b, f in folders.items()}
@@ -34,7 +37,7 @@ def write_paper_report(out: Path, folders: dict[str, Path], wall_s: float, ceili
     for behaviour, summary in summaries.items():
         sections = [report.front_section(summary), report.tests_section(summary)]
         if (ceiling := (ceilings or {}).get(behaviour)) is not None:
-            sections.append(ceiling_text(**ceiling))
+            sections.append(ceiling_text(ceiling))
         sections += [report.readings_section(summary), report.robustness_section(summary)]
         body = "\n\n".join(sections).replace("\n## ", "\n### ").replace("## ", "### ", 1)
         parts.append(f"## {TITLES.get(behaviour, behaviour)}\n\n" + _relink(body, folders[behaviour], out))
