@@ -27,12 +27,11 @@ from mjx_khepera._src.config import START_SAMPLINGS, EnvConfig, EvaluationConfig
 from mjx_khepera._src.episode.rollout import broadcast_batch, device_mesh, make_evaluator, precompile_evaluator
 from mjx_khepera._src.episode.step import EpisodeStats
 from mjx_khepera._src.evolution.settings import RunPlan, RunSettings
+from mjx_khepera._src.experiment.plotted_paths import plotted_paths
 from mjx_khepera._src.reporting.results import (
     Average,
     Checks,
     ControllerRow,
-    PathLabels,
-    PathPanel,
     PlottedPaths,
     Rate,
     Reading,
@@ -289,7 +288,7 @@ def assess(
     results = TestResults(readings, headline, robust.robustness, checks, by_variant)
     shown = fittest_first(everyone, np.flatnonzero(member_of[ev.test_controllers]))
     robust_shown = fittest_first(everyone, np.flatnonzero(member_of[ev.robustness_controllers]))
-    plotted = _plotted(static, moving, everyone, shown, robust_shown, ev.num_trajectories)
+    plotted = plotted_paths(static, moving, everyone, shown, robust_shown, ev.num_trajectories)
     return Assessment(results, plotted, _controller_rows(static, moving, everyone, member_of))
 
 
@@ -349,34 +348,6 @@ def fittest_first(controllers: Controllers, which: np.ndarray) -> np.ndarray:
     """The indices `which`, highest evolution fitness first (ties: fewer hidden units first; diverged last)."""
     fitness = np.nan_to_num(controllers.fitness[which], nan=-np.inf)
     return which[np.lexsort((controllers.hidden[which], -fitness))]
-
-
-def _plotted(static: Trials, moving: Trials | None, everyone, shown, robust_shown, count: int) -> PlottedPaths:
-    """The plotted paths: the `count` (evaluation.num_trajectories) fittest controllers of the headline reading in
-    the evolution environment and the moving source; its fittest in each other robustness environment."""
-    worlds, world_index = static.worlds, static.world_index
-    first = lambda i: int(np.argmax(world_index == i))  # noqa: E731  (an environment's first episode column)
-    panel = lambda i, which: PathPanel(worlds[i].name, worlds[i].world, static.paths[which, first(i)])  # noqa: E731
-    labels = PathLabels(
-        tests=_labels(everyone, shown[:count]),
-        robustness=_labels(everyone, robust_shown[:1]),
-        moving_source=_labels(everyone, robust_shown[:count]),
-    )
-    of_family = lambda family: [i for i, e in enumerate(worlds) if e.family == family]  # noqa: E731
-    robust = {family: () for family in ("start_positions", "obstacles")}
-    moving_panel = None
-    if robust_shown.size:
-        robust = {family: tuple(panel(i, robust_shown[:1]) for i in of_family(family)) for family in robust}
-        if moving is not None:
-            world = moving.worlds[0]
-            moving_panel = PathPanel(world.name, world.world, moving.paths[robust_shown[:count], 0])
-    tests = panel(of_family("tests")[0], shown[:count])
-    return PlottedPaths(tests, robust["start_positions"], robust["obstacles"], moving_panel, labels)
-
-
-def _labels(controllers: Controllers, which: np.ndarray) -> list[str]:
-    """Each controller as a legend names it: its run (from 1) and its hidden units."""
-    return [f"run {controllers.run[i] + 1}, {controllers.hidden[i]} hidden" for i in which]
 
 
 def _controller_rows(static: Trials, moving: Trials | None, everyone: Controllers, member_of: dict) -> list:
