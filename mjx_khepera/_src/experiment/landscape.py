@@ -35,7 +35,8 @@ from mjx_khepera._src.control import braitenberg
 from mjx_khepera._src.episode.model_params import model_params
 from mjx_khepera._src.episode.rollout import evaluate_with_keys
 from mjx_khepera._src.experiment.assess import reading_masks
-from mjx_khepera._src.files import npz_fault, open_npz
+from mjx_khepera._src.experiment.records import read_genomes
+from mjx_khepera._src.files import npz_fault
 from mjx_khepera._src.reporting.landscape_results import HandWiredCeiling, LandscapeSetting, PanelRow
 from mjx_khepera._src.sim.arena import make_world, mjx_model
 from mjx_khepera._src.tasks import success_radius
@@ -90,9 +91,7 @@ def evolved(runs: list[Path], members: str) -> list[Controller]:
     for folder in runs:
         path = Path(folder) / "genomes.npz"
         try:
-            with open_npz(path) as f:
-                population = pde.MaskedNetwork(*(f[f"population_{k}"] for k in pde.MaskedNetwork._fields))
-                objectives = f["objectives"]
+            population, objectives = read_genomes(path)
         except (zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError) as error:
             raise ConfigError(f"{path}: {npz_fault(error)}") from None
         if members == "fittest":

@@ -48,12 +48,17 @@ def save_genomes(path: Path, population: pde.MaskedNetwork, objectives, controll
     write_npz(path, arrays, compressed=True)
 
 
+def read_genomes(path: str | Path) -> tuple[pde.MaskedNetwork, np.ndarray]:
+    """Every run's final evaluated population (numpy leaves (runs, pop, ...)) and its (runs, pop, 2) objectives,
+    from genomes.npz (`save_genomes`): the one place that file is read."""
+    with open_npz(path) as f:
+        return pde.MaskedNetwork(*(f[f"population_{k}"] for k in pde.MaskedNetwork._fields)), f["objectives"]
+
+
 def load_genome(path: str | Path, run: int, member: int) -> pde.MaskedNetwork:
     """One evolved controller from genomes.npz: run counted from 1 (as in summary.json), member from 0."""
-    with open_npz(path) as f:
-        return pde.MaskedNetwork(
-            *(jax.numpy.asarray(f[f"population_{k}"][run - 1, member]) for k in pde.MaskedNetwork._fields)
-        )
+    population, _ = read_genomes(path)
+    return jax.tree.map(lambda x: jax.numpy.asarray(x[run - 1, member]), population)
 
 
 def evolution_section(

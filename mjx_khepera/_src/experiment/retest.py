@@ -24,7 +24,8 @@ import pde
 from mjx_khepera._src.config import EnvConfig, ExperimentConfig
 from mjx_khepera._src.evolution.settings import run_plan, run_settings
 from mjx_khepera._src.experiment import assess
-from mjx_khepera._src.files import atomic, open_npz
+from mjx_khepera._src.experiment.records import read_genomes
+from mjx_khepera._src.files import atomic
 from mjx_khepera._src.reporting import plots
 from mjx_khepera._src.sim.arena import World, mjx_model, source_at
 
@@ -32,9 +33,8 @@ from mjx_khepera._src.sim.arena import World, mjx_model, source_at
 def load_final(path: str | Path) -> tuple[pde.MaskedNetwork, np.ndarray]:
     """Every run's final evaluated population (leaves (runs, pop, ...)) and its (runs, pop, 2) objectives, from
     genomes.npz."""
-    with open_npz(path) as f:
-        population = pde.MaskedNetwork(*(jnp.asarray(f[f"population_{k}"]) for k in pde.MaskedNetwork._fields))
-        return population, f["objectives"]
+    population, objectives = read_genomes(path)
+    return jax.tree.map(jnp.asarray, population), objectives
 
 
 def load_controllers(path: str | Path, which: str = "front") -> assess.Controllers:
