@@ -39,7 +39,7 @@ ROWS = {
 
 
 def test_the_declared_rule_adopts_only_a_clear_gain_in_both_behaviours():
-    verdicts = {d["choice"].get(LAMP, next(iter(d["choice"].values()))): d["verdict"] for d in decide(ROWS)}
+    verdicts = {d.choice.get(LAMP, next(iter(d.choice.values()))): d.verdict for d in decide(ROWS)}
     assert verdicts == {
         20.0: "adopt",
         5.0: "adopt (another value preferred)",
@@ -78,11 +78,11 @@ def _with_combined(mean: float) -> dict:
 
 
 def test_a_combination_of_two_passing_changes_keeps_both_only_if_it_matches_the_better():
-    verdicts = {json_key(d["choice"]): d["verdict"] for d in decide(_with_combined(82.0))}
+    verdicts = {json_key(d.choice): d.verdict for d in decide(_with_combined(82.0))}
     assert verdicts == {DRIVE: "adopt", LAMP: "adopt", f"{DRIVE}+{LAMP}": "adopt together"}
     assert adopted_flags(decide(_with_combined(82.0))) == [f'--set {DRIVE}="forward"', f"--set {LAMP}=0.01"]
     # below the better single (the lamp, 82.0): only the lamp stays
-    verdicts = {json_key(d["choice"]): d["verdict"] for d in decide(_with_combined(81.0))}
+    verdicts = {json_key(d.choice): d.verdict for d in decide(_with_combined(81.0))}
     assert verdicts[f"{DRIVE}+{LAMP}"] == "keep apart (below the better single change)"
     assert verdicts[DRIVE] == "not adopted (the combination fell short)"
     assert adopted_flags(decide(_with_combined(81.0))) == [f"--set {LAMP}=0.01"]
@@ -91,7 +91,7 @@ def test_a_combination_of_two_passing_changes_keeps_both_only_if_it_matches_the_
 def test_a_combination_of_changes_that_did_not_both_pass_is_reported_only():
     rows = _with_combined(90.0)
     rows["rf_localization"] = [rows["rf_localization"][0], _row({DRIVE: "forward"}, 85.0, (80.0, 90.0))]
-    verdicts = {json_key(d["choice"]): d["verdict"] for d in decide(rows)}
+    verdicts = {json_key(d.choice): d.verdict for d in decide(rows)}
     assert verdicts == {DRIVE: "keep the default", LAMP: "adopt",
                         f"{DRIVE}+{LAMP}": "reported only (its changes did not all pass)"}  # fmt: skip
     assert adopted_flags(decide(rows)) == [f"--set {LAMP}=0.01"]
@@ -116,7 +116,7 @@ def test_a_combination_holding_a_change_that_failed_is_reported_only_even_beside
             _row({accept: "dominates"}, 99.0, (98.0, 100.0)),
         ],
     }
-    verdicts = {json_key(d["choice"]): d["verdict"] for d in decide(rows)}
+    verdicts = {json_key(d.choice): d.verdict for d in decide(rows)}
     assert verdicts[f"{LAMP}+{accept}"] == "adopt together"
     assert verdicts[f"{DRIVE}+{LAMP}+{accept}"] == "reported only (its changes did not all pass)"
     assert adopted_flags(decide(rows)) == [f"--set {LAMP}=0.01", f'--set {accept}="dominates"']
@@ -139,7 +139,7 @@ def test_the_paired_difference_is_taken_repeat_by_repeat_and_reported_beside_the
 def test_a_change_both_behaviours_read_waits_for_its_second_row():
     wheels = "env.robot.wheel_radius"
     rows = {**ROWS, "phototaxis": [*ROWS["phototaxis"], _row({wheels: 0.0075}, 95.0, (90.0, 99.0))]}
-    verdict = next(d["verdict"] for d in decide(rows) if wheels in d["choice"])
+    verdict = next(d.verdict for d in decide(rows) if wheels in d.choice)
     assert verdict == "undecided (its rf_localization row has not run)"  # clear in phototaxis, yet not adopted
     assert f"--set {wheels}=0.0075" not in adopted_flags(decide(rows))
     alone = {"phototaxis": [ROWS["phototaxis"][0], _row({wheels: 0.0075}, 95.0, (90.0, 99.0))]}
@@ -150,17 +150,17 @@ def test_a_change_to_one_behaviours_own_world_is_decided_on_its_rows_alone():
     """Where phototaxis' lamp stands is phototaxis' own (RF's config places its emitter itself)."""
     lamp = {"env.arena.source": ["TR"], "evaluation.start_positions": ["TL", "BL", "BR", "CO"]}
     rows = {**ROWS, "phototaxis": [*ROWS["phototaxis"], _row(lamp, 95.0, (90.0, 99.0))]}
-    assert next(d["verdict"] for d in decide(rows) if d["choice"] == lamp) == "adopt"
+    assert next(d.verdict for d in decide(rows) if d.choice == lamp) == "adopt"
     wheels = {**lamp, "env.robot.wheel_radius": 0.0075}  # with a setting both read, it waits for RF's row again
     rows = {**ROWS, "phototaxis": [*ROWS["phototaxis"], _row(wheels, 95.0, (90.0, 99.0))]}
-    assert next(d["verdict"] for d in decide(rows) if d["choice"] == wheels).startswith("undecided")
+    assert next(d.verdict for d in decide(rows) if d.choice == wheels).startswith("undecided")
 
 
 def test_a_departure_from_the_papers_algorithm_is_reported_never_adopted():
     floor = {"optimiser.params.min_parents": 15}
     rows = {"phototaxis": [ROWS["phototaxis"][0], _row(floor, 99.0, (97.0, 100.0))]}
     decisions = decide(rows)
-    assert decisions[0]["verdict"].startswith("reported only") and adopted_flags(decisions) == []
+    assert decisions[0].verdict.startswith("reported only") and adopted_flags(decisions) == []
 
 
 def test_a_setting_newer_than_the_base_counts_as_a_change_only_away_from_its_default():

@@ -203,7 +203,28 @@ def paired_difference(variant: Row, base: Row) -> tuple[float, tuple[float, floa
     return float(np.mean(differences)), bootstrap_interval(differences)
 
 
-def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> dict:
+@dataclasses.dataclass(frozen=True)
+class BehaviourVerdict:
+    """A variant's figures in one behaviour, beside the base's (the ablation JSON's `behaviours` entries)."""
+
+    mean: float | None
+    interval_95: tuple[float, float] | None
+    base_mean: float | None
+    paired_difference: tuple[float, tuple[float, float]] | None
+
+
+@dataclasses.dataclass(frozen=True)
+class Decision:
+    """The declared rule on one variant (the ablation JSON's `decisions`, fields in this order)."""
+
+    choice: Mapping[str, Any]
+    behaviours: Mapping[str, BehaviourVerdict]
+    verdict: str
+    score: float | None  # the summed means, which ranks two adopted values of one setting
+    flags: list[str]
+
+
+def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> Decision:
     """One variant (its rows by behaviour) against the base rows, by the declared rule. A change that a behaviour
     of the ablation reads but has no row for waits for it: its verdict is never "adopt" on the others alone."""
     mean = {b: r.success_rate.mean for b, r in by.items()}
@@ -223,48 +244,46 @@ def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> dict:
         verdict = f"undecided (its {' and '.join(missing)} row has not run)"
     else:
         verdict = "adopt" if higher and clear else "keep the default"
-    return {
-        "choice": choice,
-        "behaviours": {
-            b: {
-                "mean": mean[b],
-                "interval_95": by[b].success_interval_95,
-                "base_mean": base_mean[b],
-                "paired_difference": paired_difference(by[b], base[b]),
-            }
+    return Decision(
+        choice=choice,
+        behaviours={
+            b: BehaviourVerdict(mean[b], by[b].success_interval_95, base_mean[b], paired_difference(by[b], base[b]))
             for b in by
         },
-        "verdict": verdict,
-        "score": sum(mean.values()) if comparable else None,
-        "flags": [f"--set {k}={json.dumps(v)}" for k, v in choice.items()],
-    }
+        verdict=verdict,
+        score=sum(mean.values()) if comparable else None,
+        flags=[f"--set {k}={json.dumps(v)}" for k, v in choice.items()],
+    )
 
 
-def _parts(choice: dict, others: list[dict]) -> list[dict]:
-    """The other variants whose changes together make up `choice`: two or more of them, or none."""
-    parts = [d for d in others if d["choice"] != choice and d["choice"].items() <= choice.items()]
-    covered = {k for d in parts for k in d["choice"]}
+def _parts(i: int, decisions: list[Decision]) -> list[int]:
+    """The other variants whose changes together make up decision i's: two or more of them, or none."""
+    choice = decisions[i].choice
+    parts = [j for j, d in enumerate(decisions) if d.choice != choice and d.choice.items() <= choice.items()]
+    covered = {k for j in parts for k in decisions[j].choice}
     return parts if len(parts) >= 2 and covered == set(choice) else []
 
 
-def _combine(combined: dict, parts: list[dict]) -> None:
-    """The addendum's rule (results/ablation/notes.md): two changes that each passed are adopted together only if
-    their combination's mean is at least the better one's in every behaviour the combination ran in; otherwise only
-    the single change with the higher mean stays adopted."""
-    adopted = [d for d in parts if d["verdict"] == "adopt"]
-    if len(adopted) < 2 or {k for d in adopted for k in d["choice"]} != set(combined["choice"]):
-        combined["verdict"] = "reported only (its changes did not all pass)"
+def _combine(i: int, parts: list[int], decisions: list[Decision], verdicts: list[str]) -> None:
+    """The addendum's rule (results/ablation/notes.md) on decision i, the combination of `parts`, in `verdicts`:
+    two changes that each passed are adopted together only if their combination's mean is at least the better
+    one's in every behaviour the combination ran in; otherwise only the single change with the higher mean stays
+    adopted."""
+    adopted = [j for j in parts if verdicts[j] == "adopt"]
+    if len(adopted) < 2 or {k for j in adopted for k in decisions[j].choice} != set(decisions[i].choice):
+        verdicts[i] = "reported only (its changes did not all pass)"
         return
-    ran = combined["behaviours"]
-    best = max(adopted, key=lambda d: sum(d["behaviours"][b]["mean"] for b in ran))
-    together = all(v["mean"] >= max(d["behaviours"][b]["mean"] for d in adopted) for b, v in ran.items())
-    combined["verdict"] = "adopt together" if together else "keep apart (below the better single change)"
-    for d in adopted:
-        if not together and d is not best:
-            d["verdict"] = "not adopted (the combination fell short)"
+    ran = decisions[i].behaviours
+    mean = lambda j, b: decisions[j].behaviours[b].mean  # noqa: E731
+    best = max(adopted, key=lambda j: sum(mean(j, b) for b in ran))
+    together = all(v.mean >= max(mean(j, b) for j in adopted) for b, v in ran.items())
+    verdicts[i] = "adopt together" if together else "keep apart (below the better single change)"
+    for j in adopted:
+        if not together and j != best:
+            verdicts[j] = "not adopted (the combination fell short)"
 
 
-def decide(by_behaviour: dict[str, list[Row]]) -> list[dict]:
+def decide(by_behaviour: dict[str, list[Row]]) -> list[Decision]:
     """The declared rule on every variant: {choice, by behaviour (mean, interval, base mean), verdict, flags};
     verdict "adopt", "keep the default" or "reported only". Of two adopted values of one setting, the one with the
     higher summed mean keeps "adopt" (the other says "adopt (another value preferred)"). A variant that combines two
@@ -278,35 +297,37 @@ def decide(by_behaviour: dict[str, list[Row]]) -> list[dict]:
             if _changed(r.choice) != "{}":
                 variants.setdefault(_changed(r.choice), {})[b] = r
     decisions = [_decision(json.loads(key), by, base) for key, by in variants.items()]
-    combined = [(d, _parts(d["choice"], decisions)) for d in decisions]
-    singles = [d for d, parts in combined if not parts]
-    for d in singles:  # one value per setting: the best-scoring adopted one
-        rivals = [e for e in singles if e["verdict"] == "adopt" and set(e["choice"]) & set(d["choice"])]
-        if d["verdict"] == "adopt" and max(rivals, key=lambda e: e["score"]) is not d:
-            d["verdict"] = "adopt (another value preferred)"
-    for d, parts in combined:
-        if parts:
-            _combine(d, parts)
-    return decisions
+    parts = [_parts(i, decisions) for i in range(len(decisions))]
+    verdicts = [d.verdict for d in decisions]  # what the two rules below revise, in turn
+    singles = [i for i, p in enumerate(parts) if not p]
+    for i in singles:  # one value per setting: the best-scoring adopted one
+        choice = set(decisions[i].choice)
+        rivals = [j for j in singles if verdicts[j] == "adopt" and set(decisions[j].choice) & choice]
+        if verdicts[i] == "adopt" and max(rivals, key=lambda j: decisions[j].score) != i:
+            verdicts[i] = "adopt (another value preferred)"
+    for i, p in enumerate(parts):
+        if p:
+            _combine(i, p, decisions, verdicts)
+    return [dataclasses.replace(d, verdict=v) for d, v in zip(decisions, verdicts)]
 
 
-def adopted_flags(decisions: list[dict]) -> list[str]:
+def adopted_flags(decisions: list[Decision]) -> list[str]:
     """The `--set` flags of the adopted departures (empty when every default stays)."""
-    return [f for d in decisions if d["verdict"] == "adopt" for f in d["flags"]]
+    return [f for d in decisions if d.verdict == "adopt" for f in d.flags]
 
 
-def decisions_markdown(decisions: list[dict]) -> str:
+def decisions_markdown(decisions: list[Decision]) -> str:
     lines = ["## Decisions (the declared rule)", ""]
     rows = []
     for d in decisions:
         shown, paired = [], []
-        for b, v in d["behaviours"].items():
-            ci = v["interval_95"]
+        for b, v in d.behaviours.items():
+            ci = v.interval_95
             interval = "—" if ci is None else f"[{ci[0]:.1f}, {ci[1]:.1f}]"
-            shown.append(f"{b} {_pct(v['mean'])} {interval} vs {_pct(v['base_mean'])}")
-            pair = v.get("paired_difference")
+            shown.append(f"{b} {_pct(v.mean)} {interval} vs {_pct(v.base_mean)}")
+            pair = v.paired_difference
             paired.append(f"{b} {pair[0]:+.1f} [{pair[1][0]:+.1f}, {pair[1][1]:+.1f}]" if pair else f"{b} —")
-        rows.append([_label(d["choice"]), "; ".join(shown), "; ".join(paired), d["verdict"]])
+        rows.append([_label(d.choice), "; ".join(shown), "; ".join(paired), d.verdict])
     header = ["choice", "success % [95 % interval] vs the base's mean", "paired difference (points) [95 %]", "verdict"]
     lines.append(markdown_table(header, rows))
     lines += ["", "The paired difference (each repeat against the base's repeat of the same seed) is reported beside "
@@ -336,7 +357,7 @@ def ablate(runs: list[str], out: str, notes: str | None = None, left_out: dict[s
         text = Path(notes).read_text(encoding="utf-8").rstrip() + "\n\n" + text
     saved = {
         "rows": {b: [dataclasses.asdict(r) for r in rows] for b, rows in by_behaviour.items()},
-        "decisions": decisions,
+        "decisions": [dataclasses.asdict(d) for d in decisions],
         "adopted": adopted_flags(decisions),
         "left_out": left_out or {},
     }
