@@ -227,3 +227,21 @@ def test_a_levers_step_writes_its_json_and_replaces_it_only_when_run_again(tmp_p
     target.write_text("{}")
     assert "--overwrite" in execute.command(step, tmp_path, target)
     assert estimate.step_seconds(step, estimate.H100, cold=True) == 160.0
+
+
+def test_every_committed_campaign_state_reads_and_writes_back_the_same(tmp_path):
+    """campaign.json has one reader and one writer (campaign.state): the study's committed states go through both
+    unchanged, and a state of another shape is refused in one line."""
+    from mjx_khepera._src.campaign.state import state_from_json, state_json
+
+    committed = sorted((ROOT / "results" / "ablation" / "campaigns").glob("*.json"))
+    assert committed
+    for path in committed:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        state = state_from_json(data)
+        assert state is not None and state.steps and all(r.attempts for r in state.steps.values()), path
+        assert json.dumps(state_json(state)) == json.dumps(data), path
+    assert state_from_json({"calls": [], "steps": {"a": {"status": "done"}}}) is None  # no attempts
+    (tmp_path / execute.STATE).write_text(json.dumps({"calls": [], "steps": {"a": {"status": "finished?"}}}))
+    with pytest.raises(ConfigError, match="not a campaign's readable state"):
+        execute.read_state(tmp_path, plan.load_campaign(ROOT / "campaigns" / "levers.yaml"))

@@ -28,6 +28,14 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from mjx_khepera._src.campaign.plan import TABLES, Campaign, Step
+from mjx_khepera._src.campaign.state import (
+    Attempt,
+    Call,
+    CampaignState,
+    StepRecord,
+    state_from_json,
+    state_json,
+)
 from mjx_khepera._src.config import ConfigError
 from mjx_khepera._src.files import load_json, process_alive, write_json, write_text
 from mjx_khepera._src.provenance import git_commit, model_code
@@ -73,7 +81,7 @@ def run_campaign(
     with _locked(out), _stopping(stop, time_limit):
         state = read_state(out, campaign)
         device = probe_device()
-        state["calls"].append(made_here(device))
+        state.calls.append(made_here(device))
         for step in campaign.steps:
             if only and step.name not in only:
                 continue
@@ -82,7 +90,7 @@ def run_campaign(
             _step(campaign, step, state, out, cache, device, stop, quiet)
             write_state(out, campaign, state)
         write_state(out, campaign, state)
-    statuses = [state["steps"][s.name]["status"] for s in campaign.steps if not only or s.name in only]
+    statuses = [state.steps[s.name].status for s in campaign.steps if not only or s.name in only]
     print(f"campaign: {', '.join(f'{statuses.count(s)} {s}' for s in dict.fromkeys(statuses))}; see {out / SUMMARY}")
     if stop.reason is not None and any(s not in FINISHED for s in statuses):
         print(f"stopped ({stop.reason}): run the same command again to continue", file=sys.stderr)
@@ -90,38 +98,39 @@ def run_campaign(
     return 0 if all(s in FINISHED for s in statuses) else 1
 
 
-def _step(campaign, step: Step, state: dict, out: Path, cache: Path, device: str, stop: Stop, quiet: bool) -> None:
-    record = state["steps"][step.name]
-    if record["status"] in FINISHED and record["fingerprint"] == step.fingerprint():
-        print(f"[{step.name}] {record['status']} already: skipped")
+def _step(
+    campaign, step: Step, state: CampaignState, out: Path, cache: Path, device: str, stop: Stop, quiet: bool
+) -> None:
+    record = state.steps[step.name]
+    if record.status in FINISHED and record.fingerprint == step.fingerprint():
+        print(f"[{step.name}] {record.status} already: skipped")
         return
     target = out / step.out
-    if record["fingerprint"] != step.fingerprint() and target.exists():
-        record["status"] = "stale"
+    if record.fingerprint != step.fingerprint() and target.exists():
+        record.status = "stale"
         print(f"[{step.name}] stale: {target} was made by another definition of this step; move it away to rerun it")
         return
-    record["fingerprint"] = step.fingerprint()
-    waiting = [n for n in campaign.needs(step) if state["steps"][n]["status"] not in FINISHED]
+    record.fingerprint = step.fingerprint()
+    waiting = [n for n in campaign.needs(step) if state.steps[n].status not in FINISHED]
     if waiting:
-        record["status"] = "waiting"
+        record.status = "waiting"
         print(f"[{step.name}] waiting for {', '.join(waiting)}")
         return
     if step.kind == "run" and (target / "summary.json").is_file() and not (target / ".mjx_khepera.lock").exists():
-        record["status"] = "done" if _valid(target) else "invalid"  # finished after the last state was written
-        print(f"[{step.name}] {record['status']} already (its summary.json): skipped")
+        record.status = "done" if _valid(target) else "invalid"  # finished after the last state was written
+        print(f"[{step.name}] {record.status} already (its summary.json): skipped")
         return
     _wait_for(record)
     argv = command(step, out, target)
     print(f"[{step.name}] {' '.join(argv[2:])}", flush=True)
-    attempt = made_here(device) | {"command": argv[2:]}
-    record |= {"status": "running", "attempts": [*record["attempts"], attempt]}
+    attempt = Attempt(**dataclasses.asdict(made_here(device)), command=argv[2:])
+    record.status, record.attempts = "running", [*record.attempts, attempt]
     write_state(out, campaign, state)
     tick = time.monotonic()
     rc = _execute(argv, step, out, cache, record, stop, quiet)
-    attempt |= {"finished": now(), "wall_s": round(time.monotonic() - tick, 1), "rc": rc}
-    record["status"] = _status(step, rc, stop)
-    record.pop("pid", None)
-    print(f"[{step.name}] {record['status']} (rc {rc}, {attempt['wall_s']:.0f} s)", flush=True)
+    attempt.finished, attempt.wall_s, attempt.rc = now(), round(time.monotonic() - tick, 1), rc
+    record.status, record.pid = _status(step, rc, stop), None
+    print(f"[{step.name}] {record.status} (rc {rc}, {attempt.wall_s:.0f} s)", flush=True)
 
 
 def _status(step: Step, rc: int, stop: Stop) -> str:
@@ -176,7 +185,7 @@ def cache_folder(step: Step, out: Path, cache: Path) -> Path:
     return out / CACHES / (step.name if step.cache == "cold" else step.cache)
 
 
-def _execute(argv: list[str], step: Step, out: Path, cache: Path, record: dict, stop: Stop, quiet: bool) -> int:
+def _execute(argv: list[str], step: Step, out: Path, cache: Path, record: StepRecord, stop: Stop, quiet: bool) -> int:
     """The step's process, writing straight into its log (so it never depends on this process: killed, this one
     leaves it a whole log to finish and checkpoint into); the log is echoed here as it grows."""
     folder = cache_folder(step, out, cache)
@@ -193,7 +202,7 @@ def _execute(argv: list[str], step: Step, out: Path, cache: Path, record: dict, 
             argv, stdout=sink, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env,
             start_new_session=True, preexec_fn=_interrupt_on_parent_death,
         )  # fmt: skip
-        record["pid"], stop.child = proc.pid, proc
+        record.pid, stop.child = proc.pid, proc
         if stop.reason is not None:  # a stop that came while the process was starting
             stop.request(stop.reason)
         try:
@@ -245,9 +254,9 @@ def _stopping(stop: Stop, time_limit: float | None) -> Iterator[None]:
             signal.signal(s, h)
 
 
-def _wait_for(record: dict) -> None:
+def _wait_for(record: StepRecord) -> None:
     """A step left running by a campaign process that was killed: wait for its process to checkpoint and stop."""
-    pid = record.get("pid")
+    pid = record.pid
     if pid and process_alive(pid) and _is_step_process(pid):
         print(f"waiting for process {pid} (this step, from the last call) to stop", file=sys.stderr, flush=True)
         deadline = time.monotonic() + GRACE_S
@@ -283,67 +292,54 @@ def _locked(out: Path) -> Iterator[None]:
 # --- campaign.json and campaign.md ------------------------------------------------------------------------------
 
 
-def read_state(out: Path, campaign: Campaign) -> dict:
+def read_state(out: Path, campaign: Campaign) -> CampaignState:
     """The state of `out` for this campaign: every step's record (new steps pending)."""
     try:
-        state = load_json(out / STATE)
+        state = state_from_json(load_json(out / STATE))
     except FileNotFoundError:
-        state = {"campaign": str(campaign.path), "calls": [], "steps": {}}
+        state = CampaignState(str(campaign.path), [], {})
     except (OSError, ValueError):
         state = None
-    if not _is_state(state):
+    if state is None:
         from mjx_khepera._src.config import ConfigError  # noqa: PLC0415
 
         raise ConfigError(f"--out {out}: {STATE} is not a campaign's readable state; move the folder away to start "
                           "afresh")  # fmt: skip
     for step in campaign.steps:
-        state["steps"].setdefault(
-            step.name, {"kind": step.kind, "out": step.out, "fingerprint": step.fingerprint(), "status": "pending",
-                        "attempts": []}
-        )  # fmt: skip
+        state.steps.setdefault(step.name, StepRecord(step.kind, step.out, step.fingerprint(), "pending", []))
     return state
 
 
-def _is_state(state: object) -> bool:
-    """campaign.json's shape, as `write_state` writes it: what the campaign reads of it is there."""
-    if not (isinstance(state, dict) and isinstance(state.get("steps"), dict) and isinstance(state.get("calls"), list)):
-        return False
-    records = state["steps"].values()
-    return all(isinstance(r, dict) and isinstance(r.get("status"), str) and isinstance(r.get("attempts"), list)
-               for r in records)  # fmt: skip
-
-
-def made_here(device: str) -> dict:
+def made_here(device: str) -> Call:
     """When, on which device and by which code (git commit and model code) a call or an attempt starts."""
-    return {"started": now(), "device": device, "commit": git_commit(), "model_code": model_code()}
+    return Call(now(), device, git_commit(), model_code())
 
 
-def write_state(out: Path, campaign: Campaign, state: dict) -> None:
-    state["description"] = campaign.description
-    write_json(out / STATE, state)
+def write_state(out: Path, campaign: Campaign, state: CampaignState) -> None:
+    state.description = campaign.description
+    write_json(out / STATE, state_json(state))
     write_text(out / SUMMARY, summary_markdown(campaign, state))
 
 
-def summary_markdown(campaign: Campaign, state: dict) -> str:
+def summary_markdown(campaign: Campaign, state: CampaignState) -> str:
     rows = [
         "| step | kind | status | wall (s) | attempts | device | commit | model code | output |",
         "|---|---|---|---:|---:|---|---|---|---|",
     ]
     for step in campaign.steps:
-        record = state["steps"][step.name]
-        attempts = record["attempts"]
-        wall = sum(a.get("wall_s", 0.0) for a in attempts)
-        last = attempts[-1] if attempts else {}
+        record = state.steps[step.name]
+        attempts = record.attempts
+        wall = sum(a.wall_s or 0.0 for a in attempts)
+        last = attempts[-1] if attempts else Attempt("", "", None, "")
         rows.append(
-            f"| {step.name} | {step.kind} | {record['status']} | {wall:.0f} | {len(attempts)} | "
-            f"{last.get('device', '')} | {(last.get('commit') or '')[:12]} | {last.get('model_code', '')} | "
-            f"`{step.out}` |"
+            f"| {step.name} | {step.kind} | {record.status} | {wall:.0f} | {len(attempts)} | "
+            f"{last.device} | {(last.commit or '')[:12]} | {last.model_code} | `{step.out}` |"
         )
-    calls = state["calls"]
+    calls = state.calls
     head = [f"# Campaign {campaign.path.stem}", "", campaign.description.strip(), ""]
     tail = [
         "",
-        f"Calls: {len(calls)}" + (f", the last at {calls[-1]['started']} on {calls[-1]['device']}" if calls else ""),
+        f"Calls: {len(calls)}" + (f", the last at {calls[-1].started} on {calls[-1].device}" if calls else ""),
         f"Logs: `{LOGS}/STEP.log`. Each step's own files (summary.json, tables) name their device, commit and model "
         "code (`provenance.model_code`: the code that ran, where a machine's git metadata is not that of its files).",
         "",

@@ -132,11 +132,11 @@ def dry_run(campaign, out: Path, only: list[str]) -> int:
           f"(this machine: {platform}) and on {estimate.H100.name}")  # fmt: skip
     width = max(len(s.name) for s in steps)
     for step, a, b in zip(steps, local, h100):
-        status = state["steps"][step.name]["status"] if state else "pending"
+        status = state.steps[step.name].status if state else "pending"
         target = " ".join(step.target)
         times = f"here {_minutes(a):>8}  H100 {_minutes(b):>8}"
         print(f"  {step.name:<{width}}  {step.kind:<9} {status:<11} {times}  {target}")
-    left = [i for i, s in enumerate(steps) if not state or state["steps"][s.name]["status"] not in execute.FINISHED]
+    left = [i for i, s in enumerate(steps) if not state or state.steps[s.name].status not in execute.FINISHED]
     print(f"left: {len(left)} steps, about {_minutes(sum(local[i] for i in left))} here and "
           f"{_minutes(sum(h100[i] for i in left))} on one H100")  # fmt: skip
     return 0
