@@ -13,7 +13,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from pde.baselines import NSGA2, nsga2
+from pde.baselines import NSGA2, nsga2, nsga2_variation
 from pde.benchmarks import main as benchmark
 from pde.genome import init_population
 from pde.pareto import nondominated_ranks
@@ -112,7 +112,7 @@ def test_sbx_and_polynomial_mutation_draw_pymoos_children() -> None:
 
     n, x1, x2 = 20000, 0.2, 0.7
     u = jax.random.uniform(jax.random.key(0), (4, n))
-    ours_sbx = jax.vmap(lambda a, b, c: nsga2.sbx(jnp.array([x1]), jnp.array([x2]), a, b, c, BOX))(
+    ours_sbx = jax.vmap(lambda a, b, c: nsga2_variation.sbx(jnp.array([x1]), jnp.array([x2]), a, b, c, BOX))(
         u[0, :, None] * 0.0, u[1, :, None], u[2, :, None]
     )[0][:, 0]  # every variable crossed (u_var = 0 < 0.5), so the spread alone is compared
     X = np.stack([np.full((n, 1), x1), np.full((n, 1), x2)])
@@ -125,7 +125,7 @@ def test_sbx_and_polynomial_mutation_draw_pymoos_children() -> None:
 
     x = jnp.full((n, 1), 0.3)
     every = nsga2.NSGA2Params(low=0.0, high=1.0, mutation_prob=1.0, real_mutations=1.0)  # one gene: always mutated
-    ours_pm = jax.vmap(lambda xi, a, b: nsga2.polynomial_mutation(xi, 0.0, a, b, every))(
+    ours_pm = jax.vmap(lambda xi, a, b: nsga2_variation.polynomial_mutation(xi, 0.0, a, b, every))(
         x, u[3, :, None] * 0.0, u[0, :, None]
     )
     theirs_pm = mut_pm(
