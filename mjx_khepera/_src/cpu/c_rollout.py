@@ -19,7 +19,6 @@ import mujoco
 import numpy as np
 
 from mjx_khepera._src.config import EnvConfig
-from mjx_khepera._src.control.network import control
 from mjx_khepera._src.cpu.c_sim import CpuSim, Stepper, physics_step, resolve, worker_resources
 from mjx_khepera._src.episode import step
 from mjx_khepera._src.episode.model_params import ModelParams, broadcast_params
@@ -145,9 +144,7 @@ def _episodes(rng, stepper: Stepper, batch: _Batch, cfg: EnvConfig, record_every
     state = step.observed(np, physics, batch.world, sense(physics), batch.params, cfg)
     sums, poses = step.no_sums(np, state), [physics.qpos]
     for _ in range(cfg.sim.num_control_steps):
-        command = control(np, batch.genome, state.obs, batch.params.controller)
-        after = step.transition(np, drive, sense, state, command, batch.params, cfg)
-        sums, state = step.accumulate(np, sums, state, after, cfg), after
+        state, sums, _ = step.episode_step(np, drive, sense, state, sums, batch.genome, batch.params, cfg)
         if record_every > 0 and state.physics.step % record_every == 0:
             poses.append(state.physics.qpos)
     stats = step.finish(np, sums, state, batch.genome, cfg.sim.num_control_steps)

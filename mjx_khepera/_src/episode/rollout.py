@@ -23,7 +23,6 @@ from jax.sharding import PartitionSpec as P
 from mujoco import mjx
 
 from mjx_khepera._src.config import EnvConfig, is_static_part, static_part
-from mjx_khepera._src.control.network import control
 from mjx_khepera._src.episode import step
 from mjx_khepera._src.episode.model_params import ModelParams, broadcast_params, model_params
 from mjx_khepera._src.episode.step import EpisodeStats, State, Sums
@@ -74,8 +73,8 @@ def transition(
     return transition_with(step_noise(k_drive, k_sense, cfg), model, state, action, params, cfg)
 
 
-def transition_with(noise: StepNoise, model: mjx.Model, state: State, action, params: ModelParams, cfg: EnvConfig):
-    """`transition` with its noise drawn already."""
+def backend(noise: StepNoise, model: mjx.Model, world: World, params: ModelParams, cfg: EnvConfig):
+    """MJX's `drive` and `sense` for `step.transition`, with one control step's noise drawn already."""
 
     def drive(physics, command):
         with jax.named_scope("drive"):
@@ -83,25 +82,24 @@ def transition_with(noise: StepNoise, model: mjx.Model, state: State, action, pa
 
     def sense(physics):
         with jax.named_scope("sense"):
-            return env.sense_with(noise.sense, physics, state.world, params.world, cfg)
+            return env.sense_with(noise.sense, physics, world, params.world, cfg)
 
-    return step.transition(jnp, drive, sense, state, action, params, cfg)
+    return drive, sense
+
+
+def transition_with(noise: StepNoise, model: mjx.Model, state: State, action, params: ModelParams, cfg: EnvConfig):
+    """`transition` with its noise drawn already."""
+    return step.transition(jnp, *backend(noise, model, state.world, params, cfg), state, action, params, cfg)
 
 
 def noisy_step(
     carry: _Carry, noise: StepNoise, genome: MaskedNetwork, params: ModelParams, model: mjx.Model, cfg: EnvConfig
 ) -> tuple[_Carry, StepRecord]:
-    """Decide from what the robot senses, drive for one control period with `noise`, score it (`transition_with`);
-    the carry's keys untouched. Its stages are named scopes of the compiled program, so that its kernels can be
-    told apart (`bench.kernels`)."""
-    before = carry.state
-    with jax.named_scope("network"):
-        command = control(jnp, genome, before.obs, params.controller)
-    after = transition_with(noise, model, before, command, params, cfg)
+    """`step.episode_step` on MJX with `noise`, the carry's keys untouched; and what the step sensed and did."""
+    before, (drive, sense) = carry.state, backend(noise, model, carry.state.world, params, cfg)
+    after, sums, command = step.episode_step(jnp, drive, sense, before, carry.sums, genome, params, cfg)
     time = env.time_s(jnp, before.physics.step, cfg)
     record = StepRecord(time, before.physics.pose, before.readings, before.obs, command, after.metrics.encoders)
-    with jax.named_scope("sums"):
-        sums = step.accumulate(jnp, carry.sums, before, after, cfg)
     return carry._replace(state=after, sums=sums), record
 
 

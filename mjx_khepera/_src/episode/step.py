@@ -19,6 +19,7 @@ from typing import Any, NamedTuple
 import jax
 
 from mjx_khepera._src.config import EnvConfig
+from mjx_khepera._src.control.network import control
 from mjx_khepera._src.episode.model_params import ModelParams
 from mjx_khepera._src.sim.arena import World, schedule_index
 from mjx_khepera._src.sim.env import Readings, time_s
@@ -120,6 +121,28 @@ def transition(
     obs = task_of(cfg).observe(xp, readings, params.world)
     done = physics.diverged | (xp.asarray(physics.step) >= cfg.sim.num_control_steps)
     return State(physics, state.world, readings, obs, reward, done, metrics)
+
+
+def episode_step(
+    xp: Any,
+    drive: Callable[[Any, Any], tuple[Any, Any]],
+    sense: Callable[[Any], Readings],
+    state: State,
+    sums: Sums,
+    genome: MaskedNetwork,
+    params: ModelParams,
+    cfg: EnvConfig,
+) -> tuple[State, Sums, Any]:
+    """One control step of an episode, on every backend: the network decides from what the robot senses now, the
+    backend drives and senses (`transition`), the episode's sums take the step (`accumulate`). Returns the next
+    state, the sums and the command. Its stages are named scopes of a traced program, so that their kernels can be
+    told apart (`bench.kernels`)."""
+    with jax.named_scope("network"):
+        command = control(xp, genome, state.obs, params.controller)
+    after = transition(xp, drive, sense, state, command, params, cfg)
+    with jax.named_scope("sums"):
+        sums = accumulate(xp, sums, state, after, cfg)
+    return after, sums, command
 
 
 def no_sums(xp: Any, state: State) -> Sums:
