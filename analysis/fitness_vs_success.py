@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mjx_khepera._src.reporting.result_files import read_controllers
+from mjx_khepera._src.reporting.csv_files import read_controllers
 from mjx_khepera._src.reporting.tables import bootstrap_interval, markdown_table
 
 

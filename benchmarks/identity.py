@@ -56,7 +56,8 @@ def retest(run_folder: Path, out: Path) -> dict[str, str]:
     from mjx_khepera._src.evolution.settings import run_plan, run_settings
     from mjx_khepera._src.experiment import assess, check, retest
     from mjx_khepera._src.files import write_json
-    from mjx_khepera._src.reporting.result_files import results_json, write_controllers
+    from mjx_khepera._src.reporting.csv_files import write_controllers
+    from mjx_khepera._src.reporting.result_files import results_json
     from mjx_khepera._src.sim.arena import mjx_model
 
     out.mkdir(parents=True, exist_ok=True)

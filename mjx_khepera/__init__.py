@@ -63,7 +63,8 @@ if TYPE_CHECKING:
     from mjx_khepera._src.experiment.pipeline import run_experiment
     from mjx_khepera._src.provenance import about
     from mjx_khepera._src.reporting import plots, published, report
-    from mjx_khepera._src.reporting.result_files import read_controllers, read_summary
+    from mjx_khepera._src.reporting.csv_files import read_controllers
+    from mjx_khepera._src.reporting.result_files import read_summary
     from mjx_khepera._src.reporting.results import (
         Average,
         Checks,
@@ -106,7 +107,7 @@ __getattr__, __dir__ = attach(
         "EpisodeStats": "mjx_khepera._src.episode.step",
         **dict.fromkeys(RESULT_TYPES, "mjx_khepera._src.reporting.results"),
         "read_summary": "mjx_khepera._src.reporting.result_files",
-        "read_controllers": "mjx_khepera._src.reporting.result_files",
+        "read_controllers": "mjx_khepera._src.reporting.csv_files",
         "check": "mjx_khepera._src.experiment.load",
         **dict.fromkeys(("make_world", "stack_worlds", "mjx_model", "compile_model", "arena_boxes"),
                         "mjx_khepera._src.sim.arena"),

@@ -14,7 +14,7 @@ from mjx_khepera._src.evolution import generation as evolve
 from mjx_khepera._src.evolution.settings import run_plan, run_settings
 from mjx_khepera._src.experiment import load_experiment
 from mjx_khepera._src.experiment.pipeline import run_experiment
-from mjx_khepera._src.reporting.result_files import read_generations
+from mjx_khepera._src.reporting.csv_files import read_generations
 from mjx_khepera._src.sim.arena import mjx_model
 from pde.pareto import dominates
 

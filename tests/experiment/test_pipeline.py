@@ -27,8 +27,9 @@ from mjx_khepera._src.experiment.outdir import CHECKPOINT
 from mjx_khepera._src.experiment.pipeline import run_experiment
 from mjx_khepera._src.experiment.records import load_genome
 from mjx_khepera._src.files import TEMPORARY
+from mjx_khepera._src.reporting.csv_files import read_controllers
 from mjx_khepera._src.reporting.landscape_results import HandWiredCeiling
-from mjx_khepera._src.reporting.result_files import read_controllers, read_summary
+from mjx_khepera._src.reporting.result_files import read_summary
 from pde import nondominated_mask
 
 SMOKE = Path(__file__).parents[2] / "configs" / "smoke.yaml"

@@ -12,13 +12,8 @@ import pytest
 
 from mjx_khepera._src.config import ConfigError, to_dict, with_defaults
 from mjx_khepera._src.files import clean
-from mjx_khepera._src.reporting.result_files import (
-    format_of,
-    read_controllers,
-    read_summary,
-    summary_json,
-    write_controllers,
-)
+from mjx_khepera._src.reporting.csv_files import read_controllers, write_controllers
+from mjx_khepera._src.reporting.result_files import format_of, read_summary, summary_json
 
 ROOT = Path(__file__).parents[2]
 # Every committed run's summary, and one of format 1 (an earlier model's run, kept in the repository's history at
@@ -36,7 +31,8 @@ RESULT_KEYS = (
 LOOKUP = re.compile(r"\[\s*[\"'](" + "|".join(RESULT_KEYS) + r")[\"']\s*\]")
 OTHER_FORMATS = (
     "mjx_khepera/_src/bench/",
-    "mjx_khepera/_src/reporting/result_files.py",  # the one place that names them
+    "mjx_khepera/_src/reporting/result_files.py",  # summary.json's pair, which names them
+    "mjx_khepera/_src/reporting/csv_files.py",  # the CSV files' pair, whose columns some are
 )
 
 

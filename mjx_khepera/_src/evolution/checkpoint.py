@@ -47,7 +47,7 @@ NOT_YET = Sittings()  # nothing spent: a new run's first checkpoint
 def save_checkpoint(
     path: Path, evolution: Evolution, log_rows: list[dict], cfg: ExperimentConfig, spent: Sittings = NOT_YET
 ) -> None:
-    """The whole device state, the log so far (plain data, `reporting.result_files.log_json`) and the record of its
+    """The whole device state, the log so far (plain data, `reporting.csv_files.log_json`) and the record of its
     run (`cfg`, the code's versions, the seconds `spent` so far), written atomically (tmp file, then rename)."""
     record = {"format": FORMAT, "config": clean(to_dict(cfg)), **provenance(), "spent": spent._asdict()}
     arrays = {

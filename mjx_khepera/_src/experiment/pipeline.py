@@ -29,7 +29,7 @@ from mjx_khepera._src.experiment.outdir import CHECKPOINT
 from mjx_khepera._src.experiment.progress import Progress
 from mjx_khepera._src.files import write_json
 from mjx_khepera._src.provenance import provenance
-from mjx_khepera._src.reporting import report, result_files
+from mjx_khepera._src.reporting import csv_files, report, result_files
 from mjx_khepera._src.reporting.comparison import sweep_section
 from mjx_khepera._src.reporting.results import Protocol, Provenance, Summary, Timing
 from mjx_khepera._src.reporting.validity import validity
@@ -45,7 +45,7 @@ def evolve_all(plan: RunPlan, settings: RunSettings, out: Path, resume: bool, st
     bar.phase("building the populations" + (" (resuming)" if resume else ""))
     if resume:
         evolution, log = checkpoint.load_checkpoint(out / CHECKPOINT, cfg)
-        log_rows, earlier = result_files.log_from_json(log), checkpoint.load_sittings(out / CHECKPOINT)
+        log_rows, earlier = csv_files.log_from_json(log), checkpoint.load_sittings(out / CHECKPOINT)
     else:
         evolution, log_rows, earlier = init_evolution(plan, settings.algorithm), [], checkpoint.Sittings()
     generations = make_generations(cfg)
@@ -70,9 +70,9 @@ def evolve_all(plan: RunPlan, settings: RunSettings, out: Path, resume: bool, st
             stop = interrupt.requested or (stop_after is not None and stop_after <= done < total)
             if done // every > before // every or done == total or stop:
                 checkpoint.save_checkpoint(
-                    out / CHECKPOINT, evolution, result_files.log_json(log_rows), cfg, _sittings(earlier, calls, t0, t1)
+                    out / CHECKPOINT, evolution, csv_files.log_json(log_rows), cfg, _sittings(earlier, calls, t0, t1)
                 )
-                result_files.write_generations(out / "generations.csv", log_rows)
+                csv_files.write_generations(out / "generations.csv", log_rows)
             if stop:
                 bar.close()
                 raise Interrupted(done, total, signum=interrupt.signum)
@@ -160,7 +160,7 @@ def _experiment(cfg: ExperimentConfig, out: Path, resume: bool, stop_after: int 
     tested = assess.assess(assess.tests_key(plan), model, *final, settings, plan)
     timing["tests_s"] = time.perf_counter() - t_tests
     records.save_genomes(out / "genomes.npz", *final, controllers)
-    result_files.write_controllers(out / "controllers.csv", tested.controllers)
+    csv_files.write_controllers(out / "controllers.csv", tested.controllers)
     summary = Summary(
         behaviour=cfg.behaviour,
         config=cfg,

@@ -18,7 +18,8 @@ from typing import Any
 
 from mjx_khepera._src.evolution.algorithms import ALGORITHMS
 from mjx_khepera._src.files import clean, write_table
-from mjx_khepera._src.reporting.result_files import generations_file, read_generations, read_summary
+from mjx_khepera._src.reporting.csv_files import generations_file, read_generations
+from mjx_khepera._src.reporting.result_files import read_summary
 from mjx_khepera._src.reporting.results import FrontMember, GenerationRow, RunRate, Spread, Summary, SweepRow
 from mjx_khepera._src.reporting.tables import (
     bootstrap_interval,

@@ -16,8 +16,9 @@ from pathlib import Path
 from mjx_khepera._src.config import ConfigError
 from mjx_khepera._src.files import write_table
 from mjx_khepera._src.reporting import published
+from mjx_khepera._src.reporting.csv_files import read_controllers
 from mjx_khepera._src.reporting.landscape_results import HandWiredCeiling, as_json
-from mjx_khepera._src.reporting.result_files import read_controllers, read_summary
+from mjx_khepera._src.reporting.result_files import read_summary
 from mjx_khepera._src.reporting.results import TESTS, ControllerRow, Rate, Summary
 from mjx_khepera._src.reporting.tables import bootstrap_interval, left_out_note, markdown_table, spread
 
