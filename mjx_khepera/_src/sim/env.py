@@ -160,6 +160,8 @@ def contacts(model: mjx.Model, data: mjx.Data, qpos: jax.Array):
     """MuJoCo's contacts of the robot at `qpos`: (penetrating (C,) bool, push (C, 2) m that moves the robot out
     of each along its normal)."""
     with jax.named_scope("collision"):
+        # mujoco-mjx 4.1.0's Data holds the contacts under `_impl` only (its JAX implementation's fields); there is no
+        # public field. The version is pinned (constraints.txt), and the sim tests would fail should it move.
         contact = mjx.collision(model, mjx.kinematics(model, data.replace(qpos=qpos)))._impl.contact
     robot = mjx.name2id(model, mujoco.mjtObj.mjOBJ_GEOM, ROBOT_GEOM)
     side = jnp.where(contact.geom[:, 0] == robot, -1.0, 1.0)  # the normal points from geom 1 to geom 2
