@@ -165,3 +165,29 @@ def test_refill_rounds_scored_together_give_the_rounds_scored_one_at_a_time(max_
         for name in ("parent_indices", "rounds", "evaluations"):
             np.testing.assert_array_equal(np.asarray(getattr(info, name)), np.asarray(getattr(one_info, name)))
         np.testing.assert_array_equal(np.asarray(info.placement.vacant), np.asarray(one_info.placement.vacant))
+
+
+def test_an_evaluator_that_scores_rounds_itself_is_used_for_them() -> None:
+    """`scored_rounds`: an evaluate with a `rounds` form scores R rounds through it, in one call (not a vmap over
+    the one-round form), and the step is the one of one round a call."""
+    population, objectives = start(11)
+    calls = []
+
+    def noisy(key, x, episodes_of):
+        return ZDT1.evaluate(key, x) + 0.05 * jax.random.normal(key, (x.shape[0], 2))
+
+    def rounds(keys, x, episodes_of):
+        calls.append(keys.shape)  # at trace time: once per traced program
+        return jnp.stack([noisy(k, xi, e) for k, xi, e in zip(keys, x, episodes_of)])
+
+    noisy.rounds = rounds
+
+    def run(rounds_per_call: int):
+        go = jax.jit(lambda p: step(jax.random.key(5), population, objectives, p, VARIATION, evaluate=noisy,
+                                    rounds_per_call=rounds_per_call))  # fmt: skip
+        return go(params("dominates", max_rounds=4))
+
+    (one, one_info), (four, four_info) = run(1), run(4)
+    assert int(one_info.rounds) > 1 and calls == [(4,)]  # the rounds form, traced once; never at one a call
+    np.testing.assert_array_equal(np.asarray(four), np.asarray(one))
+    np.testing.assert_array_equal(np.asarray(four_info.evaluations), np.asarray(one_info.evaluations))
