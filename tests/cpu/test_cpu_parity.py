@@ -101,19 +101,19 @@ def test_same_shapes_as_mjx(episodes):
 def test_contact_free_paths_match(episodes):
     cfg, worlds, _, (_, mjx_path), (_, cpu_path) = episodes
     agreement = parity.trajectory_agreement(mjx_path, cpu_path, worlds, cfg)
-    assert agreement["episodes_with_contact"] >= 3, "the test must cover robots that reach walls or obstacles"
-    assert agreement["poses_compared"] > 0.3 * 10 * cpu_path.shape[-2]
-    assert agreement["contact_free_max_position_m"] < POSITION_TOL
-    assert agreement["contact_free_max_heading_rad"] < HEADING_TOL
+    assert agreement.episodes_with_contact >= 3, "the test must cover robots that reach walls or obstacles"
+    assert agreement.poses_compared > 0.3 * 10 * cpu_path.shape[-2]
+    assert agreement.contact_free_max_position_m < POSITION_TOL
+    assert agreement.contact_free_max_heading_rad < HEADING_TOL
 
 
 def test_episode_statistics_match(episodes):
     cfg, _, _, (mjx_stats, _), (cpu_stats, _) = episodes
     agreement = parity.paired_agreement(mjx_stats, cpu_stats)
-    assert 0 < agreement["success_rate"]["cpu"] < 1, "the test must cover successes and failures"
-    assert agreement["fitness_max_abs_diff"] < FITNESS_TOL
-    assert agreement["success_agreement"] == 1.0
-    assert agreement["first_reach_max_abs_diff_s"] <= cfg.sim.control_period + 1e-6
+    assert 0 < agreement.success_rate.cpu < 1, "the test must cover successes and failures"
+    assert agreement.fitness_max_abs_diff < FITNESS_TOL
+    assert agreement.success_agreement == 1.0
+    assert agreement.first_reach_max_abs_diff_s <= cfg.sim.control_period + 1e-6
     np.testing.assert_array_equal(mjx_stats.diverged, cpu_stats.diverged)
     np.testing.assert_array_equal(mjx_stats.hidden_units, cpu_stats.hidden_units)
     np.testing.assert_allclose(np.stack(cpu_stats.terms), np.stack(mjx_stats.terms), atol=FITNESS_TOL)
@@ -139,11 +139,11 @@ def test_phototaxis_moving_source_matches():
     finally:
         cpu.close_sim(sim)
     paths = parity.trajectory_agreement(mjx_path, cpu_path, worlds, PHOTO)
-    assert paths["contact_free_max_position_m"] < POSITION_TOL
+    assert paths.contact_free_max_position_m < POSITION_TOL
     episodes = parity.paired_agreement(mjx_stats, cpu_stats)
-    assert 0 < episodes["success_rate"]["cpu"] < 1, "the test must cover reached and missed segments"
-    assert episodes["success_agreement"] == 1.0 and episodes["first_reach_max_abs_diff_s"] < 1e-6
-    assert episodes["fitness_max_abs_diff"] < FITNESS_TOL and episodes["time_in_source_max_abs_diff_s"] < 1e-5
+    assert 0 < episodes.success_rate.cpu < 1, "the test must cover reached and missed segments"
+    assert episodes.success_agreement == 1.0 and episodes.first_reach_max_abs_diff_s < 1e-6
+    assert episodes.fitness_max_abs_diff < FITNESS_TOL and episodes.time_in_source_max_abs_diff_s < 1e-5
 
 
 @pytest.mark.parametrize("mode", ["pool", pytest.param("processes", marks=pytest.mark.slow)])

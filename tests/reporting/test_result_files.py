@@ -21,7 +21,7 @@ ROOT = Path(__file__).parents[2]
 FORMAT_1 = Path(__file__).parent / "data" / "summary_format1.json"
 SUMMARIES = sorted(p for p in (ROOT / "results").rglob("summary.json") if p.parent.name != "paper") + [FORMAT_1]
 # The keys of summary.json's results: `x["success_rate"]` in another module would read the file's structure
-# rather than the typed value. The benchmark's files are another format.
+# rather than the typed value.
 RESULT_KEYS = (
     "success_rate", "time_taken_s", "stayed_rate", "successes", "episodes", "diverged", "trials", "average",
     "readings", "robustness", "robustness_by_run", "robustness_by_variant", "checks", "evolution", "global_front",
@@ -30,7 +30,6 @@ RESULT_KEYS = (
 )  # fmt: skip
 LOOKUP = re.compile(r"\[\s*[\"'](" + "|".join(RESULT_KEYS) + r")[\"']\s*\]")
 OTHER_FORMATS = (
-    "mjx_khepera/_src/bench/",
     "mjx_khepera/_src/reporting/result_files.py",  # summary.json's pair, which names them
     "mjx_khepera/_src/reporting/csv_files.py",  # the CSV files' pair, whose columns some are
 )

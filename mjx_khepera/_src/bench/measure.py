@@ -25,7 +25,7 @@ from mjx_khepera._src.bench.outputs import (
     settings,
     versions,
 )
-from mjx_khepera._src.bench.parity_rows import measure_parity, noisy_parity, parity_setup
+from mjx_khepera._src.bench.parity_rows import Parity, measure_parity, noisy_parity, parity_json, parity_setup
 from mjx_khepera._src.bench.setup import (
     _log,
     capped_episode,
@@ -147,11 +147,11 @@ def run(args: argparse.Namespace) -> dict:
         result["generation"]["cpu"] = bench_generation_cpu(cfg, args, sim)
         _log(result["generation"]["cpu"], generation_line("C twin", result["generation"]["cpu"]))
     result["paper_experiment_s"] = paper_experiment(result["generation"], args)
-    result["parity"] = {}
+    parity = None
     if sim is not None:
-        parity_cfg = with_sim(cfg, episode_s=args.parity_episode_s)
-        result["parity"]["paired"] = measure_parity(parity_cfg, sim, model, cache[("parity", 0)])
-        result["parity"]["distribution"] = noisy_parity(result["rows"], stats)
+        paired = measure_parity(with_sim(cfg, episode_s=args.parity_episode_s), sim, model, cache[("parity", 0)])
+        parity = Parity(paired, noisy_parity(result["rows"], stats))
+    result["parity"] = parity_json(parity)
     result["rows"] += bench_variants(variants, args, cache)
     if sim is not None:
         cpu.close_sim(sim)

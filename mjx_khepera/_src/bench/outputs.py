@@ -8,6 +8,7 @@ import platform
 from pathlib import Path
 
 from mjx_khepera._src import cpu
+from mjx_khepera._src.bench.parity_rows import parity_from_json
 from mjx_khepera._src.config import EnvConfig
 from mjx_khepera._src.files import write_png
 from mjx_khepera._src.provenance import provenance
@@ -279,24 +280,25 @@ def _experiment_lines(result: dict) -> list[str]:
     return [line + "." for line in lines]
 
 
-def _parity_lines(p: dict) -> list[str]:
-    if not p:
+def _parity_lines(data: dict) -> list[str]:
+    p = parity_from_json(data)
+    if p is None:
         return ["Parity: not measured (--skip-cpu)."]
-    t, e = p["paired"]["trajectory"], p["paired"]["episodes"]
+    t, e = p.paired.trajectory, p.paired.episodes
     lines = [
-        f"Parity, noise off, {e['episodes']} episodes of {p['paired']['episode_s']:g} s: paths before the first "
-        f"contact within {t['contact_free_max_position_m']:.2g} m and {t['contact_free_max_heading_rad']:.2g} rad "
-        f"({t['poses_compared']} poses; whole paths within {t['whole_max_position_m']:.2g} m); fitness within "
-        f"{e['fitness_max_abs_diff']:.2g} (mean {e['fitness_mean']['mjx']:.4g} vs {e['fitness_mean']['cpu']:.4g}); "
-        f"success {e['success_rate']['mjx']:.3g} vs {e['success_rate']['cpu']:.3g}, same outcome in "
-        f"{100 * e['success_agreement']:.0f}% of episodes.",
+        f"Parity, noise off, {e.episodes} episodes of {p.paired.episode_s:g} s: paths before the first "
+        f"contact within {t.contact_free_max_position_m:.2g} m and {t.contact_free_max_heading_rad:.2g} rad "
+        f"({t.poses_compared} poses; whole paths within {t.whole_max_position_m:.2g} m); fitness within "
+        f"{e.fitness_max_abs_diff:.2g} (mean {e.fitness_mean.mjx:.4g} vs {e.fitness_mean.cpu:.4g}); "
+        f"success {e.success_rate.mjx:.3g} vs {e.success_rate.cpu:.3g}, same outcome in "
+        f"{100 * e.success_agreement:.0f}% of episodes.",
     ]
-    d = p.get("distribution")
+    d = p.distribution
     if d:
         lines.append(
-            f"Noise on, batch {d['batch']}: fitness mean {d['fitness_mean']['mjx']:.4g} vs "
-            f"{d['fitness_mean']['cpu']:.4g}, KS p = {d['fitness_ks_p']:.3g}; success {d['success_rate']['mjx']:.3g}"
-            f" vs {d['success_rate']['cpu']:.3g}, z-test p = {d['success_z_p']:.3g}."
+            f"Noise on, batch {d.batch}: fitness mean {d.fitness_mean.mjx:.4g} vs "
+            f"{d.fitness_mean.cpu:.4g}, KS p = {d.fitness_ks_p:.3g}; success {d.success_rate.mjx:.3g}"
+            f" vs {d.success_rate.cpu:.3g}, z-test p = {d.success_z_p:.3g}."
         )
     return lines
 

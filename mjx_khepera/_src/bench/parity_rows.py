@@ -3,6 +3,9 @@ statistics); noise on, the distributions of one throughput batch (mjx_khepera._s
 
 from __future__ import annotations
 
+import dataclasses
+import typing
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -15,6 +18,62 @@ from mjx_khepera._src.config import EnvConfig
 from mjx_khepera._src.cpu import agreement
 from mjx_khepera._src.episode.model_params import model_params
 from mjx_khepera._src.sim.arena import World, make_world, stack_worlds
+
+
+@dataclasses.dataclass(frozen=True)
+class PairedParity:
+    """Noise off: the same episodes on both backends, their paths and their statistics."""
+
+    noise: bool
+    episode_s: float
+    trajectory: agreement.TrajectoryAgreement
+    episodes: agreement.PairedAgreement
+
+
+@dataclasses.dataclass(frozen=True)
+class NoisyParity:
+    """Noise on: one throughput batch's episodes on both backends, their distributions."""
+
+    noise: bool
+    batch: int
+    episodes: agreement.Pair
+    fitness_mean: agreement.Pair
+    fitness_ks_d: float
+    fitness_ks_p: float
+    success_rate: agreement.Pair
+    success_z_p: float
+
+
+@dataclasses.dataclass(frozen=True)
+class Parity:
+    """The benchmark's parity section (none without the C twin: `--skip-cpu`)."""
+
+    paired: PairedParity
+    distribution: NoisyParity | None
+
+
+def parity_json(parity: Parity | None) -> dict:
+    """The benchmark JSON's `parity`: its fields in order ({} without one)."""
+    return {} if parity is None else dataclasses.asdict(parity)
+
+
+def parity_from_json(data: dict) -> Parity | None:
+    """The benchmark JSON's `parity` ({}: none), each section built field by field from its mapping."""
+    return _built(Parity, data) if data else None
+
+
+def _built(cls: type, data):
+    """A dataclass from its plain data, a field whose type is a dataclass (or one or None) built in turn."""
+    if data is None:
+        return None
+    hints = typing.get_type_hints(cls)
+    fields = {}
+    for f in dataclasses.fields(cls):
+        types = typing.get_args(hints[f.name]) or (hints[f.name],)  # X | None, or X
+        kind = next((t for t in types if dataclasses.is_dataclass(t)), None)
+        value = data[f.name] if f.name in data else None  # an optional section a file may lack
+        fields[f.name] = _built(kind, value) if kind is not None else value
+    return cls(**fields)
 
 
 def parity_worlds(cfg: EnvConfig) -> World:
@@ -36,27 +95,26 @@ def parity_setup(cfg: EnvConfig):
     return quiet, worlds, parity_genomes(jax.random.key(7), worlds.start_pose.shape[0], quiet)
 
 
-def measure_parity(cfg: EnvConfig, sim: cpu.CpuSim, model: mjx.Model, compiled) -> dict:
+def measure_parity(cfg: EnvConfig, sim: cpu.CpuSim, model: mjx.Model, compiled) -> PairedParity:
     """Noise off: the same 30 episodes on both backends, paths recorded every control step."""
     quiet, worlds, population = parity_setup(cfg)
     params = jax.tree.map(jnp.asarray, model_params(quiet))
     mjx_stats, mjx_path = jax.tree.map(np.asarray, compiled[0](jax.random.key(0), model, population, worlds, params))
     cpu_stats, cpu_path = cpu.evaluate(0, sim, population, worlds, model_params(quiet), quiet, record_every=1)
-    return {
-        "noise": False,
-        "episode_s": quiet.sim.episode_s,
-        "trajectory": agreement.trajectory_agreement(mjx_path, cpu_path, worlds, quiet),
-        "episodes": agreement.paired_agreement(mjx_stats, cpu_stats),
-    }
+    return PairedParity(
+        noise=False,
+        episode_s=quiet.sim.episode_s,
+        trajectory=agreement.trajectory_agreement(mjx_path, cpu_path, worlds, quiet),
+        episodes=agreement.paired_agreement(mjx_stats, cpu_stats),
+    )
 
 
-def noisy_parity(rows: list[dict], stats: dict) -> dict | None:
+def noisy_parity(rows: list[dict], stats: dict) -> NoisyParity | None:
     """Noise on: the MJX and CPU episodes of one throughput batch (same genomes and worlds, other draws)."""
     common = [b for b in (300, 3000, 30) if ("mjx", b) in stats and ("cpu", b) in stats]
     common = common or sorted(b for (kind, b) in stats if kind == "mjx" and ("cpu", b) in stats)
     if not common:
         return None
     batch = common[0]
-    return {"noise": True, "batch": batch} | agreement.distribution_agreement(
-        stats[("mjx", batch)], stats[("cpu", batch)]
-    )
+    found = agreement.distribution_agreement(stats[("mjx", batch)], stats[("cpu", batch)])
+    return NoisyParity(True, batch, **{f.name: getattr(found, f.name) for f in dataclasses.fields(found)})
