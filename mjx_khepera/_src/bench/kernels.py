@@ -99,6 +99,10 @@ def _opcode(line: str) -> str:
     return _OPCODE.search(line).group(1)
 
 
+def _by_opcode(every: list[str], once: list[str], block: int) -> dict[str, float]:
+    return dict(sorted(_per_step(every, once, block, _opcode).items()))
+
+
 def _by_stage(every: list[str], once: list[str], block: int) -> dict[str, float]:
     counts = _per_step(every, once, block, stage)
     return {s: counts[s] for s in (*STAGES, "score", "unnamed") if s in counts}
@@ -107,7 +111,7 @@ def _by_stage(every: list[str], once: list[str], block: int) -> dict[str, float]
 def loop_body_kernels(hlo: str, num_steps: int, block: int = 1) -> dict[str, float]:
     """Kernels a control step launches (`step_loop`: those of each block shared by its steps) by opcode; {} where
     no loop runs the episode's steps."""
-    return dict(sorted(_per_step(*step_loop(hlo, num_steps, block), block, _opcode).items()))
+    return _by_opcode(*step_loop(hlo, num_steps, block), block)
 
 
 def control_step_kernels(cfg: EnvConfig, batch: int) -> dict:
@@ -122,7 +126,7 @@ def control_step_kernels(cfg: EnvConfig, batch: int) -> dict:
     )
     block = noise_block(cfg.sim)
     every, once = step_loop(lowered.compile().as_text(), cfg.sim.num_control_steps, block)  # the HLO read once
-    by_opcode = dict(sorted(_per_step(every, once, block, _opcode).items()))
+    by_opcode = _by_opcode(every, once, block)
     return {"backend": jax.default_backend(), "batch": batch, "kernels": round(sum(by_opcode.values()), 1),
             "by_opcode": by_opcode, "by_stage": _by_stage(every, once, block), "block": block,
             "every_step": len(every), "per_block": len(once)}  # fmt: skip

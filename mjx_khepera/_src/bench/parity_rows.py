@@ -4,7 +4,6 @@ statistics); noise on, the distributions of one throughput batch (mjx_khepera._s
 from __future__ import annotations
 
 import dataclasses
-import typing
 
 import jax
 import jax.numpy as jnp
@@ -15,6 +14,7 @@ import pde
 from mjx_khepera._src import cpu
 from mjx_khepera._src.bench.setup import SHIFTS, STARTS, genomes, with_sim
 from mjx_khepera._src.config import EnvConfig
+from mjx_khepera._src.config.serialise import from_dict
 from mjx_khepera._src.cpu import agreement
 from mjx_khepera._src.episode.model_params import model_params
 from mjx_khepera._src.sim.arena import World, make_world, stack_worlds
@@ -49,7 +49,7 @@ class Parity:
     """The benchmark's parity section (none without the C twin: `--skip-cpu`)."""
 
     paired: PairedParity
-    distribution: NoisyParity | None
+    distribution: NoisyParity | None = None  # files written before it was measured lack it
 
 
 def parity_json(parity: Parity | None) -> dict:
@@ -58,22 +58,8 @@ def parity_json(parity: Parity | None) -> dict:
 
 
 def parity_from_json(data: dict) -> Parity | None:
-    """The benchmark JSON's `parity` ({}: none), each section built field by field from its mapping."""
-    return _built(Parity, data) if data else None
-
-
-def _built(cls: type, data):
-    """A dataclass from its plain data, a field whose type is a dataclass (or one or None) built in turn."""
-    if data is None:
-        return None
-    hints = typing.get_type_hints(cls)
-    fields = {}
-    for f in dataclasses.fields(cls):
-        types = typing.get_args(hints[f.name]) or (hints[f.name],)  # X | None, or X
-        kind = next((t for t in types if dataclasses.is_dataclass(t)), None)
-        value = data[f.name] if f.name in data else None  # an optional section a file may lack
-        fields[f.name] = _built(kind, value) if kind is not None else value
-    return cls(**fields)
+    """The benchmark JSON's `parity` ({}: none), typed and checked by the configs' own builder (`from_dict`)."""
+    return from_dict(Parity, data, "parity") if data else None
 
 
 def parity_worlds(cfg: EnvConfig) -> World:
