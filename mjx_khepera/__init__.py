@@ -20,7 +20,8 @@ Autonomous Mobile Cognition" (2008). The public API is what this module exports 
   `task_of`, `NUM_OUTPUTS`; `braitenberg`, the hand-wired vehicles;
 - results as a reader meets them: `plots`, `report` (report.md's sections), `published` (the paper's own tables),
   `retest` (a finished run's controllers tested again, animated); `benchmark(argv)` (`mjx-khepera bench`) with
-  `benchmark_markdown` and `benchmark_ratios`;
+  `read_benchmark` (its FILE.json, typed: `BenchResult`, whose rows, ratios and crossover read alike from every
+  version's files) and `benchmark_markdown`;
 - `about()`: one line naming the version, the model code's fingerprint, JAX and its device;
   `enable_compilation_cache()`: the compilation cache of the commands and `run_experiment` for the whole process
   (`make`'s `Environment.evaluate` included).
@@ -45,7 +46,8 @@ __version__ = "0.2.0"  # pyproject.toml reads it from here
 if TYPE_CHECKING:
     from mjx_khepera._src import config
     from mjx_khepera._src.bench.outputs import markdown as benchmark_markdown
-    from mjx_khepera._src.bench.outputs import ratios as benchmark_ratios
+    from mjx_khepera._src.bench.result import BenchResult
+    from mjx_khepera._src.bench.result import read_bench as read_benchmark
     from mjx_khepera._src.cli.benchmark import main as benchmark
     from mjx_khepera._src.compile_cache import enable_compilation_cache
     from mjx_khepera._src.config.traced import traced_names
@@ -124,7 +126,8 @@ __getattr__, __dir__ = attach(
         "benchmark": "mjx_khepera._src.cli.benchmark:main",
         "enable_compilation_cache": "mjx_khepera._src.compile_cache",
         "benchmark_markdown": "mjx_khepera._src.bench.outputs:markdown",
-        "benchmark_ratios": "mjx_khepera._src.bench.outputs:ratios",
+        "read_benchmark": "mjx_khepera._src.bench.result:read_bench",
+        "BenchResult": "mjx_khepera._src.bench.result:BenchResult",
     },
     modules={
         "config": "mjx_khepera._src.config",
@@ -159,13 +162,13 @@ __all__ = [
     "register_task",
     "run_experiment",
     # worlds, episodes and what a reader meets (the notebooks' needs)
+    "BenchResult",
     "NUM_OUTPUTS",
     "WORLD_SECTIONS",
     "WorldParams",
     "arena_boxes",
     "benchmark",
     "benchmark_markdown",
-    "benchmark_ratios",
     "braitenberg",
     "broadcast_batch",
     "check",
@@ -180,6 +183,7 @@ __all__ = [
     "param_ranks",
     "plots",
     "published",
+    "read_benchmark",
     "report",
     "retest",
     "sensors",

@@ -8,12 +8,15 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+from pathlib import Path
 
 import pytest
 
 from mjx_khepera._src.bench.measure import cpu_only_notice
-from mjx_khepera._src.bench.outputs import crossover, crossover_sentence, log_ticks, markdown, ratios
+from mjx_khepera._src.bench.outputs import crossover_sentence, log_ticks, markdown
+from mjx_khepera._src.bench.result import Row, bench_from_json, bench_json, crossover, ratios, read_bench
 from mjx_khepera._src.cli.benchmark import build_parser, main
+from mjx_khepera._src.config import ConfigError
 
 
 @pytest.fixture(scope="module")
@@ -67,24 +70,24 @@ def test_quick_prints_labelled_lines(quick):
 def _rows(mjx, xla_cpu, cpu, batches=(30, 300, 3000)):
     rows = []
     for backend, rates in (("mjx", mjx), ("xla_cpu", xla_cpu), ("cpu", cpu)):
-        rows += [{"backend": backend, "batch": b, "steps_per_s": r} for b, r in zip(batches, rates)]
+        rows += [Row(backend, b, r, r * 0.032, 1.0, 1.0, 0.0, 60.0, False, 1) for b, r in zip(batches, rates)]
     return rows
 
 
 def test_crossover_interpolates_in_log_log_against_the_best_cpu_row():
     rows = _rows(mjx=(1.0, 10.0, 100.0), xla_cpu=(10.0, 10.0, 10.0), cpu=(5.0, 5.0, 5.0))
-    assert crossover(rows)["batch"] == pytest.approx(300.0) and crossover(rows)["verdict"] == "crossed"
-    best = [r["best_cpu"] for r in ratios(rows)]
-    assert best == ["xla_cpu"] * 3 and ratios(rows)[2]["mjx_over_cpu"] == pytest.approx(20.0)
+    assert crossover(rows).batch == pytest.approx(300.0) and crossover(rows).verdict == "crossed"
+    best = [r.best_cpu for r in ratios(rows)]
+    assert best == ["xla_cpu"] * 3 and ratios(rows)[2].over["cpu"] == pytest.approx(20.0)
 
 
 def test_crossover_outside_the_measured_batches_is_said_so():
     rows = _rows(mjx=(20.0, 30.0, 40.0), xla_cpu=(10.0, 10.0, 10.0), cpu=(5.0, 5.0, 5.0))
     found = crossover(rows)
-    assert found["batch"] is None and found["verdict"] == "mjx_faster_throughout"
+    assert found.batch is None and found.verdict == "mjx_faster_throughout"
     assert "below the measured batches (30, 300, 3 000): MJX is faster" in crossover_sentence(found)
     slower = crossover(_rows(mjx=(1.0, 2.0, 3.0), xla_cpu=(10.0,) * 3, cpu=(5.0,) * 3))
-    assert slower["batch"] is None and slower["verdict"] == "cpu_faster_throughout"
+    assert slower.batch is None and slower.verdict == "cpu_faster_throughout"
     assert "above the measured batches" in crossover_sentence(slower)
 
 
@@ -112,13 +115,33 @@ def test_a_large_run_without_a_gpu_is_announced_and_a_quick_one_is_not():
     assert cpu_only_notice(quick) is None
 
 
-def test_markdown_reads_a_file_of_the_previous_version():
-    """Committed results (benchmarks/h100.json) predate the XLA:CPU rows: the table still reads them."""
-    from pathlib import Path
+BENCHMARKS = Path(__file__).parents[2] / "benchmarks"
 
-    old = json.loads((Path(__file__).parents[2] / "benchmarks" / "h100.json").read_text())
-    text = markdown(old)
-    assert "| C twin" in text and "Crossover" in text
+
+def test_markdown_reads_a_file_of_the_previous_version():
+    """Committed results (benchmarks/h100.json) predate the XLA:CPU rows and name the device once: the table
+    still reads them, each MJX row under the run's device."""
+    text = markdown(read_bench(BENCHMARKS / "h100.json"))
+    assert "| C twin" in text and "Crossover" in text and "JAX default device" not in text
+
+
+def test_the_committed_result_regenerates_its_table_and_round_trips():
+    result = read_bench(BENCHMARKS / "h200.json")
+    assert markdown(result) == (BENCHMARKS / "h200.md").read_text(encoding="utf-8")
+    again = json.loads(json.dumps(bench_json(result)))
+    assert bench_from_json(again) == result and json.dumps(bench_json(bench_from_json(again))) == json.dumps(again)
+
+
+def test_a_file_that_is_no_benchmark_is_refused_in_one_line(tmp_path):
+    other = tmp_path / "levers.json"
+    other.write_text('{"variants": []}')
+    with pytest.raises(ConfigError, match=r"levers.json: not a throughput benchmark's result"):
+        read_bench(other)
+    data = json.loads((BENCHMARKS / "h200.json").read_text())
+    data["rows"][0]["steps_per_s"] = "fast"
+    other.write_text(json.dumps(data))
+    with pytest.raises(ConfigError, match=r"benchmark.rows\[0\].steps_per_s: expected a number"):
+        read_bench(other)
 
 
 def test_an_existing_result_is_kept_unless_overwrite_is_asked_for(tmp_path, capsys):

@@ -27,6 +27,9 @@ RESULT_KEYS = (
     "readings", "robustness", "robustness_by_run", "robustness_by_variant", "checks", "evolution", "global_front",
     "front", "hypervolume", "protocol", "validity", "timing", "tests", "run_seeds", "controllers_per_run",
     "max_penetration_m", "test_episodes", "sweep", "provenance", "best_fitness", "front_size",
+    # the throughput benchmark's (bench.result)
+    "steps_per_s", "robot_s_per_s", "cpu_mode_probe", "paper_experiment_s", "mjx_over_best_cpu", "best_cpu",
+    "compile_concurrent", "ls_iterations_mjx", "ls_iterations_cpu", "xla_cpu_devices",
 )  # fmt: skip
 LOOKUP = re.compile(r"\[\s*[\"'](" + "|".join(RESULT_KEYS) + r")[\"']\s*\]")
 OTHER_FORMATS = (

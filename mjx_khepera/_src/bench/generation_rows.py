@@ -13,6 +13,7 @@ import jax
 import numpy as np
 
 from mjx_khepera._src import cpu
+from mjx_khepera._src.bench.result import GenerationRow, Generations, PaperExperiment
 from mjx_khepera._src.config import DEFAULT, EnvConfig, ExperimentConfig
 from mjx_khepera._src.evolution import generation as gen
 from mjx_khepera._src.evolution.settings import run_plan, run_settings
@@ -33,7 +34,7 @@ def experiment(cfg: EnvConfig, args: argparse.Namespace) -> ExperimentConfig:
     return dataclasses.replace(DEFAULT, env=cfg, optimiser=optimiser, devices=devices).validate()
 
 
-def bench_generation_mjx(cfg: EnvConfig, args: argparse.Namespace) -> dict:
+def bench_generation_mjx(cfg: EnvConfig, args: argparse.Namespace) -> GenerationRow:
     """The experiment's jitted generation on the default device: compile (first call) apart, the median of
     --reps steady calls; with --paper-run, the whole experiment's generations as the pipeline runs them."""
     exp = experiment(cfg, args)
@@ -48,18 +49,19 @@ def bench_generation_mjx(cfg: EnvConfig, args: argparse.Namespace) -> dict:
         evolution, _ = jax.block_until_ready(generation(evolution, settings))
         runs.append(time.perf_counter() - start)
     run_s = statistics.median(runs)
-    result = {"batch": args.runs * args.members * args.trials, "compile_s": max(0.0, first_s - run_s)}
-    result |= {"first_call_s": first_s, "run_s": run_s, "per_s": 1.0 / run_s}
+    compile_s = max(0.0, first_s - run_s)
+    paper_run_s = None
     if args.paper_run:
         start = time.perf_counter()
         for _ in range(args.generations):
             evolution, _ = generation(evolution, settings)
             np.asarray(evolution.objectives)  # fetched each generation, as the pipeline's log does
-        result["paper_run_s"] = result["compile_s"] + time.perf_counter() - start
-    return result
+        paper_run_s = compile_s + time.perf_counter() - start
+    batch = args.runs * args.members * args.trials
+    return GenerationRow(batch, compile_s, run_s, first_s, 1.0 / run_s, paper_run_s)
 
 
-def bench_generation_cpu(cfg: EnvConfig, args: argparse.Namespace, sim: cpu.CpuSim) -> dict:
+def bench_generation_cpu(cfg: EnvConfig, args: argparse.Namespace, sim: cpu.CpuSim) -> GenerationRow:
     """The same generation with the CPU version's rollout: the batch and the algorithm's step on JAX's CPU
     device, the episodes on MuJoCo C."""
     exp = experiment(cfg, args)
@@ -82,24 +84,19 @@ def bench_generation_cpu(cfg: EnvConfig, args: argparse.Namespace, sim: cpu.CpuS
                 advance(k_step, evolution, scores, settings, exp.optimiser.algorithm, num_hidden)
             )[0]
             times.append(time.perf_counter() - start)
-    return {
-        "batch": args.runs * args.members * args.trials,
-        "compile_s": max(0.0, times[0] - times[1]),
-        "run_s": times[1],
-    }
+    return GenerationRow(args.runs * args.members * args.trials, max(0.0, times[0] - times[1]), times[1])
 
 
-def paper_experiment(generation: dict, args: argparse.Namespace) -> dict:
+def paper_experiment(generation: Generations, args: argparse.Namespace) -> PaperExperiment:
     """Wall time of one experiment: compile + generations x one generation's run time (or the measured run)."""
-    g = generation["mjx"]
-    estimate = g["compile_s"] + args.generations * g["run_s"]
-    out = {"mjx": g.get("paper_run_s", estimate), "mjx_estimate": estimate}
-    out["method"] = (
-        "measured run (compile + generations)" if "paper_run_s" in g else "compile + generations x generation"
+    g, c = generation.mjx, generation.cpu
+    estimate = g.compile_s + args.generations * g.run_s
+    measured = g.paper_run_s is not None
+    work = f"{args.runs} runs x {args.generations} generations x {args.members} members x {args.trials} trials"
+    return PaperExperiment(
+        mjx=g.paper_run_s if measured else estimate,
+        mjx_estimate=estimate,
+        method="measured run (compile + generations)" if measured else "compile + generations x generation",
+        work=f"{work} x {args.episode_s:g} s",
+        cpu=None if c is None else c.compile_s + args.generations * c.run_s,
     )
-    if "cpu" in generation:
-        c = generation["cpu"]
-        out["cpu"] = c["compile_s"] + args.generations * c["run_s"]
-    out["work"] = f"{args.runs} runs x {args.generations} generations x {args.members} members x {args.trials} trials"
-    out["work"] += f" x {args.episode_s:g} s"
-    return out

@@ -14,18 +14,9 @@ from mujoco import mjx
 
 from mjx_khepera._src import cpu
 from mjx_khepera._src.bench.generation_rows import bench_generation_cpu, bench_generation_mjx, paper_experiment
-from mjx_khepera._src.bench.outputs import (
-    cpu_name,
-    crossover,
-    generation_line,
-    markdown,
-    plot,
-    ratios,
-    row_line,
-    settings,
-    versions,
-)
-from mjx_khepera._src.bench.parity_rows import Parity, measure_parity, noisy_parity, parity_json, parity_setup
+from mjx_khepera._src.bench.outputs import cpu_name, generation_line, markdown, plot, row_line, settings, versions
+from mjx_khepera._src.bench.parity_rows import Parity, measure_parity, noisy_parity, parity_setup
+from mjx_khepera._src.bench.result import BenchResult, Compile, Generations, bench_json
 from mjx_khepera._src.bench.setup import (
     _log,
     capped_episode,
@@ -107,59 +98,65 @@ def throughput_rows(cfg: EnvConfig, args: argparse.Namespace, model, cache: dict
     rows, stats = [], {}
     for batch in _sizes(args.batches):
         row, stats[("mjx", batch)] = bench_mjx(cfg, batch, args.reps, model, cache[("mjx", batch)])
-        rows.append(_logged(row, cfg))
+        rows.append(_log(row, row_line(row)))
     for batch in _sizes(args.xla_cpu_batches):
         short = capped_episode(cfg, batch, args.cpu_max_steps)
         row, _ = bench_mjx(short, batch, args.reps, model, cache[("xla_cpu", batch)], xla[1], full=cfg)
-        rows.append(_logged(row, cfg))
+        rows.append(_log(row, row_line(row)))
     for batch in _sizes(args.cpu_batches) if sim is not None else []:
         row, episodes = bench_cpu(cfg, batch, sim, args.cpu_max_steps)
         if episodes is not None:
             stats[("cpu", batch)] = episodes
-        rows.append(_logged(row, cfg))
+        rows.append(_log(row, row_line(row)))
     return rows, stats
 
 
-def _logged(row: dict, cfg: EnvConfig) -> dict:
-    row = row | {"robot_s_per_s": row["steps_per_s"] * cfg.sim.timestep}
-    return _log(row, row_line(row))
+def generations(cfg: EnvConfig, args: argparse.Namespace, sim) -> Generations:
+    """One generation of the experiment on MJX and, beside the C twin, with its rollout."""
+    on_mjx = _log(g := bench_generation_mjx(cfg, args), generation_line("MJX", g))
+    on_cpu = None if sim is None else _log(g := bench_generation_cpu(cfg, args, sim), generation_line("C twin", g))
+    return Generations(on_mjx, on_cpu)
 
 
-def run(args: argparse.Namespace) -> dict:
+def run(args: argparse.Namespace) -> BenchResult:
     cfg = env_config(args)
     device = jax.devices()[0]
     xla = xla_cpu_placement(args.xla_cpu_devices) if args.xla_cpu_batches else (None, None)
     sim, probes = (None, []) if args.skip_cpu else choose_cpu_sim(cfg, args)
-    result = {"device": device.device_kind, "platform": device.platform, "cpu": cpu_name()}
-    result |= {"cpu_threads": sim.nthread if sim else 0, "cpu_count": os.cpu_count(), "cpu_mode_probe": probes}
-    result |= {"xla_cpu_devices": len(jax.devices("cpu")[: args.xla_cpu_devices]) if args.xla_cpu_batches else 0}
-    result |= {"versions": versions()}
-    result |= {"settings": settings(cfg, sim, args), "rows": []}
     model = mjx_model(cfg)
     variants = variant_settings(cfg, args)
     cache = compile_programs(cfg, args, model, variants, xla)
-    result["compile"] = {"concurrent": not args.sequential_compile, "wall_s": cache.pop("wall_s")}
-    result["rows"], stats = throughput_rows(cfg, args, model, cache, xla, sim)
-    result["ratios"], result["crossover"] = ratios(result["rows"]), crossover(result["rows"])
-    result["generation"] = {"mjx": bench_generation_mjx(cfg, args)}
-    _log(result["generation"]["mjx"], generation_line("MJX", result["generation"]["mjx"]))
-    if sim is not None:
-        result["generation"]["cpu"] = bench_generation_cpu(cfg, args, sim)
-        _log(result["generation"]["cpu"], generation_line("C twin", result["generation"]["cpu"]))
-    result["paper_experiment_s"] = paper_experiment(result["generation"], args)
+    compile_wall = Compile(concurrent=not args.sequential_compile, wall_s=cache.pop("wall_s"))
+    rows, stats = throughput_rows(cfg, args, model, cache, xla, sim)
+    generation = generations(cfg, args, sim)
     parity = None
     if sim is not None:
         paired = measure_parity(with_sim(cfg, episode_s=args.parity_episode_s), sim, model, cache[("parity", 0)])
-        parity = Parity(paired, noisy_parity(result["rows"], stats))
-    result["parity"] = parity_json(parity)
-    result["rows"] += bench_variants(variants, args, cache)
+        parity = Parity(paired, noisy_parity(stats))
+    rows += bench_variants(variants, args, cache)
+    result = BenchResult(
+        device=device.device_kind,
+        platform=device.platform,
+        cpu=cpu_name(),
+        cpu_threads=sim.nthread if sim else 0,
+        cpu_count=os.cpu_count(),
+        versions=versions(),
+        settings=settings(cfg, sim, args),
+        rows=tuple(rows),
+        generation=generation,
+        paper_experiment_s=paper_experiment(generation, args),
+        compile=compile_wall,
+        cpu_mode_probe=tuple(probes),
+        xla_cpu_devices=len(jax.devices("cpu")[: args.xla_cpu_devices]) if args.xla_cpu_batches else 0,
+        parity=parity,
+    )
     if sim is not None:
         cpu.close_sim(sim)
     return result
 
 
-def write(result: dict, out: Path) -> None:
+def write(result: BenchResult, out: Path) -> None:
     """FILE.json, FILE.md (the table) and FILE.png (the plot)."""
-    write_json(out, result)
+    write_json(out, bench_json(result))
     write_text(out.with_suffix(".md"), markdown(result))
     plot(result, out.with_suffix(".png"))

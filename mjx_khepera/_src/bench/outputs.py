@@ -8,7 +8,19 @@ import platform
 from pathlib import Path
 
 from mjx_khepera._src import cpu
-from mjx_khepera._src.bench.parity_rows import parity_from_json
+from mjx_khepera._src.bench.parity_rows import Parity
+from mjx_khepera._src.bench.result import (
+    BACKENDS,
+    CPU_BACKENDS,
+    BenchResult,
+    Crossover,
+    ExperimentSize,
+    GenerationRow,
+    ModeProbe,
+    Ratio,
+    Row,
+    Settings,
+)
 from mjx_khepera._src.config import EnvConfig
 from mjx_khepera._src.files import write_png
 from mjx_khepera._src.provenance import provenance
@@ -28,30 +40,25 @@ def cpu_name() -> str:
         return platform.processor() or "unknown"
 
 
-def settings(cfg: EnvConfig, sim: cpu.CpuSim | None, args: argparse.Namespace) -> dict:
+def settings(cfg: EnvConfig, sim: cpu.CpuSim | None, args: argparse.Namespace) -> Settings:
     s = cfg.sim
-    return {
-        "behaviour": cfg.task.behaviour,
-        "timestep_s": s.timestep,
-        "control_period_s": s.control_period,
-        "substeps": s.substeps,
-        "episode_s": s.episode_s,
-        "control_steps": s.num_control_steps,
-        "noise": s.noise,
-        "solver": "Newton",
-        "solver_iterations": s.solver_iterations,
-        "ls_iterations_mjx": s.solver_ls_iterations,
-        "ls_iterations_cpu": int(sim.model.opt.ls_iterations) if sim is not None else None,
-        "scan_unroll": s.scan_unroll,
-        "obstacles": len(cfg.arena.obstacles),
-        "robot_step": "one physics step (timestep_s) of one robot, sensing and control included",
-        "experiment": {
-            "runs": args.runs,
-            "members": args.members,
-            "trials": args.trials,
-            "generations": args.generations,
-        },
-    }
+    return Settings(
+        behaviour=cfg.task.behaviour,
+        timestep_s=s.timestep,
+        control_period_s=s.control_period,
+        substeps=s.substeps,
+        episode_s=s.episode_s,
+        control_steps=s.num_control_steps,
+        noise=s.noise,
+        solver="Newton",
+        solver_iterations=s.solver_iterations,
+        ls_iterations_mjx=s.solver_ls_iterations,
+        ls_iterations_cpu=int(sim.model.opt.ls_iterations) if sim is not None else None,
+        scan_unroll=s.scan_unroll,
+        obstacles=len(cfg.arena.obstacles),
+        robot_step="one physics step (timestep_s) of one robot, sensing and control included",
+        experiment=ExperimentSize(args.runs, args.members, args.trials, args.generations),
+    )
 
 
 def _fmt(value: float) -> str:
@@ -82,89 +89,81 @@ def _count(value: float) -> str:
     return f"{int(round(value)):,}".replace(",", " ")
 
 
-def backend_label(row: dict) -> str:
+def backend_label(row: Row) -> str:
     """A row's backend in words: MJX on its device, XLA:CPU on its devices, the C twin in its mode."""
-    if row["backend"] == "cpu":
-        return f"C twin ({row['threads']} {row['mode']})"
-    if row["backend"] == "xla_cpu":
-        return f"XLA:CPU ({row['devices']} device{'s' if row['devices'] > 1 else ''})"
-    return f"MJX ({row.get('device', 'JAX default device')})"
+    if row.backend == "cpu":
+        return f"C twin ({row.threads} {row.mode})"
+    if row.backend == "xla_cpu":
+        return f"XLA:CPU ({row.devices} device{'s' if row.devices > 1 else ''})"
+    return f"MJX ({row.device or 'JAX default device'})"
 
 
-def row_line(row: dict) -> str:
+def row_line(row: Row) -> str:
     """One throughput row as printed while the benchmark runs."""
-    variant = f" [{row['variant']}]" if "variant" in row else ""
-    scaled = f", timed on {row['episode_s']:g} s episodes and scaled" if row["scaled"] else ""
-    compile_s = f"; compile {row['compile_s']:.1f} s" if row["backend"] != "cpu" else ""
+    variant = f" [{row.variant}]" if row.variant is not None else ""
+    scaled = f", timed on {row.episode_s:g} s episodes and scaled" if row.scaled else ""
+    compile_s = f"; compile {row.compile_s:.1f} s" if row.backend != "cpu" else ""
     return (
-        f"{backend_label(row)}{variant}, batch {_count(row['batch'])}: {_fmt(row['steps_per_s'])} robot-steps/s "
-        f"({_fmt(row['robot_s_per_s'])} robot-s/s); one episode of every world {row['run_s']:.3g} s{scaled}"
+        f"{backend_label(row)}{variant}, batch {_count(row.batch)}: {_fmt(row.steps_per_s)} robot-steps/s "
+        f"({_fmt(row.robot_s_per_s)} robot-s/s); one episode of every world {row.run_s:.3g} s{scaled}"
         f"{compile_s}"
     )
 
 
-def probe_line(probe: dict) -> str:
+def probe_line(probe: ModeProbe) -> str:
     """The C twin's mode probe, as printed."""
-    setup = f"set up in {probe['setup_s']:.1f} s"
-    if probe["steps_per_s"] is None:
-        return f"C twin mode {probe['mode']} ({setup}; the only mode asked for, so not probed)"
+    setup = f"set up in {probe.setup_s:.1f} s"
+    if probe.steps_per_s is None:
+        return f"C twin mode {probe.mode} ({setup}; the only mode asked for, so not probed)"
     return (
-        f"C twin mode probe, {probe['mode']}: {_fmt(probe['steps_per_s'])} robot-steps/s at batch "
-        f"{_count(probe['batch'])}, {probe['episode_s']:g} s episodes ({setup})"
+        f"C twin mode probe, {probe.mode}: {_fmt(probe.steps_per_s)} robot-steps/s at batch "
+        f"{_count(probe.batch)}, {probe.episode_s:g} s episodes ({setup})"
     )
 
 
-def generation_line(name: str, g: dict) -> str:
+def generation_line(name: str, g: GenerationRow) -> str:
     """One generation row, as printed."""
     return (
-        f"one generation with {name}: {_count(g['batch'])} episodes + a PDE step per run, {g['run_s']:.3g} s "
-        f"(compile {g['compile_s']:.1f} s)"
+        f"one generation with {name}: {_count(g.batch)} episodes + a PDE step per run, {g.run_s:.3g} s "
+        f"(compile {g.compile_s:.1f} s)"
     )
 
 
 NAMES = {"mjx": "MJX", "xla_cpu": "XLA:CPU", "cpu": "C twin"}
 
 
-def _rows(result: dict) -> list[dict]:
-    """The rows, each MJX row naming its device (files of older versions name it once, for the whole run)."""
-    return [r if r["backend"] != "mjx" or "device" in r else r | {"device": result["device"]} for r in result["rows"]]
-
-
-def markdown(result: dict) -> str:
+def markdown(result: BenchResult) -> str:
     """The benchmark as Markdown: where it ran, the rows, the ratios, the crossover, the largest batch, the
     experiment and the parity."""
-    s, v = result["settings"], result["versions"]
+    s, v = result.settings, result.versions
     lines = [
-        f"# Throughput: MJX on {result['device']} ({result['platform']}) against the best CPU code on "
-        f"{result['cpu']} ({result['cpu_count']} cores)",
+        f"# Throughput: MJX on {result.device} ({result.platform}) against the best CPU code on "
+        f"{result.cpu} ({result.cpu_count} cores)",
         "",
         f"jax {v['jax']}, jaxlib {v['jaxlib']}, mujoco {v['mujoco']}, mujoco-mjx {v['mujoco_mjx']}. "
-        f"{s['behaviour']}, timestep {s['timestep_s']} s, control period {s['control_period_s']} s, "
-        f"{s['episode_s']:g} s episodes, noise {'on' if s['noise'] else 'off'}, Newton {s['solver_iterations']} "
-        f"iteration(s), line search {s['ls_iterations_mjx']} (MJX) / {s['ls_iterations_cpu']} (C), "
-        f"unroll {s['scan_unroll']}. A robot-step: {s['robot_step']}. MJX: the JAX rollout on JAX's default "
+        f"{s.behaviour}, timestep {s.timestep_s} s, control period {s.control_period_s} s, "
+        f"{s.episode_s:g} s episodes, noise {'on' if s.noise else 'off'}, Newton {s.solver_iterations} "
+        f"iteration(s), line search {s.ls_iterations_mjx} (MJX) / {s.ls_iterations_cpu} (C), "
+        f"unroll {s.scan_unroll}. A robot-step: {s.robot_step}. MJX: the JAX rollout on JAX's default "
         "device. XLA:CPU: the same JAX program on the host's CPU, the batch split over one XLA:CPU device per core. "
         "C twin: mjx_khepera._src.cpu, MuJoCo C with sensors and network in numpy, one worker per core.",
         "",
         "| backend | variant | batch | robot-steps/s | robot-s/s | compile (s) | run (s) | episode measured (s) |",
         "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
-    for r in _rows(result):
-        measured = f"{r['episode_s']:g}" + (" (scaled)" if r["scaled"] else "")
-        compile_s = (
-            "-" if r["backend"] == "cpu" else f"{r['compile_s']:.1f}" + ("*" if r.get("compile_concurrent") else "")
-        )
+    for r in result.main_rows + result.variant_rows:
+        measured = f"{r.episode_s:g}" + (" (scaled)" if r.scaled else "")
+        compile_s = "-" if r.backend == "cpu" else f"{r.compile_s:.1f}" + ("*" if r.compile_concurrent else "")
         lines.append(
-            f"| {backend_label(r)} | {r.get('variant', '')} | {_count(r['batch'])} | {_fmt(r['steps_per_s'])} | "
-            f"{_fmt(r['robot_s_per_s'])} | {compile_s} | {r['run_s']:.3g} | {measured} |"
+            f"| {backend_label(r)} | {r.variant or ''} | {_count(r.batch)} | {_fmt(r.steps_per_s)} | "
+            f"{_fmt(r.robot_s_per_s)} | {compile_s} | {r.run_s:.3g} | {measured} |"
         )
-    probes = [p for p in result.get("cpu_mode_probe", []) if p.get("steps_per_s") is not None]
-    probes = [p for p in probes if math.isfinite(p["steps_per_s"])]  # files of older versions wrote NaN
-    if len(probes) > 1:
-        rates = ", ".join(f"{p['mode']} {_fmt(p['steps_per_s'])}" for p in probes)
+    probes = [p for p in result.cpu_mode_probe if p.steps_per_s is not None and math.isfinite(p.steps_per_s)]
+    if len(probes) > 1:  # (files of older versions wrote NaN for a mode not probed)
+        rates = ", ".join(f"{p.mode} {_fmt(p.steps_per_s)}" for p in probes)
         lines += [
             "",
-            f"C twin mode probe (batch {_count(probes[0]['batch'])}, {probes[0].get('episode_s', 4.096):g} s "
+            f"C twin mode probe (batch {_count(probes[0].batch)}, {probes[0].episode_s:g} s "
             f"episodes, robot-steps/s): {rates}; its rows use the fastest.",
         ]
     lines += [
@@ -172,116 +171,73 @@ def markdown(result: dict) -> str:
         "Run: the median of the steady-state calls of one whole episode of every world (C twin: one call; "
         "'scaled': a shorter episode, its time scaled to the full one). * compiled concurrently with the other "
         "programs (wall time under contention, an upper bound; all compiles took "
-        f"{result['compile']['wall_s']:.0f} s).",
+        f"{result.compile.wall_s:.0f} s).",
     ]
     lines += ["", *_ratio_lines(result), "", *_largest_lines(result), ""]
-    lines += _experiment_lines(result) + [""] + _parity_lines(result.get("parity", {}))
+    lines += _experiment_lines(result) + [""] + _parity_lines(result.parity)
     return "\n".join(lines) + "\n"
 
 
-CPU_BACKENDS = ("xla_cpu", "cpu")  # the rows MJX is measured against
+def _present(compared: list[Ratio]) -> list[str]:
+    """The CPU backends some batch compares MJX with."""
+    return [b for b in CPU_BACKENDS if any(b in r.over for r in compared)]
 
 
-def _rates(rows: list[dict]) -> dict[str, dict[int, float]]:
-    """backend -> batch -> robot-steps/s of the main rows (variants left out)."""
-    rates: dict[str, dict[int, float]] = {}
-    for r in (r for r in rows if "variant" not in r):
-        rates.setdefault(r["backend"], {})[r["batch"]] = r["steps_per_s"]
-    return rates
-
-
-def ratios(rows: list[dict]) -> list[dict]:
-    """At each batch where MJX and a CPU row both ran: MJX's rate over each CPU row's and over the best one's."""
-    rates = _rates(rows)
-    mjx_rate, out = rates.get("mjx", {}), []
-    for batch in sorted(mjx_rate):
-        cpu_rates = {b: rates[b][batch] for b in CPU_BACKENDS if batch in rates.get(b, {})}
-        if not cpu_rates:
-            continue
-        best = max(cpu_rates, key=cpu_rates.get)
-        row = {"batch": batch, "best_cpu": best, "mjx_over_best_cpu": mjx_rate[batch] / cpu_rates[best]}
-        out.append(row | {f"mjx_over_{b}": mjx_rate[batch] / rate for b, rate in cpu_rates.items()})
-    return out
-
-
-def crossover(rows: list[dict]) -> dict:
-    """Where MJX's rate first equals the best CPU row's: {"batch": the batch, log-log interpolated between the
-    measured batches that bracket it, or None; "verdict": "crossed", "mjx_faster_throughout",
-    "cpu_faster_throughout", "mixed" or "not_measured"; "batches": the batches compared}."""
-    compared = ratios(rows)
-    batches = [r["batch"] for r in compared]
-    logs = [math.log(r["mjx_over_best_cpu"]) for r in compared]
-    out = {"batch": None, "batches": batches}
-    if not compared:
-        return out | {"verdict": "not_measured"}
-    for (b0, r0), (b1, r1) in zip(zip(batches, logs), zip(batches[1:], logs[1:])):
-        if r0 < 0 <= r1:
-            batch = math.exp(math.log(b0) + (math.log(b1) - math.log(b0)) * -r0 / (r1 - r0))
-            return out | {"batch": float(batch), "verdict": "crossed"}
-    if min(logs) >= 0 or max(logs) < 0:
-        return out | {"verdict": "mjx_faster_throughout" if min(logs) >= 0 else "cpu_faster_throughout"}
-    return out | {"verdict": "mixed"}  # MJX ahead at small batches and behind at large ones
-
-
-def _ratio_lines(result: dict) -> list[str]:
-    """MJX's rate over each CPU row and over the best, batch by batch, and the crossover in words (from the
-    rows, so that files of older versions read the same)."""
-    result = result | {"ratios": ratios(result["rows"]), "crossover": crossover(result["rows"])}
-    present = [b for b in ("xla_cpu", "cpu") if any(f"mjx_over_{b}" in r for r in result["ratios"])]
+def _ratio_lines(result: BenchResult) -> list[str]:
+    """MJX's rate over each CPU row and over the best, batch by batch, and the crossover in words."""
+    compared = result.ratios
+    present = _present(compared)
     lines = ["| batch | " + " | ".join(f"MJX / {NAMES[b]}" for b in present) + " | best CPU row | MJX / best CPU |"]
     lines.append("| ---: | " + "---: | " * len(present) + "--- | ---: |")
-    for r in result["ratios"]:
-        cells = [f"{r[f'mjx_over_{b}']:.3g}" if f"mjx_over_{b}" in r else "-" for b in present]
+    for r in compared:
+        cells = [f"{r.over[b]:.3g}" if b in r.over else "-" for b in present]
         lines.append(
-            f"| {_count(r['batch'])} | "
-            + " | ".join(cells)
-            + f" | {NAMES[r['best_cpu']]} | {r['mjx_over_best_cpu']:.3g} |"
+            f"| {_count(r.batch)} | " + " | ".join(cells) + f" | {NAMES[r.best_cpu]} | {r.mjx_over_best_cpu:.3g} |"
         )
-    return (lines if result["ratios"] else ["No batch was measured on both MJX and a CPU row."]) + [
+    return (lines if compared else ["No batch was measured on both MJX and a CPU row."]) + [
         "",
-        crossover_sentence(result["crossover"]),
+        crossover_sentence(result.crossover),
     ]
 
 
-def crossover_sentence(c: dict) -> str:
+def crossover_sentence(c: Crossover) -> str:
     """Where MJX overtakes the best CPU row, in words that say what the measured batches show."""
-    batches = ", ".join(_count(b) for b in c.get("batches", []))
-    if c["verdict"] == "crossed":
-        return f"Crossover (MJX as fast as the best CPU row): batch {_count(c['batch'])}, interpolated log-log."
-    if c["verdict"] == "mjx_faster_throughout":
+    batches = ", ".join(_count(b) for b in c.batches)
+    if c.verdict == "crossed":
+        return f"Crossover (MJX as fast as the best CPU row): batch {_count(c.batch)}, interpolated log-log."
+    if c.verdict == "mjx_faster_throughout":
         return f"Crossover: below the measured batches ({batches}): MJX is faster than the best CPU row at each."
-    if c["verdict"] == "cpu_faster_throughout":
+    if c.verdict == "cpu_faster_throughout":
         return f"Crossover: above the measured batches ({batches}): the best CPU row is still faster than MJX at each."
-    if c["verdict"] == "mixed":
+    if c.verdict == "mixed":
         return f"Crossover: MJX leads at the smaller measured batches and trails at larger ones ({batches})."
     return "Crossover: not measured (no batch ran on both MJX and a CPU row)."
 
 
-def _largest_lines(result: dict) -> list[str]:
-    rows = [r for r in result["rows"] if r["backend"] == "mjx" and "variant" not in r]
+def _largest_lines(result: BenchResult) -> list[str]:
+    rows = [r for r in result.main_rows if r.backend == "mjx"]
     if not rows:
         return ["MJX: not measured."]
-    largest, peak = max(rows, key=lambda r: r["batch"]), max(rows, key=lambda r: r["steps_per_s"])
-    line = f"Largest MJX batch measured: {_count(largest['batch'])}, {_fmt(largest['steps_per_s'])} robot-steps/s"
+    largest, peak = max(rows, key=lambda r: r.batch), max(rows, key=lambda r: r.steps_per_s)
+    line = f"Largest MJX batch measured: {_count(largest.batch)}, {_fmt(largest.steps_per_s)} robot-steps/s"
     if peak is not largest:
-        line += f"; the highest rate, {_fmt(peak['steps_per_s'])}, at batch {_count(peak['batch'])}"
+        line += f"; the highest rate, {_fmt(peak.steps_per_s)}, at batch {_count(peak.batch)}"
     return [line + "."]
 
 
-def _experiment_lines(result: dict) -> list[str]:
-    g, e = result["generation"], result["paper_experiment_s"]
-    lines = [f"One generation ({g['mjx']['batch']} episodes + a PDE step per run): MJX {g['mjx']['run_s']:.3g} s "
-             f"(compile {g['mjx']['compile_s']:.1f} s)"]  # fmt: skip
-    if "cpu" in g:
-        lines[-1] += f", with the C twin's rollout {g['cpu']['run_s']:.3g} s"
-    lines.append(f"One whole experiment ({e['work']}), {e['method']}: MJX {e['mjx']:.1f} s")
-    if "cpu" in e:
-        lines[-1] += f", with the C twin {e['cpu']:.1f} s (estimated: generations x one generation)"
+def _experiment_lines(result: BenchResult) -> list[str]:
+    g, e = result.generation, result.paper_experiment_s
+    lines = [f"One generation ({g.mjx.batch} episodes + a PDE step per run): MJX {g.mjx.run_s:.3g} s "
+             f"(compile {g.mjx.compile_s:.1f} s)"]  # fmt: skip
+    if g.cpu is not None:
+        lines[-1] += f", with the C twin's rollout {g.cpu.run_s:.3g} s"
+    lines.append(f"One whole experiment ({e.work}), {e.method}: MJX {e.mjx:.1f} s")
+    if e.cpu is not None:
+        lines[-1] += f", with the C twin {e.cpu:.1f} s (estimated: generations x one generation)"
     return [line + "." for line in lines]
 
 
-def _parity_lines(data: dict) -> list[str]:
-    p = parity_from_json(data)
+def _parity_lines(p: Parity | None) -> list[str]:
     if p is None:
         return ["Parity: not measured (--skip-cpu)."]
     t, e = p.paired.trajectory, p.paired.episodes
@@ -306,7 +262,7 @@ def _parity_lines(data: dict) -> list[str]:
 STYLES = {"mjx": ("o", "-"), "xla_cpu": ("s", "--"), "cpu": ("^", ":")}
 
 
-def plot(result: dict, path: Path) -> None:
+def plot(result: BenchResult, path: Path) -> None:
     """Left: robot-steps/s against batch, log-log, one line per backend (every measured point; hollow where the
     episode was scaled), variants as crosses counted in steps of the main settings' timestep (robot time
     simulated, so that a longer timestep shows its real gain). Right: MJX's rate over each CPU row's. Ticks at
@@ -316,43 +272,43 @@ def plot(result: dict, path: Path) -> None:
 
     fig = Figure(figsize=(11.0, 4.4), layout="constrained")
     left, right = fig.subplots(1, 2)
-    main = [r for r in _rows(result) if "variant" not in r]
-    for n, backend in enumerate(("mjx", "xla_cpu", "cpu")):
-        rows = sorted((r for r in main if r["backend"] == backend), key=lambda r: r["batch"])
+    main = result.main_rows
+    for n, backend in enumerate(BACKENDS):
+        rows = sorted((r for r in main if r.backend == backend), key=lambda r: r.batch)
         if not rows:
             continue
         marker, line = STYLES[backend]
-        xs, ys = [r["batch"] for r in rows], [r["steps_per_s"] for r in rows]
-        left.plot(xs, ys, marker + line, color=f"C{n}", markersize=7, label=backend_label(rows[0]))
-        scaled = [(r["batch"], r["steps_per_s"]) for r in rows if r["scaled"]]
+        left.plot([r.batch for r in rows], [r.steps_per_s for r in rows], marker + line, color=f"C{n}",
+                  markersize=7, label=backend_label(rows[0]))  # fmt: skip
+        scaled = [(r.batch, r.steps_per_s) for r in rows if r.scaled]
         if scaled:
             left.plot(*zip(*scaled), marker, color=f"C{n}", markerfacecolor="white", markersize=7, zorder=3)
-    variants = [r for r in result["rows"] if "variant" in r]
-    names = list(dict.fromkeys(r["variant"] for r in variants))
+    variants = result.variant_rows
+    names = list(dict.fromkeys(r.variant for r in variants))
     for r in variants:  # in robot time, so that a longer timestep compares
-        n = names.index(r["variant"])
-        rate = r["robot_s_per_s"] / result["settings"]["timestep_s"]
-        left.plot(r["batch"], rate, "x", color=f"C{3 + n}", label=f"MJX {r['variant']}" if r["batch"] == min(
-            v["batch"] for v in variants if v["variant"] == r["variant"]) else None)  # fmt: skip
-    if any(r["scaled"] for r in main):
+        first = r.batch == min(v.batch for v in variants if v.variant == r.variant)
+        rate = r.robot_s_per_s / result.settings.timestep_s
+        label = f"MJX {r.variant}" if first else None
+        left.plot(r.batch, rate, "x", color=f"C{3 + names.index(r.variant)}", label=label)
+    if any(r.scaled for r in main):
         left.plot([], [], "o", color="0.4", markerfacecolor="white", label="hollow: a shorter episode, scaled")
     left.set(xscale="log", yscale="log", xlabel="batch (episodes at once)", ylabel="robot-steps / s")
     left.set_title(
-        f"{result['settings']['behaviour']}, {result['settings']['episode_s']:g} s episodes, "
-        f"{result['cpu_count']}-core host",
+        f"{result.settings.behaviour}, {result.settings.episode_s:g} s episodes, {result.cpu_count}-core host",
         fontsize=10,
     )
     left.legend(fontsize=8)
-    for b in (b for b in ("xla_cpu", "cpu") if any(f"mjx_over_{b}" in r for r in result["ratios"])):
-        points = [(r["batch"], r[f"mjx_over_{b}"]) for r in result["ratios"] if f"mjx_over_{b}" in r]
+    compared = result.ratios
+    for b in _present(compared):
+        points = [(r.batch, r.over[b]) for r in compared if b in r.over]
         marker, line = STYLES[b]
         right.plot(*zip(*points), marker + line, color="C1" if b == "xla_cpu" else "C2", label=f"MJX / {NAMES[b]}")
     right.axhline(1.0, color="0.5", linewidth=0.8)
     right.set(xscale="log", yscale="log", xlabel="batch (episodes at once)", ylabel="MJX's rate / the CPU row's")
-    right.set_title(crossover_sentence(result["crossover"]).replace(": ", ":\n", 1), fontsize=9, wrap=True)
-    if result["ratios"]:
+    right.set_title(crossover_sentence(result.crossover).replace(": ", ":\n", 1), fontsize=9, wrap=True)
+    if compared:
         right.legend(fontsize=8)
-    batches = sorted({r["batch"] for r in result["rows"]})
+    batches = sorted({r.batch for r in result.rows})
     for ax in (left, right):
         _label_log_y(ax)
         ax.xaxis.set_major_locator(FixedLocator(batches))

@@ -95,7 +95,7 @@ def measure_parity(cfg: EnvConfig, sim: cpu.CpuSim, model: mjx.Model, compiled) 
     )
 
 
-def noisy_parity(rows: list[dict], stats: dict) -> NoisyParity | None:
+def noisy_parity(stats: dict) -> NoisyParity | None:
     """Noise on: the MJX and CPU episodes of one throughput batch (same genomes and worlds, other draws)."""
     common = [b for b in (300, 3000, 30) if ("mjx", b) in stats and ("cpu", b) in stats]
     common = common or sorted(b for (kind, b) in stats if kind == "mjx" and ("cpu", b) in stats)

@@ -7,6 +7,7 @@ import dataclasses
 import functools
 import time
 from concurrent.futures import ThreadPoolExecutor
+from typing import TypeVar
 
 import jax
 import jax.numpy as jnp
@@ -132,7 +133,10 @@ def compile_all(cache: dict, requests: dict, concurrent: bool) -> None:
         cache.update({key: (*compile_mjx(fn, *args), False) for key, (fn, args) in todo.items()})
 
 
-def _log(row: dict, line: str) -> dict:
+T = TypeVar("T")
+
+
+def _log(row: T, line: str) -> T:
     """Print one measurement's line as it is made (bench.report's words); return its row."""
     print(line, flush=True)
     return row

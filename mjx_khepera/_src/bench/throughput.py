@@ -5,6 +5,7 @@ the best of them, and where MJX overtakes the best; MJX model-option variants.""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import statistics
 import time
@@ -17,6 +18,7 @@ from mujoco import mjx
 
 from mjx_khepera._src import cpu
 from mjx_khepera._src.bench.outputs import probe_line, row_line
+from mjx_khepera._src.bench.result import ModeProbe, Row
 from mjx_khepera._src.bench.setup import _log, capped_episode, genomes, robot_steps, throughput_worlds, timed, with_sim
 from mjx_khepera._src.config import ConfigError, EnvConfig, apply_overrides, from_dict, to_dict
 from mjx_khepera._src.episode import rollout
@@ -26,7 +28,7 @@ from mjx_khepera._src.sim.arena import compile_model
 
 def bench_mjx(
     cfg: EnvConfig, batch: int, reps: int, model: mjx.Model, compiled, placement=None, full: EnvConfig | None = None
-) -> tuple[dict, rollout.EpisodeStats]:
+) -> tuple[Row, rollout.EpisodeStats]:
     """Steady-state episodes of `batch` worlds on the compiled evaluator (compiled, seconds, concurrent), its
     arguments at `placement` (default: JAX's device; an XLA:CPU placement makes an "xla_cpu" row). full: the
     config whose episode a shorter `cfg` stands in for (its run time is scaled to it)."""
@@ -41,14 +43,26 @@ def bench_mjx(
     run_s = statistics.median([timed(call, jax.random.fold_in(key, r))[1] for r in range(reps)])
     devices = sorted(jax.tree.leaves(inputs)[0].devices(), key=lambda d: d.id)
     backend = "xla_cpu" if devices[0].platform == "cpu" and placement is not None else "mjx"
-    row = {"backend": backend, "batch": batch, "steps_per_s": robot_steps(cfg, batch) / run_s, "compile_s": compile_s}
-    row |= {"run_s": run_s * full.sim.num_control_steps / cfg.sim.num_control_steps, "first_call_s": first_s}
-    row |= {"episode_s": cfg.sim.episode_s, "scaled": cfg.sim.episode_s < full.sim.episode_s, "reps": reps}
-    row |= {"device": devices[0].device_kind, "devices": len(devices), "platform": devices[0].platform}
-    return row | {"compile_concurrent": concurrent}, jax.tree.map(np.asarray, stats)
+    row = Row(
+        backend=backend,
+        batch=batch,
+        steps_per_s=robot_steps(cfg, batch) / run_s,
+        robot_s_per_s=robot_steps(cfg, batch) / run_s * cfg.sim.timestep,
+        run_s=run_s * full.sim.num_control_steps / cfg.sim.num_control_steps,
+        first_call_s=first_s,
+        compile_s=compile_s,
+        episode_s=cfg.sim.episode_s,
+        scaled=cfg.sim.episode_s < full.sim.episode_s,
+        reps=reps,
+        device=devices[0].device_kind,
+        devices=len(devices),
+        platform=devices[0].platform,
+        compile_concurrent=concurrent,
+    )
+    return row, jax.tree.map(np.asarray, stats)
 
 
-def bench_cpu(cfg: EnvConfig, batch: int, sim: cpu.CpuSim, max_steps: float) -> tuple[dict, rollout.EpisodeStats]:
+def bench_cpu(cfg: EnvConfig, batch: int, sim: cpu.CpuSim, max_steps: float) -> tuple[Row, rollout.EpisodeStats]:
     """One call of the C twin; a shorter episode (whole control periods) where the full one is too long."""
     short = capped_episode(cfg, batch, max_steps)
     worlds = throughput_worlds(cfg, batch)
@@ -57,13 +71,24 @@ def bench_cpu(cfg: EnvConfig, batch: int, sim: cpu.CpuSim, max_steps: float) -> 
     stats, _ = cpu.evaluate(batch, sim, population, worlds, model_params(short), short)
     run_s = time.perf_counter() - start
     scaled = short.sim.num_control_steps < cfg.sim.num_control_steps
-    row = {"backend": "cpu", "batch": batch, "steps_per_s": robot_steps(short, batch) / run_s, "compile_s": 0.0}
-    row |= {"run_s": run_s * cfg.sim.num_control_steps / short.sim.num_control_steps, "first_call_s": run_s}
-    row |= {"episode_s": short.sim.episode_s, "scaled": scaled, "threads": sim.nthread, "mode": sim.mode, "reps": 1}
+    row = Row(
+        backend="cpu",
+        batch=batch,
+        steps_per_s=robot_steps(short, batch) / run_s,
+        robot_s_per_s=robot_steps(short, batch) / run_s * cfg.sim.timestep,
+        run_s=run_s * cfg.sim.num_control_steps / short.sim.num_control_steps,
+        first_call_s=run_s,
+        compile_s=0.0,
+        episode_s=short.sim.episode_s,
+        scaled=scaled,
+        reps=1,
+        threads=sim.nthread,
+        mode=sim.mode,
+    )
     return row, None if scaled else stats
 
 
-def choose_cpu_sim(cfg: EnvConfig, args: argparse.Namespace) -> tuple[cpu.CpuSim, list[dict]]:
+def choose_cpu_sim(cfg: EnvConfig, args: argparse.Namespace) -> tuple[cpu.CpuSim, list[ModeProbe]]:
     """The CPU version in --cpu-mode, or with "auto" in the mode fastest on a 4 s episode of one mid batch."""
     modes = cpu.MODES if args.cpu_mode == "auto" else (args.cpu_mode,)
     batch = min(3000, max(int(b) for b in (args.cpu_batches or args.batches).split(",")))
@@ -73,9 +98,9 @@ def choose_cpu_sim(cfg: EnvConfig, args: argparse.Namespace) -> tuple[cpu.CpuSim
         start = time.perf_counter()
         sim = cpu.make_sim(cfg, args.cpu_threads, mode, args.cpu_ls_iterations, args.cpu_min_chunk)
         setup_s = time.perf_counter() - start
-        rate = bench_cpu(probe, batch, sim, math.inf)[0]["steps_per_s"] if len(modes) > 1 else None
-        probe_row = {"mode": mode, "batch": batch, "episode_s": probe.sim.episode_s, "steps_per_s": rate}
-        probes.append(_log(probe_row | {"setup_s": setup_s}, probe_line(probe_row | {"setup_s": setup_s})))
+        rate = bench_cpu(probe, batch, sim, math.inf)[0].steps_per_s if len(modes) > 1 else None
+        found = ModeProbe(mode, batch, rate, setup_s, probe.sim.episode_s)
+        probes.append(_log(found, probe_line(found)))
         if best is None or (rate or 0.0) > (best[1] or 0.0):
             if best is not None:
                 cpu.close_sim(best[0])
@@ -152,12 +177,12 @@ def check_variants(cfg: EnvConfig, args: argparse.Namespace) -> None:
     _variants(cfg, args)
 
 
-def bench_variants(variants: list, args: argparse.Namespace, cache: dict) -> list[dict]:
+def bench_variants(variants: list, args: argparse.Namespace, cache: dict) -> list[Row]:
     """MJX at --variant-batches under each variant's settings."""
     rows = []
     for name, overrides, variant, model in variants:
         for batch in (int(b) for b in args.variant_batches.split(",")):
             row, _ = bench_mjx(variant, batch, args.reps, model, cache[(name, batch)])
-            row |= {"variant": name, "overrides": overrides, "robot_s_per_s": row["steps_per_s"] * variant.sim.timestep}
+            row = dataclasses.replace(row, variant=name, overrides=tuple(overrides))
             rows.append(_log(row, row_line(row)))
     return rows
