@@ -6,6 +6,7 @@ option documents itself; a large run without a GPU is announced."""
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import json
 from pathlib import Path
@@ -14,9 +15,10 @@ import pytest
 
 from mjx_khepera._src.bench.measure import cpu_only_notice
 from mjx_khepera._src.bench.outputs import crossover_sentence, log_ticks, markdown
-from mjx_khepera._src.bench.result import Row, bench_from_json, bench_json, crossover, ratios, read_bench
+from mjx_khepera._src.bench.result import Row, bench_from_json, bench_json, crossover_of, ratios_of, read_bench
 from mjx_khepera._src.cli.benchmark import build_parser, main
 from mjx_khepera._src.config import ConfigError
+from mjx_khepera._src.files import clean
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +32,9 @@ def quick(tmp_path_factory):
 
 @pytest.mark.slow
 def test_quick_writes_json_table_and_plot(quick):
-    out, _, _ = quick
+    out, data, _ = quick
+    result = read_bench(out)  # one C twin mode (its probe unmeasured): the file reads back
+    assert result.cpu_mode_probe[0].steps_per_s is None and clean(bench_json(result)) == data
     text = out.with_suffix(".md").read_text()
     assert text.startswith("# Throughput") and "| XLA:CPU" in text and "| C twin" in text
     assert out.with_suffix(".png").read_bytes()[:4] == b"\x89PNG"
@@ -70,23 +74,25 @@ def test_quick_prints_labelled_lines(quick):
 def _rows(mjx, xla_cpu, cpu, batches=(30, 300, 3000)):
     rows = []
     for backend, rates in (("mjx", mjx), ("xla_cpu", xla_cpu), ("cpu", cpu)):
-        rows += [Row(backend, b, r, r * 0.032, 1.0, 1.0, 0.0, 60.0, False, 1) for b, r in zip(batches, rates)]
+        common = {"backend": backend, "compile_s": 0.0, "run_s": 1.0, "first_call_s": 1.0, "episode_s": 60.0}
+        common |= {"scaled": False, "reps": 1}
+        rows += [Row(batch=b, steps_per_s=r, robot_s_per_s=r * 0.032, **common) for b, r in zip(batches, rates)]
     return rows
 
 
 def test_crossover_interpolates_in_log_log_against_the_best_cpu_row():
     rows = _rows(mjx=(1.0, 10.0, 100.0), xla_cpu=(10.0, 10.0, 10.0), cpu=(5.0, 5.0, 5.0))
-    assert crossover(rows).batch == pytest.approx(300.0) and crossover(rows).verdict == "crossed"
-    best = [r.best_cpu for r in ratios(rows)]
-    assert best == ["xla_cpu"] * 3 and ratios(rows)[2].over["cpu"] == pytest.approx(20.0)
+    assert crossover_of(rows).batch == pytest.approx(300.0) and crossover_of(rows).verdict == "crossed"
+    best = [r.best_cpu for r in ratios_of(rows)]
+    assert best == ["xla_cpu"] * 3 and ratios_of(rows)[2].over["cpu"] == pytest.approx(20.0)
 
 
 def test_crossover_outside_the_measured_batches_is_said_so():
     rows = _rows(mjx=(20.0, 30.0, 40.0), xla_cpu=(10.0, 10.0, 10.0), cpu=(5.0, 5.0, 5.0))
-    found = crossover(rows)
+    found = crossover_of(rows)
     assert found.batch is None and found.verdict == "mjx_faster_throughout"
     assert "below the measured batches (30, 300, 3 000): MJX is faster" in crossover_sentence(found)
-    slower = crossover(_rows(mjx=(1.0, 2.0, 3.0), xla_cpu=(10.0,) * 3, cpu=(5.0,) * 3))
+    slower = crossover_of(_rows(mjx=(1.0, 2.0, 3.0), xla_cpu=(10.0,) * 3, cpu=(5.0,) * 3))
     assert slower.batch is None and slower.verdict == "cpu_faster_throughout"
     assert "above the measured batches" in crossover_sentence(slower)
 
@@ -125,11 +131,31 @@ def test_markdown_reads_a_file_of_the_previous_version():
     assert "| C twin" in text and "Crossover" in text and "JAX default device" not in text
 
 
-def test_the_committed_result_regenerates_its_table_and_round_trips():
+def test_the_committed_result_regenerates_its_table_and_file():
     result = read_bench(BENCHMARKS / "h200.json")
     assert markdown(result) == (BENCHMARKS / "h200.md").read_text(encoding="utf-8")
-    again = json.loads(json.dumps(bench_json(result)))
-    assert bench_from_json(again) == result and json.dumps(bench_json(bench_from_json(again))) == json.dumps(again)
+    committed = json.loads((BENCHMARKS / "h200.json").read_text(encoding="utf-8"))
+    assert clean(bench_json(result)) == committed  # the same keys and values (a C twin row lists its own order)
+    assert list(clean(bench_json(result))) == list(committed)
+
+
+def test_an_older_file_keeps_its_keys_and_gains_the_newer_ones():
+    old = json.loads((BENCHMARKS / "h100.json").read_text(encoding="utf-8"))
+    again = clean(bench_json(read_bench(BENCHMARKS / "h100.json")))
+    assert set(again) == set(old) - {"crossover_batch"} | {"crossover", "xla_cpu_devices"}
+    assert [set(r) for r in again["rows"]] == [set(r) for r in old["rows"]]
+    assert all(set(p) == set(q) | {"episode_s"} for p, q in zip(again["cpu_mode_probe"], old["cpu_mode_probe"]))
+
+
+def test_a_run_without_the_c_twin_writes_a_file_that_reads_back():
+    result = read_bench(BENCHMARKS / "h200.json")
+    settings = dataclasses.replace(result.settings, ls_iterations_cpu=None)
+    alone = dataclasses.replace(result, settings=settings, parity=None, cpu_mode_probe=(), cpu_threads=0,
+                                rows=tuple(r for r in result.rows if r.backend == "mjx"),
+                                generation=dataclasses.replace(result.generation, cpu=None))  # fmt: skip
+    data = json.loads(json.dumps(clean(bench_json(alone))))
+    assert data["settings"]["ls_iterations_cpu"] is None and data["crossover"]["batch"] is None
+    assert bench_from_json(data) == alone and "Parity: not measured" in markdown(alone)
 
 
 def test_a_file_that_is_no_benchmark_is_refused_in_one_line(tmp_path):

@@ -58,7 +58,9 @@ def bench_generation_mjx(cfg: EnvConfig, args: argparse.Namespace) -> Generation
             np.asarray(evolution.objectives)  # fetched each generation, as the pipeline's log does
         paper_run_s = compile_s + time.perf_counter() - start
     batch = args.runs * args.members * args.trials
-    return GenerationRow(batch, compile_s, run_s, first_s, 1.0 / run_s, paper_run_s)
+    return GenerationRow(
+        batch=batch, compile_s=compile_s, first_call_s=first_s, run_s=run_s, per_s=1.0 / run_s, paper_run_s=paper_run_s
+    )
 
 
 def bench_generation_cpu(cfg: EnvConfig, args: argparse.Namespace, sim: cpu.CpuSim) -> GenerationRow:
@@ -84,7 +86,8 @@ def bench_generation_cpu(cfg: EnvConfig, args: argparse.Namespace, sim: cpu.CpuS
                 advance(k_step, evolution, scores, settings, exp.optimiser.algorithm, num_hidden)
             )[0]
             times.append(time.perf_counter() - start)
-    return GenerationRow(args.runs * args.members * args.trials, max(0.0, times[0] - times[1]), times[1])
+    batch = args.runs * args.members * args.trials
+    return GenerationRow(batch=batch, compile_s=max(0.0, times[0] - times[1]), run_s=times[1])
 
 
 def paper_experiment(generation: Generations, args: argparse.Namespace) -> PaperExperiment:

@@ -16,7 +16,7 @@ from mjx_khepera._src import cpu
 from mjx_khepera._src.bench.generation_rows import bench_generation_cpu, bench_generation_mjx, paper_experiment
 from mjx_khepera._src.bench.outputs import cpu_name, generation_line, markdown, plot, row_line, settings, versions
 from mjx_khepera._src.bench.parity_rows import Parity, measure_parity, noisy_parity, parity_setup
-from mjx_khepera._src.bench.result import BenchResult, Compile, Generations, bench_json
+from mjx_khepera._src.bench.result import BenchResult, Compile, Generations, Row, bench_json
 from mjx_khepera._src.bench.setup import (
     _log,
     capped_episode,
@@ -93,7 +93,7 @@ def compile_programs(cfg: EnvConfig, args: argparse.Namespace, model: mjx.Model,
     return cache
 
 
-def throughput_rows(cfg: EnvConfig, args: argparse.Namespace, model, cache: dict, xla, sim) -> tuple[list, dict]:
+def throughput_rows(cfg: EnvConfig, args: argparse.Namespace, model, cache: dict, xla, sim) -> tuple[list[Row], dict]:
     """The MJX, XLA:CPU and C twin rows, batch by batch, and the episodes' statistics (for the noisy parity)."""
     rows, stats = [], {}
     for batch in _sizes(args.batches):

@@ -19,19 +19,22 @@ from mjx_khepera._src.config.serialise import from_dict
 BACKENDS = ("mjx", "xla_cpu", "cpu")  # MJX on JAX's device, the same program on XLA:CPU, the C twin
 CPU_BACKENDS = ("xla_cpu", "cpu")  # the rows MJX is measured against
 PROBE_EPISODE_S = 4.096  # what the mode probe ran (64 control periods) before its files named it
+DERIVED = ("ratios", "crossover", "crossover_batch")  # computed from the rows; crossover_batch: older files
+# Each class lists its fields in the order the files of earlier versions wrote them (keyword-only, so that an
+# optional field may come before a required one). A None field with a None default is left out of the file (a
+# field that backend, or that run, does not have); any other None is written as null.
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, kw_only=True)
 class Row:
     """One throughput measurement: `batch` worlds, one whole episode each, on one backend."""
 
     backend: str  # one of BACKENDS
     batch: int
     steps_per_s: float  # robot-steps (one physics step of one robot) a second
-    robot_s_per_s: float  # simulated robot time a second
+    compile_s: float
     run_s: float  # one episode of every world, the median of the steady calls (scaled to the full episode)
     first_call_s: float
-    compile_s: float
     episode_s: float  # the episode measured (shorter than the full one where `scaled`)
     scaled: bool
     reps: int
@@ -43,54 +46,59 @@ class Row:
     mode: str | None = None
     variant: str | None = None  # an MJX model-option variant: its name and overrides
     overrides: tuple[str, ...] | None = None
+    robot_s_per_s: float  # simulated robot time a second
 
     @property
     def is_main(self) -> bool:
         return self.variant is None
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, kw_only=True)
 class ModeProbe:
     """The C twin's mode probe: one mode's rate on a short episode (none where only one mode was asked for)."""
 
     mode: str
     batch: int
+    episode_s: float = PROBE_EPISODE_S
     steps_per_s: float | None
     setup_s: float
-    episode_s: float = PROBE_EPISODE_S
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, kw_only=True)
 class GenerationRow:
     """One generation of the experiment: `batch` episodes and the algorithm's step, per run."""
 
     batch: int
     compile_s: float
-    run_s: float
     first_call_s: float | None = None  # MJX's (the C twin's first call is its compile)
+    run_s: float
     per_s: float | None = None
     paper_run_s: float | None = None  # with --paper-run: the whole experiment's generations, measured
 
 
 @dataclasses.dataclass(frozen=True)
 class Generations:
+    """One generation on MJX and, beside the C twin, with the C twin's rollout (none with --skip-cpu)."""
+
     mjx: GenerationRow
-    cpu: GenerationRow | None = None  # none with --skip-cpu
+    cpu: GenerationRow | None = None
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, kw_only=True)
 class PaperExperiment:
     """The wall time of one whole experiment, measured (--paper-run) or compile + generations x a generation."""
 
     mjx: float
     mjx_estimate: float
     method: str
-    work: str
     cpu: float | None = None
+    work: str
 
 
 @dataclasses.dataclass(frozen=True)
 class ExperimentSize:
+    """The experiment whose generation the benchmark times: --runs x --members x --trials, --generations."""
+
     runs: int
     members: int
     trials: int
@@ -120,6 +128,8 @@ class Settings:
 
 @dataclasses.dataclass(frozen=True)
 class Compile:
+    """How every program of the rows was compiled: concurrently or not, and the wall time of it all."""
+
     concurrent: bool
     wall_s: float
 
@@ -145,7 +155,7 @@ class Crossover:
     verdict: str
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, kw_only=True)
 class BenchResult:
     """One benchmark run: where it ran, under which settings, every row, the generation and the parity."""
 
@@ -154,14 +164,14 @@ class BenchResult:
     cpu: str
     cpu_threads: int
     cpu_count: int
+    cpu_mode_probe: tuple[ModeProbe, ...] = ()  # none with --skip-cpu
+    xla_cpu_devices: int = 0  # older files ran no XLA:CPU rows
     versions: dict[str, str | None]
     settings: Settings
     rows: tuple[Row, ...]
+    compile: Compile
     generation: Generations
     paper_experiment_s: PaperExperiment
-    compile: Compile
-    cpu_mode_probe: tuple[ModeProbe, ...] = ()
-    xla_cpu_devices: int = 0  # older files ran no XLA:CPU rows
     parity: Parity | None = None  # none with --skip-cpu
 
     @property
@@ -182,14 +192,16 @@ class BenchResult:
 
     @property
     def ratios(self) -> list[Ratio]:
-        return ratios(self.rows)
+        """MJX's rate over the CPU rows', batch by batch (`ratios_of` the rows)."""
+        return ratios_of(self.rows)
 
     @property
     def crossover(self) -> Crossover:
-        return crossover(self.rows)
+        """Where MJX overtakes the best CPU row (`crossover_of` the rows)."""
+        return crossover_of(self.rows)
 
 
-def ratios(rows: tuple[Row, ...] | list[Row]) -> list[Ratio]:
+def ratios_of(rows: tuple[Row, ...] | list[Row]) -> list[Ratio]:
     """At each batch where MJX and a CPU row both ran: MJX's rate over each CPU row's and over the best one's."""
     rates: dict[str, dict[int, float]] = {}
     for r in (r for r in rows if r.is_main):
@@ -204,9 +216,9 @@ def ratios(rows: tuple[Row, ...] | list[Row]) -> list[Ratio]:
     return out
 
 
-def crossover(rows: tuple[Row, ...] | list[Row]) -> Crossover:
+def crossover_of(rows: tuple[Row, ...] | list[Row]) -> Crossover:
     """Where MJX's rate first equals the best CPU row's (`Crossover`)."""
-    compared = ratios(rows)
+    compared = ratios_of(rows)
     batches = tuple(r.batch for r in compared)
     logs = [math.log(r.mjx_over_best_cpu) for r in compared]
     if not compared:
@@ -221,30 +233,32 @@ def crossover(rows: tuple[Row, ...] | list[Row]) -> Crossover:
 
 
 def _plain(value: Any) -> Any:
-    """A dataclass as its fields in order, None fields left out."""
+    """A dataclass as its fields in order, a None field with a None default left out."""
     if dataclasses.is_dataclass(value):
-        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)
-                if getattr(value, f.name) is not None}  # fmt: skip
+        fields = dataclasses.fields(value)
+        return {f.name: _plain(getattr(value, f.name)) for f in fields
+                if getattr(value, f.name) is not None or f.default is not None}  # fmt: skip
     if isinstance(value, (list, tuple)):
         return [_plain(v) for v in value]
     return value
 
 
-def ratio_json(ratio: Ratio) -> dict:
+def _ratio_json(ratio: Ratio) -> dict:
     """A ratio as the file has it: MJX's rate over each CPU row as `mjx_over_BACKEND`."""
     return {"batch": ratio.batch, "best_cpu": ratio.best_cpu, "mjx_over_best_cpu": ratio.mjx_over_best_cpu,
             **{f"mjx_over_{b}": value for b, value in ratio.over.items()}}  # fmt: skip
 
 
 def bench_json(result: BenchResult) -> dict:
-    """The benchmark's JSON: every field in order, the ratios and the crossover computed from the rows (for a
-    reader of the file; `read_bench` computes them again)."""
-    data = _plain(dataclasses.replace(result, parity=None))
-    data["parity"] = parity_json(result.parity)
-    return data | {"ratios": [ratio_json(r) for r in result.ratios], "crossover": _plain(result.crossover)}
-
-
-DERIVED = ("ratios", "crossover", "crossover_batch")  # computed from the rows; crossover_batch: older files
+    """The benchmark's JSON: every field in order, with the ratios and the crossover computed from the rows after
+    `compile` (for a reader of the file; `read_bench` computes them again) and the parity as its own pair writes
+    it ({} without one)."""
+    data = {}
+    for name, value in _plain(dataclasses.replace(result, parity=None)).items():
+        data[name] = value
+        if name == "compile":
+            data |= {"ratios": [_ratio_json(r) for r in result.ratios], "crossover": _plain(result.crossover)}
+    return data | {"parity": parity_json(result.parity)}
 
 
 def bench_from_json(data: dict) -> BenchResult:
@@ -252,7 +266,11 @@ def bench_from_json(data: dict) -> BenchResult:
     if not isinstance(data, dict) or "rows" not in data or "settings" not in data:
         raise ConfigError("not a throughput benchmark's result (it has no rows and settings)")
     kept = {k: v for k, v in data.items() if k not in DERIVED and k != "parity"}
-    return dataclasses.replace(from_dict(BenchResult, kept, "benchmark"), parity=parity_from_json(data.get("parity")))
+    try:
+        result = from_dict(BenchResult, kept, "benchmark")
+        return dataclasses.replace(result, parity=parity_from_json(data.get("parity")))
+    except TypeError as error:  # a field the file lacks: the builder checks types and unknown keys only
+        raise ConfigError(f"benchmark: a field is missing ({error})") from None
 
 
 def read_bench(path: Path | str) -> BenchResult:

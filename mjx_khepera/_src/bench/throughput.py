@@ -43,11 +43,12 @@ def bench_mjx(
     run_s = statistics.median([timed(call, jax.random.fold_in(key, r))[1] for r in range(reps)])
     devices = sorted(jax.tree.leaves(inputs)[0].devices(), key=lambda d: d.id)
     backend = "xla_cpu" if devices[0].platform == "cpu" and placement is not None else "mjx"
+    rate = robot_steps(cfg, batch) / run_s
     row = Row(
         backend=backend,
         batch=batch,
-        steps_per_s=robot_steps(cfg, batch) / run_s,
-        robot_s_per_s=robot_steps(cfg, batch) / run_s * cfg.sim.timestep,
+        steps_per_s=rate,
+        robot_s_per_s=rate * cfg.sim.timestep,
         run_s=run_s * full.sim.num_control_steps / cfg.sim.num_control_steps,
         first_call_s=first_s,
         compile_s=compile_s,
@@ -71,11 +72,12 @@ def bench_cpu(cfg: EnvConfig, batch: int, sim: cpu.CpuSim, max_steps: float) -> 
     stats, _ = cpu.evaluate(batch, sim, population, worlds, model_params(short), short)
     run_s = time.perf_counter() - start
     scaled = short.sim.num_control_steps < cfg.sim.num_control_steps
+    rate = robot_steps(short, batch) / run_s
     row = Row(
         backend="cpu",
         batch=batch,
-        steps_per_s=robot_steps(short, batch) / run_s,
-        robot_s_per_s=robot_steps(short, batch) / run_s * cfg.sim.timestep,
+        steps_per_s=rate,
+        robot_s_per_s=rate * short.sim.timestep,
         run_s=run_s * cfg.sim.num_control_steps / short.sim.num_control_steps,
         first_call_s=run_s,
         compile_s=0.0,
@@ -99,7 +101,7 @@ def choose_cpu_sim(cfg: EnvConfig, args: argparse.Namespace) -> tuple[cpu.CpuSim
         sim = cpu.make_sim(cfg, args.cpu_threads, mode, args.cpu_ls_iterations, args.cpu_min_chunk)
         setup_s = time.perf_counter() - start
         rate = bench_cpu(probe, batch, sim, math.inf)[0].steps_per_s if len(modes) > 1 else None
-        found = ModeProbe(mode, batch, rate, setup_s, probe.sim.episode_s)
+        found = ModeProbe(mode=mode, batch=batch, episode_s=probe.sim.episode_s, steps_per_s=rate, setup_s=setup_s)
         probes.append(_log(found, probe_line(found)))
         if best is None or (rate or 0.0) > (best[1] or 0.0):
             if best is not None:

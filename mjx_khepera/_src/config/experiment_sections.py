@@ -70,7 +70,7 @@ class OptimiserConfig:
     # control steps nearly whatever its batch: 4 rounds a rollout made a generation 2.2 times faster on one H200.
     # On the CPU the results are those of one round a rollout, bit for bit (tests/pde/test_pde_acceptance.py,
     # tests/evolution/test_acceptance.py). On that GPU they are not: with the rounds vmapped, and with them in the
-    # evaluator's own batch, a score's last bit changed and the objectives drifted within 12 generations
+    # evaluator's own batch, a score's last bit changed and the objectives drifted within 13 generations
     # (benchmarks/refill_rounds_batched_h200.json). So 1 stays the default, another value is a change of results
     # to be decided as a model choice is, and a resume keeps it (benchmarks/NOTES.md). Static, like
     # generations_per_call: not sweepable.
