@@ -168,6 +168,11 @@ def test_a_file_that_is_no_benchmark_is_refused_in_one_line(tmp_path):
     other.write_text(json.dumps(data))
     with pytest.raises(ConfigError, match=r"benchmark.rows\[0\].steps_per_s: expected a number"):
         read_bench(other)
+    data["rows"][0]["steps_per_s"] = 1.0
+    del data["compile"]
+    other.write_text(json.dumps(data))
+    with pytest.raises(ConfigError, match=r"levers.json: benchmark: a field is missing \(.*'compile'"):
+        read_bench(other)
 
 
 def test_an_existing_result_is_kept_unless_overwrite_is_asked_for(tmp_path, capsys):
