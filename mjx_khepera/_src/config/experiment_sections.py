@@ -67,14 +67,13 @@ class OptimiserConfig:
     generations_per_call: int = 1
     # PDE's acceptance "dominates": refill rounds bred and scored in one rollout (pde.breeding.refill), then judged in
     # turn; rounds past the last one needed are scored and thrown away. On a GPU a rollout costs its sequential
-    # control steps nearly whatever its batch: 4 rounds a rollout made a generation 2.2 times faster on one H200.
-    # On the CPU the results are those of one round a rollout, bit for bit (tests/pde/test_pde_acceptance.py,
-    # tests/evolution/test_acceptance.py). On that GPU they are not: with the rounds vmapped, and with them in the
-    # evaluator's own batch, a score's last bit changed and the objectives drifted within 13 generations
-    # (benchmarks/refill_rounds_batched_h200.json). So 1 stays the default, another value is a change of results
-    # to be decided as a model choice is, and a resume keeps it (benchmarks/NOTES.md). Static, like
-    # generations_per_call: not sweepable.
-    refill_rounds_per_call: int = 1
+    # control steps nearly whatever its batch: 4 rounds a rollout (PDEParams.max_rounds) made a generation 2.2 times
+    # faster on one H200. On the CPU the results are those of one round a rollout, bit for bit
+    # (tests/pde/test_pde_acceptance.py, tests/evolution/test_acceptance.py); on that GPU a score's last bit can
+    # differ (benchmarks/refill_rounds_batched_h200.json). Choice: 4, decided on 50 paired selection repeats a
+    # behaviour, whose test success did not move (results/ablation/refill_rounds.md). A resume keeps the value its
+    # run started with. Static, like generations_per_call: not sweepable.
+    refill_rounds_per_call: int = 4
 
     def __hash__(self) -> int:  # params is a dict: hash its sorted items
         parts = tuple((f.name, getattr(self, f.name)) for f in dataclasses.fields(self) if f.name != "params")
