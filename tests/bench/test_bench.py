@@ -122,26 +122,28 @@ def test_a_large_run_without_a_gpu_is_announced_and_a_quick_one_is_not():
 
 
 BENCHMARKS = Path(__file__).parents[2] / "benchmarks"
+OLDER_FILE = Path(__file__).parent / "data" / "h100_2026-12-16.json"
 
 
 def test_markdown_reads_a_file_of_the_previous_version():
-    """Committed results (benchmarks/h100.json) predate the XLA:CPU rows and name the device once: the table
-    still reads them, each MJX row under the run's device."""
-    text = markdown(read_bench(BENCHMARKS / "h100.json"))
+    """The first H100 run's file (2026-12-16, kept as a test's data) predates the XLA:CPU rows and names the device
+    once: the table still reads it, each MJX row under the run's device."""
+    text = markdown(read_bench(OLDER_FILE))
     assert "| C twin" in text and "Crossover" in text and "JAX default device" not in text
 
 
-def test_the_committed_result_regenerates_its_table_and_file():
-    result = read_bench(BENCHMARKS / "h200.json")
-    assert markdown(result) == (BENCHMARKS / "h200.md").read_text(encoding="utf-8")
-    committed = json.loads((BENCHMARKS / "h200.json").read_text(encoding="utf-8"))
+@pytest.mark.parametrize("name", ["h100", "h200"])
+def test_the_committed_result_regenerates_its_table_and_file(name):
+    result = read_bench(BENCHMARKS / f"{name}.json")
+    assert markdown(result) == (BENCHMARKS / f"{name}.md").read_text(encoding="utf-8")
+    committed = json.loads((BENCHMARKS / f"{name}.json").read_text(encoding="utf-8"))
     assert clean(bench_json(result)) == committed  # the same keys and values (a C twin row lists its own order)
     assert list(clean(bench_json(result))) == list(committed)
 
 
 def test_an_older_file_keeps_its_keys_and_gains_the_newer_ones():
-    old = json.loads((BENCHMARKS / "h100.json").read_text(encoding="utf-8"))
-    again = clean(bench_json(read_bench(BENCHMARKS / "h100.json")))
+    old = json.loads(OLDER_FILE.read_text(encoding="utf-8"))
+    again = clean(bench_json(read_bench(OLDER_FILE)))
     assert set(again) == set(old) - {"crossover_batch"} | {"crossover", "xla_cpu_devices"}
     assert [set(r) for r in again["rows"]] == [set(r) for r in old["rows"]]
     assert all(set(p) == set(q) | {"episode_s"} for p, q in zip(again["cpu_mode_probe"], old["cpu_mode_probe"]))

@@ -377,7 +377,7 @@ def test_resume_names_the_differing_keys_and_ignores_the_device_count(tmp_path, 
     code, err = run(["--config", SMOKE, "--out", str(out), "--resume", "--set", "optimiser.generations_per_call=5"],
                     capsys)  # fmt: skip
     assert code == 2 and "corrupt" in error_line(err)  # result-neutral too
-    for lever in ("optimiser.refill_rounds_per_call=4", "env.sim.noise_block=16"):  # they have changed a last bit
+    for lever in ("optimiser.refill_rounds_per_call=1", "env.sim.noise_block=16"):  # they have changed a last bit
         code, err = run(["--config", SMOKE, "--out", str(out), "--resume", "--set", lever], capsys)
         assert code == 2 and lever.split("=")[0] in error_line(err), lever
 
