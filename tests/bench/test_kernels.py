@@ -35,6 +35,9 @@ def test_the_cpu_control_step_launches_no_more_kernels_than_measured(block: int)
     assert 0 < found["kernels"] <= CPU_STEP_KERNELS[block], found
     assert sum(found["by_stage"].values()) == pytest.approx(found["kernels"], abs=0.1)
     assert {"keys", "collision", "network", "sums"} <= set(found["by_stage"]), found["by_stage"]
+    assert len(found["named"]) == found["every_step"]  # each kernel of the step named by its stage and operation
+    assert {line.split()[0] for line in found["named"]} <= {*found["by_stage"]}
+    assert any(line.startswith("collision ") and "/collision/" in line for line in found["named"]), found["named"]
 
 
 def test_a_kernel_is_told_by_the_innermost_stage_it_was_traced_in():

@@ -108,6 +108,13 @@ def _by_stage(every: list[str], once: list[str], block: int) -> dict[str, float]
     return {s: counts[s] for s in (*STAGES, "score", "unnamed") if s in counts}
 
 
+def named(lines: list[str]) -> list[str]:
+    """Each kernel as "STAGE OPCODE OP_NAME" (its root operation's traced name, the jit's prefix cut), in program
+    order: what a change must fuse away to cut the step's launches."""
+    found = [(stage(line), _opcode(line), _OP_NAME.search(line)) for line in lines]
+    return [f"{s} {op} {name.group(1).split('/', 1)[-1] if name else '-'}" for s, op, name in found]
+
+
 def loop_body_kernels(hlo: str, num_steps: int, block: int = 1) -> dict[str, float]:
     """Kernels a control step launches (`step_loop`: those of each block shared by its steps) by opcode; {} where
     no loop runs the episode's steps."""
@@ -117,7 +124,8 @@ def loop_body_kernels(hlo: str, num_steps: int, block: int = 1) -> dict[str, flo
 def control_step_kernels(cfg: EnvConfig, batch: int) -> dict:
     """The kernels one control step of `cfg`'s rollout launches at this batch on the default backend, those its
     block of drawn-ahead noise launches shared by the block's steps: {"backend", "batch", "kernels" (total),
-    "by_opcode", "by_stage", "block", "every_step", "per_block"}. Compiles the rollout once (not run)."""
+    "by_opcode", "by_stage", "block", "every_step", "per_block", "named" (`named`: those of every step)}. Compiles
+    the rollout once (not run)."""
     genomes = init_population(jax.random.key(0), batch, task_of(cfg).num_inputs, cfg.controller.num_hidden, 2)
     world = make_world(cfg)
     worlds = jax.tree.map(lambda x: np.broadcast_to(x, (batch,) + np.shape(x)), world)
@@ -129,4 +137,4 @@ def control_step_kernels(cfg: EnvConfig, batch: int) -> dict:
     by_opcode = _by_opcode(every, once, block)
     return {"backend": jax.default_backend(), "batch": batch, "kernels": round(sum(by_opcode.values()), 1),
             "by_opcode": by_opcode, "by_stage": _by_stage(every, once, block), "block": block,
-            "every_step": len(every), "per_block": len(once)}  # fmt: skip
+            "every_step": len(every), "per_block": len(once), "named": named(every)}  # fmt: skip
