@@ -19,17 +19,17 @@ def test_the_baseline_then_r_and_k_come_first():
 @pytest.mark.slow
 def test_quick_run_names_device_settings_and_the_child_variant(tmp_path, capsys):
     out = tmp_path / "levers.json"
-    argv = ["--quick", "--out", str(out), "--unrolls", "1", "--ks", "1", "--rounds", "1,2", "--generations", "1"]
+    # The refill rounds' lever is checked bit for bit in tests/evolution/test_acceptance.py; here one round a rollout.
+    argv = ["--quick", "--out", str(out), "--unrolls", "1", "--ks", "1", "--rounds", "1", "--generations", "1"]
     assert main(argv) == 0
     result = json.loads(out.read_text())
     assert result["device"].startswith("cpu") and "configs/smoke.yaml" in result["config"]
     rows = result["variants"]
     assert [(r["flags"], r["unroll"], r["generations_per_call"], r["refill_rounds_per_call"]) for r in rows] == [
         ("default", 1, 1, 1),
-        ("default", 1, 1, 2),
         ("cb_loops", 1, 1, 1),
     ]
-    assert "--xla_gpu_enable_command_buffer=" in rows[2]["xla_flags"]
+    assert "--xla_gpu_enable_command_buffer=" in rows[1]["xla_flags"]
     for row in rows:
         assert row["generation_s"] > 0 and row["first_call_s"] >= row["compile_s"] >= 0
         assert row["bitwise_equal_to_baseline"] and row["compared_generations"] == 3
