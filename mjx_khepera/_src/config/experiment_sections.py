@@ -71,8 +71,8 @@ class OptimiserConfig:
     # faster on one H200. On the CPU the results are those of one round a rollout, bit for bit
     # (tests/pde/test_pde_acceptance.py, tests/evolution/test_acceptance.py); on that GPU a score's last bit can
     # differ (benchmarks/refill_rounds_batched_h200.json). Choice: 4, decided on 50 paired selection repeats a
-    # behaviour, whose test success did not move (results/ablation/refill_rounds.md). A resume keeps the value its
-    # run started with. Static, like generations_per_call: not sweepable.
+    # behaviour, whose test success did not move (results/ablation/refill_rounds.md). A resume refuses a value
+    # other than its run's. Static, like generations_per_call: not sweepable.
     refill_rounds_per_call: int = 4
 
     def __hash__(self) -> int:  # params is a dict: hash its sorted items
