@@ -47,10 +47,15 @@ SCRIPT = textwrap.dedent(
 )
 
 
+def fake_cpu_devices(count: int) -> dict[str, str]:
+    """A child interpreter's environment with `count` XLA:CPU devices, the tests' own XLA flags kept."""
+    flags = f"{os.environ.get('XLA_FLAGS', '')} --xla_force_host_platform_device_count={count}".strip()
+    return dict(os.environ, XLA_FLAGS=flags, JAX_PLATFORMS="cpu")
+
+
 @pytest.mark.slow
 def test_four_fake_devices_give_the_one_device_summary(tmp_path):
-    flags = f"{os.environ.get('XLA_FLAGS', '')} --xla_force_host_platform_device_count=4".strip()  # the tests' own kept
-    env = dict(os.environ, XLA_FLAGS=flags, JAX_PLATFORMS="cpu")
+    env = fake_cpu_devices(4)
     smoke = Path(__file__).parents[2] / "configs" / "smoke.yaml"
     result = subprocess.run(
         [sys.executable, "-c", SCRIPT, str(tmp_path), str(smoke)], env=env, capture_output=True, text=True, timeout=900
@@ -93,8 +98,7 @@ LAYOUTS = textwrap.dedent(
 def test_every_device_layout_of_the_genomes_is_served_or_refused_in_one_line():
     """Genomes on the default device, on another one, or sharded over two give the same episodes; genomes whose
     arrays lie on different devices are refused in one short line."""
-    flags = f"{os.environ.get('XLA_FLAGS', '')} --xla_force_host_platform_device_count=2".strip()  # the tests' own kept
-    env = dict(os.environ, XLA_FLAGS=flags, JAX_PLATFORMS="cpu")
+    env = fake_cpu_devices(2)
     result = subprocess.run([sys.executable, "-c", LAYOUTS], env=env, capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stderr[-3000:]
     report = json.loads(result.stdout.strip().splitlines()[-1])
