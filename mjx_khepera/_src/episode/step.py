@@ -24,6 +24,7 @@ from mjx_khepera._src.episode.model_params import ModelParams
 from mjx_khepera._src.sim.arena import World, schedule_index
 from mjx_khepera._src.sim.env import Readings, time_s
 from mjx_khepera._src.sim.kinematics import rolling_speeds
+from mjx_khepera._src.sim.short_axis import sum_last
 from mjx_khepera._src.tasks import StepTerms, task_of, terms
 from pde.genome import MaskedNetwork
 
@@ -97,7 +98,7 @@ def score(
         xp, action, encoders, motion, readings.ir, readings.light, readings.rf_strength, params.world, params.task
     )
     live = ~physics.diverged
-    distance2 = xp.sum((physics.pose[..., :2] - readings.source) ** 2, axis=-1)
+    distance2 = sum_last(xp, (physics.pose[..., :2] - readings.source) ** 2)
     inside = (distance2 <= params.task.success_radius**2) & live
     return task_of(cfg).score(xp, step_terms), Metrics(step_terms, encoders, inside, live)
 

@@ -21,6 +21,7 @@ import numpy as np
 from mujoco import mjx
 
 from mjx_khepera._src.config import ArenaConfig, EnvConfig, is_static_part, static_part
+from mjx_khepera._src.sim.short_axis import select_row
 
 FAR_AWAY = 10.0  # m: where an absent obstacle is parked, beyond every sensor and contact
 
@@ -154,7 +155,7 @@ def schedule_index(time, period_s: float, num_segments: int, xp=np):
 
 def source_at(world_source_xy, time, period_s: float, xp=np):
     """The source position (..., 2) at `time` (s, one clock for the batch) from schedules (..., S, 2)."""
-    return world_source_xy[..., schedule_index(time, period_s, world_source_xy.shape[-2], xp), :]
+    return select_row(xp, world_source_xy, schedule_index(time, period_s, world_source_xy.shape[-2], xp))
 
 
 def arena_boxes(xp, arena: ArenaConfig, obstacle_xy):

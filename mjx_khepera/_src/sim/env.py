@@ -28,6 +28,7 @@ from mujoco import mjx
 from mjx_khepera._src.config import EnvConfig
 from mjx_khepera._src.sim import kinematics, sensors
 from mjx_khepera._src.sim.arena import World, arena_boxes, box_clearance, source_at
+from mjx_khepera._src.sim.short_axis import all_last, any_last, gram, sum_last
 from mjx_khepera._src.sim.world_params import WorldParams
 
 
@@ -174,14 +175,15 @@ def resolve(
     """The pose after a kinematic move to `moved` (3,) against the walls, and whether the move was blocked;
     wedge_rule () bool: a wedged robot keeps its place (`wedged`)."""
     touching, push = contacts(model, data, moved)
-    blocked = jnp.any(touching)
+    blocked = any_last(jnp, touching)
+    held = jnp.concatenate([data.qpos[:2], moved[2:]])  # the turn kept, the translation lost
     if mode == "stop":
-        return jnp.where(blocked, moved.at[:2].set(data.qpos[:2]), moved), blocked
-    count = jnp.maximum(jnp.sum(touching), 1)
-    mean_push = jnp.sum(jnp.where(touching[:, None], push, 0.0), axis=0) / count  # Webots averages the pushes
-    slid = moved.at[:2].add(mean_push)
+        return jnp.where(blocked, held, moved), blocked
+    count = jnp.maximum(sum_last(jnp, touching.astype(jnp.int32)), 1)
+    mean_push = sum_last(jnp, jnp.where(touching[:, None], push, 0.0).T) / count  # Webots averages the pushes
+    slid = jnp.concatenate([moved[:2] + mean_push, moved[2:]])
     stuck = wedged(jnp, touching, push) & wedge_rule
-    return jnp.where(stuck, slid.at[:2].set(data.qpos[:2]), slid), jnp.array(False)
+    return jnp.where(stuck, held, slid), jnp.array(False)
 
 
 # Choice: pushes that point against each other (cosine below this) mean a gap narrower than the body. Averaged,
@@ -194,9 +196,9 @@ WEDGE_COSINE = -0.1
 
 def wedged(xp, touching, push):
     """Whether any two touching contacts (C,) push (C, 2) against each other, for numpy and JAX."""
-    unit = push / xp.maximum(xp.linalg.norm(push, axis=-1, keepdims=True), 1e-12)
-    opposed = (unit @ unit.T < WEDGE_COSINE) & touching[:, None] & touching[None, :]
-    return xp.any(opposed)
+    unit = push / xp.maximum(xp.sqrt(sum_last(xp, push**2))[..., None], 1e-12)
+    opposed = (gram(xp, unit) < WEDGE_COSINE) & touching[:, None] & touching[None, :]
+    return any_last(xp, any_last(xp, opposed))
 
 
 def slip_noise(key: jax.Array, cfg: EnvConfig) -> jax.Array:
@@ -244,6 +246,6 @@ def step_with(
 def escaped(xp, qpos, qvel, cfg: EnvConfig):
     """A diverged world, for numpy and JAX (qpos, qvel (..., 3)): non-finite state, or the robot's centre more than
     a body radius past a wall."""
-    finite = xp.all(xp.isfinite(qpos), axis=-1) & xp.all(xp.isfinite(qvel), axis=-1)
-    outside = xp.any(xp.abs(qpos[..., :2]) > cfg.arena.half, axis=-1)
+    finite = all_last(xp, xp.isfinite(qpos)) & all_last(xp, xp.isfinite(qvel))
+    outside = any_last(xp, xp.abs(qpos[..., :2]) > cfg.arena.half)
     return ~finite | outside

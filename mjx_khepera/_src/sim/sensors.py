@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from mjx_khepera._src.config import RobotConfig
+from mjx_khepera._src.sim.short_axis import min_last, sum_last
 from mjx_khepera._src.sim.world_params import WorldParams
 
 
@@ -63,7 +64,7 @@ def ray_box_distances(xp: Any, origins: Any, directions: Any, boxes: Any, max_ra
     t_exit = xp.minimum(far[..., 0], far[..., 1])
     hit = t_exit >= xp.maximum(t_enter, 0.0)
     distance = xp.where(hit, xp.maximum(t_enter, 0.0), np.inf)
-    return xp.minimum(xp.min(distance, axis=-1), max_range)
+    return xp.minimum(min_last(xp, distance), max_range)
 
 
 def noisy_lookup(xp: Any, x: Any, table: Any, normal: Any) -> Any:
@@ -82,7 +83,7 @@ def _interp(xp: Any, x: Any, inputs: Any, outputs: Any) -> Any:
     lo_out, hi_out = outputs[..., None, :-1], outputs[..., None, 1:]
     t = xp.clip((x - lo_in) / (hi_in - lo_in), 0.0, 1.0)  # (..., n, rows - 1)
     # Sum the segments' increments: each contributes its share of the rise up to x (held past the ends).
-    return outputs[..., None, 0] + xp.sum(t * (hi_out - lo_out), axis=-1)
+    return outputs[..., None, 0] + sum_last(xp, t * (hi_out - lo_out))
 
 
 def ir_readings(xp: Any, pose: Any, boxes: Any, normal: Any, robot: RobotConfig, params: WorldParams) -> Any:
@@ -97,8 +98,8 @@ def irradiance(xp: Any, pose: Any, source: Any, robot: RobotConfig, params: Worl
     """Webots light-sensor irradiance at each of the eight sensors, shape (..., 8)."""
     origins, directions = sensor_rays(xp, pose, robot)
     to_light = source[..., None, :] - origins
-    distance = xp.sqrt(xp.sum(to_light**2, axis=-1) + 1e-12)
-    cos_phi = xp.sum(directions * to_light, axis=-1) / distance
+    distance = xp.sqrt(sum_last(xp, to_light**2) + 1e-12)
+    cos_phi = sum_last(xp, directions * to_light) / distance
     a = params.light_attenuation
     attenuation = 1.0 / (a[..., 0:1] + a[..., 1:2] * distance + a[..., 2:3] * distance**2)
     direct = params.light_intensity[..., None] * xp.maximum(cos_phi, 0.0)
@@ -112,7 +113,7 @@ def light_readings(xp: Any, pose: Any, source: Any, normal: Any, robot: RobotCon
 
 def rf_signal(xp: Any, pose: Any, source: Any, params: WorldParams) -> tuple[Any, Any]:
     """(received, strength): a packet only within rf_range; strength 1/r^2 (r = receiver-emitter distance)."""
-    r_squared = xp.sum((pose[..., :2] - source) ** 2, axis=-1)
+    r_squared = sum_last(xp, (pose[..., :2] - source) ** 2)
     received = r_squared <= params.rf_range**2
     strength = 1.0 / xp.maximum(r_squared, 1e-12)
     return received, xp.where(received, strength, 0.0)

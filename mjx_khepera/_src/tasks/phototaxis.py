@@ -12,6 +12,7 @@ from typing import Any
 
 from mjx_khepera._src.config import DEFAULT, EnvConfig, SensorConfig
 from mjx_khepera._src.sim.env import Readings
+from mjx_khepera._src.sim.short_axis import max_last
 from mjx_khepera._src.sim.world_params import WorldParams
 from mjx_khepera._src.tasks.base import Task, register
 from mjx_khepera._src.tasks.terms import StepTerms
@@ -24,7 +25,7 @@ LAMP_ATTENUATION, LAMP_INTENSITY = (0.0, 1.0, 0.0), 0.05
 
 def observe(xp: Any, readings: Readings, params: WorldParams) -> Any:
     """The 8 light readings over the table's dark value."""
-    return readings.light / xp.max(params.light_table[..., 1], axis=-1)[..., None]
+    return readings.light / max_last(xp, params.light_table[..., 1])[..., None]
 
 
 def score(xp: Any, t: StepTerms) -> Any:

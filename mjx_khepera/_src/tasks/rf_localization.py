@@ -12,6 +12,7 @@ from typing import Any
 
 from mjx_khepera._src.config import DEFAULT, EnvConfig, SensorConfig
 from mjx_khepera._src.sim.env import Readings
+from mjx_khepera._src.sim.short_axis import max_last
 from mjx_khepera._src.sim.world_params import WorldParams
 from mjx_khepera._src.tasks.base import Task, register
 from mjx_khepera._src.tasks.terms import StepTerms
@@ -20,7 +21,7 @@ from mjx_khepera._src.tasks.terms import StepTerms
 def observe(xp: Any, readings: Readings, params: WorldParams) -> Any:
     """The 8 IR readings over the table's maximum, then the clipped RF signal over its bound."""
     rf = xp.where(readings.rf_received, xp.clip(readings.rf_strength, params.signal_min, params.signal_max), 0.0)
-    ir = readings.ir / xp.max(params.ir_table[..., 1], axis=-1)[..., None]
+    ir = readings.ir / max_last(xp, params.ir_table[..., 1])[..., None]
     return xp.concatenate([ir, (rf / params.signal_max)[..., None]], axis=-1)
 
 

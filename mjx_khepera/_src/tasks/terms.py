@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
+from mjx_khepera._src.sim.short_axis import max_last, mean_last, min_last
 from mjx_khepera._src.sim.world_params import WorldParams
 
 if TYPE_CHECKING:
@@ -60,13 +61,13 @@ def step_terms(
     reading = xp.asarray(task.speed_reading)[..., None]
     speeds = xp.where(reading == 1, encoders, xp.where(reading == 2, motion, command))
     forward = xp.clip(speeds, 0.0, 1.0)
-    ir_max = xp.max(world.ir_table[..., 1], axis=-1)
+    ir_max = max_last(xp, world.ir_table[..., 1])
     dark = world.light_table[..., 0, 1]
-    brightest = xp.min(xp.where(task.light_sensors, light, np.inf), axis=-1)
+    brightest = min_last(xp, xp.where(task.light_sensors, light, np.inf))
     return StepTerms(
-        speed=xp.mean(forward, axis=-1),
+        speed=mean_last(xp, forward),
         wheel_difference=xp.clip(xp.abs(speeds[..., 0] - speeds[..., 1]) / 2.0, 0.0, 1.0),
-        proximity=xp.clip(xp.max(ir, axis=-1) / ir_max, 0.0, 1.0),
+        proximity=xp.clip(max_last(xp, ir) / ir_max, 0.0, 1.0),
         light=xp.clip(brightest / dark, 0.0, 1.0),
         signal=xp.clip(signal, world.signal_min, world.signal_max),
         forward_left=forward[..., 0],
