@@ -11,10 +11,11 @@ import pytest
 import mjx_khepera
 from mjx_khepera._src.bench.kernels import control_step_kernels, loop_body_kernels, stage
 
-# Measured on the 2-core development CPU, jax 0.10.2, phototaxis at batch 8, 20 control steps: 160 with the noise
-# drawn inside the step, the default (122 fusions, 30 copies, 8 dots; 2026-12-23), and 121.4 with it drawn in
-# blocks of 10 (env.sim.noise_block 16: 105 every step, 164 a block; 2026-12-24).
-CPU_STEP_KERNELS = {1: 160, 16: 122}
+# Measured on the 2-core development CPU, jax 0.10.2, phototaxis at batch 8, 20 control steps, with the step's
+# short reductions written out (sim.short_axis): 150 with the noise drawn inside the step, the default (113 fusions,
+# 30 copies, 7 dots), and 114.4 with it drawn in blocks of 10 (env.sim.noise_block 16); 2026-12-24. Before the
+# reductions were written out: 160 and 121.4.
+CPU_STEP_KERNELS = {1: 150, 16: 115}
 
 
 def test_the_loop_body_is_found_by_its_trip_count_and_its_kernels_counted():

@@ -1,0 +1,81 @@
+"""The rollout's program at the paper's batch, to compare two versions of the step's code on one device: for each
+paper experiment, the control step's kernels (batch 300), the evaluator's trace and cold compile, one rollout's
+time (1 500 episodes of 60 s; the median of three after the first) and a digest of every episode's stats. Run it
+from each version's tree on the same machine; equal digests mean the same numbers, bit for bit. Prints one line
+an experiment and writes OUT.json, and OUT.npz with the stats themselves.
+
+    python benchmarks/step_program.py TAG OUT [--quick]      (--quick: batch 16, 0.64 s episodes: a check)
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import statistics
+import sys
+import time
+
+import jax
+import numpy as np
+
+from mjx_khepera._src.bench.kernels import control_step_kernels
+from mjx_khepera._src.config import static_part
+from mjx_khepera._src.episode.model_params import model_params
+from mjx_khepera._src.episode.rollout import _evaluator
+from mjx_khepera._src.experiment import load_experiment
+from mjx_khepera._src.sim.arena import make_world, mjx_model
+from mjx_khepera._src.tasks import task_of
+from pde.genome import init_population
+
+EPISODES = 1500  # the paper's batch: 10 repeats x 30 members x 5 episodes
+KERNEL_BATCH = 300
+
+
+def measure(name: str, quick: bool) -> tuple[dict, list[np.ndarray]]:
+    cfg = load_experiment(f"configs/{name}.yaml", ["env.sim.episode_s=0.64"] if quick else []).env
+    kernels = control_step_kernels(cfg, 8 if quick else KERNEL_BATCH)
+    n = 16 if quick else EPISODES
+    genomes = init_population(jax.random.key(1), n, task_of(cfg).num_inputs, cfg.controller.num_hidden, 2)
+    worlds = jax.tree.map(lambda x: np.broadcast_to(x, (n,) + np.shape(x)), make_world(cfg))
+    args = (jax.random.key(3), mjx_model(cfg), genomes, worlds, model_params(cfg))
+    start = time.perf_counter()
+    lowered = _evaluator(static_part(cfg), 0, None).lower(*args)
+    traced = time.perf_counter()
+    compiled = lowered.compile()
+    built = time.perf_counter()
+    times = []
+    for _ in range(4):
+        begin = time.perf_counter()
+        stats = jax.block_until_ready(compiled(*args)[0])
+        times.append(time.perf_counter() - begin)
+    leaves = [np.asarray(x) for x in jax.tree.leaves(stats)]
+    rollout_s = statistics.median(times[1:])
+    return {
+        "episodes": n,
+        "control_steps": cfg.sim.num_control_steps,
+        "kernels": kernels["kernels"],
+        "kernel_batch": kernels["batch"],
+        "by_stage": kernels["by_stage"],
+        "trace_lower_s": traced - start,
+        "compile_s": built - traced,
+        "rollout_s": rollout_s,
+        "us_per_step": rollout_s / cfg.sim.num_control_steps * 1e6,
+        "stats_sha": hashlib.sha256(b"".join(x.tobytes() for x in leaves)).hexdigest()[:16],
+        "fitness_mean": float(np.nanmean(leaves[0])),
+    }, leaves
+
+
+def main() -> None:
+    tag, out, quick = sys.argv[1], sys.argv[2], "--quick" in sys.argv[3:]
+    found, arrays = {"device": jax.devices()[0].device_kind, "jax": jax.__version__, "tag": tag}, {}
+    for name in ("phototaxis", "rf_localization"):
+        found[name], leaves = measure(name, quick)
+        arrays.update({f"{name}_{i}": x for i, x in enumerate(leaves)})
+        print(tag, name, json.dumps(found[name]), flush=True)
+    np.savez(f"{out}.npz", **arrays)
+    with open(f"{out}.json", "w", encoding="utf-8") as f:
+        json.dump(found, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
