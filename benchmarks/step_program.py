@@ -4,7 +4,11 @@ time (1 500 episodes of 60 s; the median of three after the first) and a digest 
 from each version's tree on the same machine; equal digests mean the same numbers, bit for bit. Prints one line
 an experiment and writes OUT.json, and OUT.npz with the stats themselves.
 
-    python benchmarks/step_program.py TAG OUT [--quick]      (--quick: batch 16, 0.64 s episodes: a check)
+    python benchmarks/step_program.py TAG OUT [--quick] [--without-collision]
+
+--quick: batch 16, 0.64 s episodes (a check of the script). --without-collision: the move is never checked against
+the walls (MuJoCo's collision skipped; robots pass through walls and the stats mean nothing), to time the rest of
+the step: what the collision costs is the difference.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import sys
 import time
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 
 from mjx_khepera._src.bench.kernels import control_step_kernels
@@ -23,6 +28,7 @@ from mjx_khepera._src.config import static_part
 from mjx_khepera._src.episode.model_params import model_params
 from mjx_khepera._src.episode.rollout import _evaluator
 from mjx_khepera._src.experiment import load_experiment
+from mjx_khepera._src.sim import env
 from mjx_khepera._src.sim.arena import make_world, mjx_model
 from mjx_khepera._src.tasks import task_of
 from pde.genome import init_population
@@ -67,6 +73,8 @@ def measure(name: str, quick: bool) -> tuple[dict, list[np.ndarray]]:
 
 def main() -> None:
     tag, out, quick = sys.argv[1], sys.argv[2], "--quick" in sys.argv[3:]
+    if "--without-collision" in sys.argv[3:]:
+        env.resolve = lambda model, data, moved, mode, wedge_rule: (moved, jnp.array(False))
     found, arrays = {"device": jax.devices()[0].device_kind, "jax": jax.__version__, "tag": tag}, {}
     for name in ("phototaxis", "rf_localization"):
         found[name], leaves = measure(name, quick)
