@@ -5,8 +5,8 @@ description: >
   the selection seeds 800-849, the same initial populations for both forms (paired), on one machine in one call;
   phototaxis on Table 4 alone (robustness tests off), RF on every table. The `*_reduced` steps are run by the tree
   of commit 1175e58 (the reductions), the `*_written_out` steps by this one, each with `--only`; then the table of
-  all four (`mjx-khepera ablation`). Commit the folders into results/ablation/ and the table as
-  results/ablation/step_reductions.md.
+  all four (`mjx-khepera ablation`). Write the decision as results/ablation/step_reductions.md, with the runs'
+  reports (their folders too where the tree has room).
 steps:
   - name: phototaxis_reduced
     run: configs/phototaxis.yaml

@@ -1,10 +1,11 @@
 """Reductions over a short last axis (8 sensors, a few boxes or contacts, x and y), for numpy and JAX.
 
 Under JAX they are written out, one elementwise operation per element: XLA:GPU gives every reduce a kernel of its
-own, and inside the control step each kernel is a launch every step, which is what the step's time is made of at
-the paper's batch (benchmarks/NOTES.md); elementwise chains fuse with their neighbours instead. Under numpy they
+own, a launch every control step, while elementwise chains fuse with their neighbours (on one H100 the step went
+from 50 kernels to 39 and a rollout at the paper's batch became 5 % faster; benchmarks/NOTES.md). Under numpy they
 stay numpy's reductions, so the CPU version's numbers and speed are untouched. max, min, any and all are exact in
-any order; a sum is added left to right, as XLA:CPU's reduce adds.
+any order; a sum is added left to right. The GPU's results stayed the same bits; XLA:CPU's can move in a last bit,
+as with any change of its fusion (results/ablation/step_reductions.md).
 """
 
 from __future__ import annotations
