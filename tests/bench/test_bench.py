@@ -132,7 +132,7 @@ def test_markdown_reads_a_file_of_the_previous_version():
     assert "| C twin" in text and "Crossover" in text and "JAX default device" not in text
 
 
-@pytest.mark.parametrize("name", ["h100", "h200"])
+@pytest.mark.parametrize("name", ["h100", "h200", "h200_mjx_written_out"])
 def test_the_committed_result_regenerates_its_table_and_file(name):
     result = read_bench(BENCHMARKS / f"{name}.json")
     assert markdown(result) == (BENCHMARKS / f"{name}.md").read_text(encoding="utf-8")
