@@ -184,3 +184,41 @@ def test_the_first_folder_of_a_behaviour_is_its_base_sweep_or_not():
     forward = rows_of(results / "phototaxis_forward_32ms", references)
     assert [r.choice for r in base] == [{}]
     assert [r.choice for r in forward] == [{"env.controller.wheel_drive": "forward"}]
+
+
+def test_a_change_of_code_alone_is_kept_only_where_no_behaviour_moved():
+    """Same config, other code (a faster form of the step, say): its rule asks whether the results moved (each
+    paired interval contains 0), not whether they improved; it needs every behaviour's row, and sets no flag."""
+    from mjx_khepera._src.reporting.ablation_table import MODEL_CODE
+
+    def pair(choice: dict, rates: tuple[float, ...]) -> Row:
+        return dataclasses.replace(_row(choice, sum(rates) / len(rates), (0.0, 100.0)), run_rates=rates)
+
+    code = {MODEL_CODE: "7aeedae6f6f3"}
+    bases = {b: pair({"seed": 0}, (40.0, 50.0, 60.0, 70.0)) for b in ("phototaxis", "rf_localization")}
+    same = {b: [bases[b], pair(code, (40.0, 50.0, 60.0, 70.0))] for b in bases}
+    (decision,) = decide(same)
+    assert decision.verdict.startswith("keep the new code") and decision.flags == [] and adopted_flags([decision]) == []
+    assert "model code 7aeedae6f6f3" in decisions_markdown([decision])
+    moved = {**same, "rf_localization": [bases["rf_localization"], pair(code, (50.0, 60.0, 70.0, 80.0))]}
+    assert decide(moved)[0].verdict.startswith("restore the base's code")  # +10 in every repeat
+    alone = {**same, "rf_localization": [bases["rf_localization"]]}
+    assert decide(alone)[0].verdict == "undecided (its rf_localization row has not run)"
+
+
+def test_a_run_of_the_bases_config_under_other_code_is_read_as_a_change_of_code(tmp_path):
+    import json
+    from pathlib import Path
+
+    from mjx_khepera._src.reporting.ablation_table import MODEL_CODE, rows_of
+
+    committed = Path(__file__).parents[2] / "results" / "ablation" / "phototaxis_rounds4" / "summary.json"
+    summary = json.loads(committed.read_text(encoding="utf-8"))
+    for name, code in (("base", summary["provenance"]["model_code"]), ("other", "0123456789ab")):
+        (tmp_path / name).mkdir()
+        summary["provenance"]["model_code"] = code
+        (tmp_path / name / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
+    references = {}
+    assert [r.choice for r in rows_of(tmp_path / "base", references)] == [{}]
+    assert [r.choice for r in rows_of(tmp_path / "other", references)] == [{MODEL_CODE: "0123456789ab"}]
+    assert [r.choice for r in rows_of(tmp_path / "base", references)] == [{}]  # the base's own code: no change

@@ -13,7 +13,9 @@ a setting both read; phototaxis alone for its lamp) and its 95 % interval lies a
 one. A change that both read stays undecided while one of its two rows is missing. What counts as success (the
 success radius, the stay) is a definition, not a model choice: its rows are reported, never adopted. A row that
 combines two changes that each passed keeps both only if it does at least as well as the better of them (the notes'
-addendum).
+addendum). A run whose config is the base's but whose code is not (`provenance.model_code`: the same model computed
+another way, a faster form of the step, say) is a row of its own, `MODEL_CODE`, decided by another rule: the new
+code stays only if, in every behaviour the code change reaches, the paired difference's 95 % interval contains 0.
 """
 
 from __future__ import annotations
@@ -51,6 +53,8 @@ READ_BY_ONE = {"env.sensors.light_": "phototaxis", "env.sensors.rf_range": "rf_l
 # Settings each behaviour's config sets for its own world (where its source stands, which named starts it tests):
 # a change to them is that behaviour's alone, judged on the rows that make it.
 OWN_WORLD = ("env.arena.source", "evaluation.start_positions")
+# A run that differs from its base only in the code that ran: its choice is {MODEL_CODE: the code's fingerprint}.
+MODEL_CODE = "model_code"
 
 
 def readers(choice: dict, behaviours) -> set[str]:
@@ -136,15 +140,20 @@ def rows_of(folder: Path, references: dict) -> list[Row]:
     every later folder's one change is read against (a sweep's variants carry their own changes)."""
     summary = read_summary(folder / "summary.json")
     config, repeats = clean(to_dict(summary.config)), summary.config.optimiser.repeats  # leaf by leaf, as data
-    reference = references.setdefault(summary.behaviour, config)
+    code = summary.provenance.model_code if summary.provenance else None
+    reference, base_code = references.setdefault(summary.behaviour, (config, code))
     if summary.sweep:
         return [row(summary, list(v.runs), dict(v.overrides), str(folder)) for v in summary.sweep]
     choice = config_difference(config, reference)
+    if not choice and None not in (code, base_code) and code != base_code:
+        choice = {MODEL_CODE: code}
     return [row(summary, list(range(repeats)), choice, str(folder))]
 
 
 def _label(choice: dict) -> str:
     """The changed settings; a seed only where it is not 0 (the repeats of a seed study)."""
+    if MODEL_CODE in choice:
+        return f"model code {choice[MODEL_CODE]}"
     shown = {k: v for k, v in choice.items() if k != "seed" or v != 0}
     return ", ".join(f"`{k.split('.', 1)[-1]}` = {json.dumps(v)}" for k, v in shown.items()) or "**base**"
 
@@ -224,6 +233,15 @@ class Decision:
     flags: list[str]
 
 
+def _same_results(pairs: list[tuple[float, tuple[float, float]] | None]) -> str:
+    """The code-change rule's verdict on its paired differences, one a behaviour."""
+    if None in pairs or None in (p[1] for p in pairs):
+        return "undecided (the code change needs paired repeats)"
+    if all(low <= 0.0 <= high for _, (low, high) in pairs):
+        return "keep the new code (no difference the repeats can see)"
+    return "restore the base's code (the results moved)"
+
+
 def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> Decision:
     """One variant (its rows by behaviour) against the base rows, by the declared rule. A change that a behaviour
     of the ablation reads but has no row for waits for it: its verdict is never "adopt" on the others alone."""
@@ -236,23 +254,23 @@ def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> Decisio
     definition = any(key.startswith(DEFINITIONS) for key in choice)
     diagnostic = any(key.startswith(DIAGNOSTICS) for key in choice)
     missing = sorted(readers(choice, base) - set(by))
+    pairs = {b: paired_difference(by[b], base[b]) for b in by}
     if definition:
         verdict = "reported only"
     elif diagnostic:
         verdict = "reported only (a diagnostic: not the paper's algorithm)"
     elif missing:
         verdict = f"undecided (its {' and '.join(missing)} row has not run)"
+    elif MODEL_CODE in choice:
+        verdict = _same_results(list(pairs.values()))
     else:
         verdict = "adopt" if higher and clear else "keep the default"
     return Decision(
         choice=choice,
-        behaviours={
-            b: BehaviourVerdict(mean[b], by[b].success_interval_95, base_mean[b], paired_difference(by[b], base[b]))
-            for b in by
-        },
+        behaviours={b: BehaviourVerdict(mean[b], by[b].success_interval_95, base_mean[b], pairs[b]) for b in by},
         verdict=verdict,
         score=sum(mean.values()) if comparable else None,
-        flags=[f"--set {k}={json.dumps(v)}" for k, v in choice.items()],
+        flags=[f"--set {k}={json.dumps(v)}" for k, v in choice.items() if k != MODEL_CODE],
     )
 
 
@@ -331,7 +349,7 @@ def decisions_markdown(decisions: list[Decision]) -> str:
     header = ["choice", "success % [95 % interval] vs the base's mean", "paired difference (points) [95 %]", "verdict"]
     lines.append(markdown_table(header, rows))
     lines += ["", "The paired difference (each repeat against the base's repeat of the same seed) is reported beside "
-              "the rule, which it does not enter."]  # fmt: skip
+              "the rule, which it does not enter, but for a row of other code, which it decides."]  # fmt: skip
     flags = adopted_flags(decisions)
     lines += ["", "Adopted: " + (" ".join(f"`{f}`" for f in flags) if flags else "none; every default stays.")]
     return "\n".join(lines) + "\n"
