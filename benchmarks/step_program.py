@@ -23,6 +23,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from mjx_khepera._src.bench import setup
 from mjx_khepera._src.bench.kernels import control_step_kernels
 from mjx_khepera._src.config import static_part
 from mjx_khepera._src.episode.model_params import model_params
@@ -30,8 +31,6 @@ from mjx_khepera._src.episode.rollout import _evaluator
 from mjx_khepera._src.experiment import load_experiment
 from mjx_khepera._src.sim import env
 from mjx_khepera._src.sim.arena import make_world, mjx_model
-from mjx_khepera._src.tasks import task_of
-from pde.genome import init_population
 
 EPISODES = 1500  # the paper's batch: 10 repeats x 30 members x 5 episodes
 KERNEL_BATCH = 300
@@ -41,7 +40,7 @@ def measure(name: str, quick: bool) -> tuple[dict, list[np.ndarray]]:
     cfg = load_experiment(f"configs/{name}.yaml", ["env.sim.episode_s=0.64"] if quick else []).env
     kernels = control_step_kernels(cfg, 8 if quick else KERNEL_BATCH)
     n = 16 if quick else EPISODES
-    genomes = init_population(jax.random.key(1), n, task_of(cfg).num_inputs, cfg.controller.num_hidden, 2)
+    genomes = setup.genomes(jax.random.key(1), n, cfg)
     worlds = jax.tree.map(lambda x: np.broadcast_to(x, (n,) + np.shape(x)), make_world(cfg))
     args = (jax.random.key(3), mjx_model(cfg), genomes, worlds, model_params(cfg))
     start = time.perf_counter()
