@@ -46,7 +46,12 @@ def _device_events(path: str) -> list[tuple[str, float, float]]:
     for plane in devices:
         for line in plane.lines:
             for event in line.events:
-                op = dict(event.stats).get("hlo_op", event.name)  # a kernel without the annotation: its own name
+                # The annotation names the instruction that launched the kernel; inside a command buffer (a CUDA
+                # graph, XLA:GPU's default for the loop's fusions) it names the buffer, and the kernel's own name
+                # is its fusion's.
+                op = str(dict(event.stats).get("hlo_op", event.name))
+                if op.startswith("command_buffer"):
+                    op = event.name
                 if event.duration_ns > 0:
                     found.append((str(op), float(event.start_ns), float(event.duration_ns)))
     return found
@@ -62,6 +67,17 @@ def _profile(compiled, args) -> tuple[list[tuple[str, float, float]], float]:
         jax.block_until_ready(compiled(*args))
         wall = time.perf_counter() - begin
     return _device_events(glob.glob(f"{folder}/**/*.xplane.pb", recursive=True)[0]), wall
+
+
+def _others(events: list[tuple[str, float, float]], body: dict, steps: int) -> list[list]:
+    """[name, launches, us a control step] of the twelve kernels outside the loop's body (or unmatched to it) that
+    took the most device time."""
+    launches, total = collections.Counter(), collections.Counter()
+    for op, _, duration in events:
+        if op not in body:
+            launches[op] += 1
+            total[op] += duration
+    return [[op, launches[op], round(ns / 1e3 / steps, 3)] for op, ns in total.most_common(12)]
 
 
 def _timed(compiled, args) -> float:
@@ -112,7 +128,8 @@ def measure(name: str, batch: int, quick: bool) -> dict:
         "us_per_step_busy": busy_us,
         "busy_share_of_span": busy_us / (span_us / steps) if span_us else 0.0,
         "busy_us_by_stage": {s: round(us, 3) for s, us in by_stage.most_common()},
-        "other_events": collections.Counter(op for op, _, _ in events if op not in body).most_common(8),
+        "us_per_step_all_kernels": sum(d for _, _, d in events) / 1e3 / steps,
+        "other_kernels": _others(events, body, steps),
         "kernels_us": [[op, stage(body[op]), round(us, 3)] for op, us in kernels],
     }
 
