@@ -26,3 +26,12 @@ def test_a_change_of_code_changes_it(tmp_path):
 
 def test_the_fingerprint_is_short_and_stable_within_a_process():
     assert provenance.model_code() == provenance.model_code() and len(provenance.model_code()) == 12
+
+
+def test_the_xla_flags_in_force_are_recorded_as_one_spaced_string(monkeypatch):
+    """XLA:GPU's autotuning (and any flag) can change a result's last bits, so a result names the flags it ran
+    under."""
+    monkeypatch.setenv("XLA_FLAGS", "  --xla_gpu_autotune_level=0   --xla_backend_optimization_level=0 ")
+    assert provenance.provenance()["xla_flags"] == "--xla_gpu_autotune_level=0 --xla_backend_optimization_level=0"
+    monkeypatch.delenv("XLA_FLAGS")
+    assert provenance.provenance()["xla_flags"] == ""

@@ -1,5 +1,7 @@
-"""How a result was made: the versions of everything that computes it, the project's git commit and the model code's
-fingerprint (which names the code that ran where a machine's git metadata is not that of its files)."""
+"""How a result was made: the versions of everything that computes it, the project's git commit, the model code's
+fingerprint (which names the code that ran where a machine's git metadata is not that of its files) and the XLA
+flags the programs were compiled under (XLA:GPU's autotuning picks kernels by timing them, which can change a
+result's last bits: benchmarks/NOTES.md)."""
 
 from __future__ import annotations
 
@@ -8,6 +10,7 @@ import functools
 import hashlib
 import importlib.metadata
 import io
+import os
 import subprocess
 import tokenize
 from pathlib import Path
@@ -50,7 +53,12 @@ def git_commit() -> str | None:
 
 
 def provenance() -> dict:
-    return {"versions": versions(), "git_commit": git_commit(), "model_code": model_code()}
+    return {"versions": versions(), "git_commit": git_commit(), "model_code": model_code(), "xla_flags": xla_flags()}
+
+
+def xla_flags() -> str:
+    """The XLA flags in force ($XLA_FLAGS, which XLA reads when a backend starts), "" for none."""
+    return " ".join(os.environ.get("XLA_FLAGS", "").split())
 
 
 @functools.cache

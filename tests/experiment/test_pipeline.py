@@ -115,6 +115,7 @@ def test_summary_json_keeps_its_keys_in_their_order(smoke):
                           "diverged", "timing", "provenance", "validity"]  # fmt: skip
     assert data["provenance"]["format"] == 2
     assert data["provenance"]["model_code"] == provenance.model_code()  # names the code, whatever git says
+    assert data["provenance"]["xla_flags"] == provenance.xla_flags()  # and the XLA flags it was compiled under
     assert list(data["tests"]["trials"][0]) == ["run", "controllers", "success_rate", "time_taken_s", "episodes",
                                                 "successes", "diverged", "stayed_rate"]  # fmt: skip
 

@@ -6,7 +6,14 @@ from __future__ import annotations
 
 import dataclasses
 
-from mjx_khepera._src.reporting.ablation_table import Row, adopted_flags, decide, decisions_markdown, paired_difference
+from mjx_khepera._src.reporting.ablation_table import (
+    Row,
+    adopted_flags,
+    decide,
+    decisions_markdown,
+    markdown,
+    paired_difference,
+)
 from mjx_khepera._src.reporting.results import Spread
 
 
@@ -222,3 +229,49 @@ def test_a_run_of_the_bases_config_under_other_code_is_read_as_a_change_of_code(
     assert [r.choice for r in rows_of(tmp_path / "base", references)] == [{}]
     assert [r.choice for r in rows_of(tmp_path / "other", references)] == [{MODEL_CODE: "0123456789ab"}]
     assert [r.choice for r in rows_of(tmp_path / "base", references)] == [{}]  # the base's own code: no change
+
+
+def test_a_run_of_the_bases_config_under_other_xla_flags_is_read_as_a_change_of_how_it_was_computed(tmp_path):
+    """A summary that predates the record of XLA flags ran under none; a run under --xla_gpu_autotune_level=0 (its
+    kernels chosen by rule, not by timing) is its own row, decided as a change of code is: did the results move?"""
+    import json
+    from pathlib import Path
+
+    from mjx_khepera._src.reporting.ablation_table import MODEL_CODE, XLA_FLAGS, rows_of
+
+    committed = Path(__file__).parents[2] / "results" / "ablation" / "phototaxis_rounds4" / "summary.json"
+    summary = json.loads(committed.read_text(encoding="utf-8"))
+    assert "xla_flags" not in summary["provenance"]  # written before the flags were recorded
+    base_code = summary["provenance"]["model_code"]
+    (tmp_path / "base").mkdir()
+    (tmp_path / "base" / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
+    for name, code, flags in (("flags", base_code, "--xla_gpu_autotune_level=0"),
+                              ("both", "0123456789ab", "--xla_gpu_autotune_level=0"), ("none", base_code, "")):  # fmt: skip
+        (tmp_path / name).mkdir()
+        summary["provenance"].update(model_code=code, xla_flags=flags)
+        (tmp_path / name / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
+    references = {}
+    assert [r.choice for r in rows_of(tmp_path / "base", references)] == [{}]
+    (flagged,) = rows_of(tmp_path / "flags", references)
+    assert flagged.choice == {XLA_FLAGS: "--xla_gpu_autotune_level=0"}
+    assert [r.choice for r in rows_of(tmp_path / "both", references)] == [
+        {MODEL_CODE: "0123456789ab", XLA_FLAGS: "--xla_gpu_autotune_level=0"}
+    ]
+    assert [r.choice for r in rows_of(tmp_path / "none", references)] == [{}]  # none recorded is none
+    table = markdown("phototaxis", [flagged])
+    assert "XLA flags `--xla_gpu_autotune_level=0`" in table
+
+
+def test_a_change_of_xla_flags_is_decided_by_whether_the_results_moved():
+    from mjx_khepera._src.reporting.ablation_table import XLA_FLAGS
+
+    def pair(choice: dict, rates: tuple[float, ...]) -> Row:
+        return dataclasses.replace(_row(choice, sum(rates) / len(rates), (0.0, 100.0)), run_rates=rates)
+
+    flags = {XLA_FLAGS: "--xla_gpu_autotune_level=0"}
+    bases = {b: pair({"seed": 0}, (40.0, 50.0, 60.0, 70.0)) for b in ("phototaxis", "rf_localization")}
+    same = {b: [bases[b], pair(flags, (50.0, 40.0, 70.0, 60.0))] for b in bases}
+    (decision,) = decide(same)
+    assert decision.verdict.startswith("keep the new XLA flags") and decision.flags == []
+    moved = {**same, "phototaxis": [bases["phototaxis"], pair(flags, (30.0, 40.0, 50.0, 60.0))]}
+    assert decide(moved)[0].verdict.startswith("restore the base's XLA flags")  # -10 in every repeat

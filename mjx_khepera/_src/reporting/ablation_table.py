@@ -13,9 +13,10 @@ a setting both read; phototaxis alone for its lamp) and its 95 % interval lies a
 one. A change that both read stays undecided while one of its two rows is missing. What counts as success (the
 success radius, the stay) is a definition, not a model choice: its rows are reported, never adopted. A row that
 combines two changes that each passed keeps both only if it does at least as well as the better of them (the notes'
-addendum). A run whose config is the base's but whose code is not (`provenance.model_code`: the same model computed
-another way, a faster form of the step, say) is a row of its own, `MODEL_CODE`, decided by another rule: the new
-code stays only if, in every behaviour the code change reaches, the paired difference's 95 % interval contains 0.
+addendum). A run whose config is the base's but whose code or XLA flags are not (`provenance.model_code`,
+`provenance.xla_flags`: the same model computed another way, a faster form of the step, or kernels chosen by rule
+instead of by timing) is a row of its own, `COMPUTED`, decided by another rule: the new way stays only if, in every
+behaviour the change reaches, the paired difference's 95 % interval contains 0.
 """
 
 from __future__ import annotations
@@ -53,8 +54,12 @@ READ_BY_ONE = {"env.sensors.light_": "phototaxis", "env.sensors.rf_range": "rf_l
 # Settings each behaviour's config sets for its own world (where its source stands, which named starts it tests):
 # a change to them is that behaviour's alone, judged on the rows that make it.
 OWN_WORLD = ("env.arena.source", "evaluation.start_positions")
-# A run that differs from its base only in the code that ran: its choice is {MODEL_CODE: the code's fingerprint}.
+# A run that differs from its base only in how it was computed: its choice is {MODEL_CODE: the code's fingerprint}
+# and/or {XLA_FLAGS: the flags}, where each differs. A summary written before its flags were recorded ran without
+# any: the project's runs set none.
 MODEL_CODE = "model_code"
+XLA_FLAGS = "xla_flags"
+COMPUTED = (MODEL_CODE, XLA_FLAGS)
 
 
 def readers(choice: dict, behaviours) -> set[str]:
@@ -140,20 +145,26 @@ def rows_of(folder: Path, references: dict) -> list[Row]:
     every later folder's one change is read against (a sweep's variants carry their own changes)."""
     summary = read_summary(folder / "summary.json")
     config, repeats = clean(to_dict(summary.config)), summary.config.optimiser.repeats  # leaf by leaf, as data
-    code = summary.provenance.model_code if summary.provenance else None
-    reference, base_code = references.setdefault(summary.behaviour, (config, code))
+    made = summary.provenance
+    code, flags = (made.model_code, made.xla_flags or "") if made else (None, "")
+    reference, base_code, base_flags = references.setdefault(summary.behaviour, (config, code, flags))
     if summary.sweep:
         return [row(summary, list(v.runs), dict(v.overrides), str(folder)) for v in summary.sweep]
     choice = config_difference(config, reference)
-    if not choice and None not in (code, base_code) and code != base_code:
-        choice = {MODEL_CODE: code}
+    if not choice:
+        if None not in (code, base_code) and code != base_code:
+            choice[MODEL_CODE] = code
+        if flags != base_flags:
+            choice[XLA_FLAGS] = flags
     return [row(summary, list(range(repeats)), choice, str(folder))]
 
 
 def _label(choice: dict) -> str:
     """The changed settings; a seed only where it is not 0 (the repeats of a seed study)."""
-    if MODEL_CODE in choice:
-        return f"model code {choice[MODEL_CODE]}"
+    if any(k in choice for k in COMPUTED):
+        code = [f"model code {choice[MODEL_CODE]}"] if MODEL_CODE in choice else []
+        flags = [f"XLA flags `{choice[XLA_FLAGS] or '(none)'}`"] if XLA_FLAGS in choice else []
+        return ", ".join(code + flags)
     shown = {k: v for k, v in choice.items() if k != "seed" or v != 0}
     return ", ".join(f"`{k.split('.', 1)[-1]}` = {json.dumps(v)}" for k, v in shown.items()) or "**base**"
 
@@ -233,13 +244,15 @@ class Decision:
     flags: list[str]
 
 
-def _same_results(pairs: list[tuple[float, tuple[float, float]] | None]) -> str:
-    """The code-change rule's verdict on its paired differences, one a behaviour."""
+def _same_results(pairs: list[tuple[float, tuple[float, float]] | None], choice: dict) -> str:
+    """The rule for a change of how the model is computed (`COMPUTED`), on its paired differences, one a
+    behaviour."""
+    what = " and ".join(w for k, w in ((MODEL_CODE, "code"), (XLA_FLAGS, "XLA flags")) if k in choice)
     if None in pairs or None in (p[1] for p in pairs):
-        return "undecided (the code change needs paired repeats)"
+        return f"undecided (the change of {what} needs paired repeats)"
     if all(low <= 0.0 <= high for _, (low, high) in pairs):
-        return "keep the new code (no difference the repeats can see)"
-    return "restore the base's code (the results moved)"
+        return f"keep the new {what} (no difference the repeats can see)"
+    return f"restore the base's {what} (the results moved)"
 
 
 def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> Decision:
@@ -261,8 +274,8 @@ def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> Decisio
         verdict = "reported only (a diagnostic: not the paper's algorithm)"
     elif missing:
         verdict = f"undecided (its {' and '.join(missing)} row has not run)"
-    elif MODEL_CODE in choice:
-        verdict = _same_results(list(pairs.values()))
+    elif any(k in choice for k in COMPUTED):
+        verdict = _same_results(list(pairs.values()), choice)
     else:
         verdict = "adopt" if higher and clear else "keep the default"
     return Decision(
@@ -270,7 +283,7 @@ def _decision(choice: dict, by: dict[str, Row], base: dict[str, Row]) -> Decisio
         behaviours={b: BehaviourVerdict(mean[b], by[b].success_interval_95, base_mean[b], pairs[b]) for b in by},
         verdict=verdict,
         score=sum(mean.values()) if comparable else None,
-        flags=[f"--set {k}={json.dumps(v)}" for k, v in choice.items() if k != MODEL_CODE],
+        flags=[f"--set {k}={json.dumps(v)}" for k, v in choice.items() if k not in COMPUTED],
     )
 
 

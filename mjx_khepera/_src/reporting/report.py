@@ -29,7 +29,8 @@ def _provenance(summary: Summary) -> str:
         return ""
     versions = ", ".join(f"{k} {v}" for k, v in made.versions.items())
     code = f"; model code {made.model_code}" if made.model_code else ""
-    return f"Made with {versions}; commit {made.git_commit or 'unknown'}{code}."
+    flags = f"; XLA flags `{made.xla_flags}`" if made.xla_flags else ""
+    return f"Made with {versions}; commit {made.git_commit or 'unknown'}{code}{flags}."
 
 
 def front_section(summary: Summary) -> str:

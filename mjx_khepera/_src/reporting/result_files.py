@@ -316,11 +316,12 @@ def _provenance_json(p: Provenance | None) -> dict | None:
     if p is None:
         return None
     code = {} if p.model_code is None else {"model_code": p.model_code}
-    return {"versions": dict(p.versions), "git_commit": p.git_commit, **code, "format": FORMAT}
+    flags = {} if p.xla_flags is None else {"xla_flags": p.xla_flags}
+    return {"versions": dict(p.versions), "git_commit": p.git_commit, **code, **flags, "format": FORMAT}
 
 
 def _provenance(data: Mapping) -> Provenance:
-    return Provenance(data["versions"], data["git_commit"], data.get("model_code"))
+    return Provenance(data["versions"], data["git_commit"], data.get("model_code"), data.get("xla_flags"))
 
 
 def _validity_json(v: Validity | None) -> dict | None:

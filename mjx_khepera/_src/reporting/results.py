@@ -152,6 +152,7 @@ class Provenance:
     versions: Mapping[str, str]
     git_commit: str | None
     model_code: str | None = None  # provenance.model_code; None in summaries written before it was recorded
+    xla_flags: str | None = None  # provenance.xla_flags; None in summaries written before it was recorded
 
 
 @frozen
