@@ -245,8 +245,8 @@ def test_a_run_of_the_bases_config_under_other_xla_flags_is_read_as_a_change_of_
     base_code = summary["provenance"]["model_code"]
     (tmp_path / "base").mkdir()
     (tmp_path / "base" / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
-    for name, code, flags in (("flags", base_code, "--xla_gpu_autotune_level=0"),
-                              ("both", "0123456789ab", "--xla_gpu_autotune_level=0"), ("none", base_code, "")):  # fmt: skip
+    off = "--xla_gpu_autotune_level=0"
+    for name, code, flags in (("flags", base_code, off), ("both", "0123456789ab", off), ("none", base_code, "")):
         (tmp_path / name).mkdir()
         summary["provenance"].update(model_code=code, xla_flags=flags)
         (tmp_path / name / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
