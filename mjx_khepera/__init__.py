@@ -35,11 +35,12 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from mjx_khepera._src import quiet
+from mjx_khepera._src import kernel_choice, quiet
 from mjx_khepera._src.config import ConfigError, EnvConfig, ExperimentConfig
 from pde.lazy import attach
 
 quiet.install()  # before MJX is imported: its notice that the optional Warp backend is absent stays off stdout
+kernel_choice.install()  # before JAX starts a GPU: XLA:GPU's kernels chosen by rule, not by timing them
 
 __version__ = "0.2.0"  # pyproject.toml reads it from here
 

@@ -273,5 +273,7 @@ def test_a_change_of_xla_flags_is_decided_by_whether_the_results_moved():
     same = {b: [bases[b], pair(flags, (50.0, 40.0, 70.0, 60.0))] for b in bases}
     (decision,) = decide(same)
     assert decision.verdict.startswith("keep the new XLA flags") and decision.flags == []
+    text = decisions_markdown([decision])
+    assert "Adopted: none" in text and "Kept, as the same model computed another way: XLA flags" in text
     moved = {**same, "phototaxis": [bases["phototaxis"], pair(flags, (30.0, 40.0, 50.0, 60.0))]}
     assert decide(moved)[0].verdict.startswith("restore the base's XLA flags")  # -10 in every repeat

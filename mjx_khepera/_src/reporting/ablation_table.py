@@ -365,6 +365,9 @@ def decisions_markdown(decisions: list[Decision]) -> str:
               "the rule, which it does not enter, but for a row of other code, which it decides."]  # fmt: skip
     flags = adopted_flags(decisions)
     lines += ["", "Adopted: " + (" ".join(f"`{f}`" for f in flags) if flags else "none; every default stays.")]
+    kept = [_label(d.choice) for d in decisions if d.verdict.startswith("keep the new")]
+    if kept:
+        lines += ["", f"Kept, as the same model computed another way: {'; '.join(kept)}."]
     return "\n".join(lines) + "\n"
 
 
