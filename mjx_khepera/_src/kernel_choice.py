@@ -34,7 +34,7 @@ def install() -> None:
     if LEVEL in flags:
         return
     if _accelerator_started():
-        print("note: JAX started before mjx_khepera was imported, so XLA:GPU keeps autotuning: a GPU's results may "
-              f"depend on what it timed (import mjx_khepera first, or set XLA_FLAGS={BY_RULE})", file=sys.stderr)  # fmt: skip
+        note = "note: JAX started before mjx_khepera was imported, so XLA:GPU keeps autotuning: a GPU's results may"
+        print(f"{note} depend on what it timed (import mjx_khepera first, or set XLA_FLAGS={BY_RULE})", file=sys.stderr)
         return
     os.environ["XLA_FLAGS"] = with_kernels_by_rule(flags)
