@@ -37,6 +37,7 @@ def test_quick_writes_json_table_and_plot(quick):
     assert result.cpu_mode_probe[0].steps_per_s is None and clean(bench_json(result)) == data
     text = out.with_suffix(".md").read_text()
     assert text.startswith("# Throughput") and "| XLA:CPU" in text and "| C twin" in text
+    assert "Kernels a control step (the compiled loop body of MJX's rollout): " in text
     assert out.with_suffix(".png").read_bytes()[:4] == b"\x89PNG"
 
 
@@ -50,6 +51,8 @@ def test_quick_json_schema(quick):
     assert backends == {"mjx", "xla_cpu", "cpu"}
     for row in result["rows"]:
         assert isinstance(row["batch"], int) and row["steps_per_s"] > 0 and row["compile_s"] >= 0
+        # a JAX row counts its control step's kernels from its own compiled program (none for the C twin)
+        assert (row.get("kernels_per_step", 0) > 50) == (row["backend"] != "cpu"), row
     (ratio,) = result["ratios"]  # batch 30 ran on all three
     assert ratio["batch"] == 30 and ratio["best_cpu"] in ("xla_cpu", "cpu")
     assert ratio["mjx_over_best_cpu"] == pytest.approx(min(ratio["mjx_over_xla_cpu"], ratio["mjx_over_cpu"]))

@@ -103,6 +103,7 @@ def row_line(row: Row) -> str:
     variant = f" [{row.variant}]" if row.variant is not None else ""
     scaled = f", timed on {row.episode_s:g} s episodes and scaled" if row.scaled else ""
     compile_s = f"; compile {row.compile_s:.1f} s" if row.backend != "cpu" else ""
+    compile_s += f"; {row.kernels_per_step:g} kernels a control step" if row.kernels_per_step is not None else ""
     return (
         f"{backend_label(row)}{variant}, batch {_count(row.batch)}: {_fmt(row.steps_per_s)} robot-steps/s "
         f"({_fmt(row.robot_s_per_s)} robot-s/s); one episode of every world {row.run_s:.3g} s{scaled}"
@@ -222,7 +223,11 @@ def _largest_lines(result: BenchResult) -> list[str]:
     line = f"Largest MJX batch measured: {_count(largest.batch)}, {_fmt(largest.steps_per_s)} robot-steps/s"
     if peak is not largest:
         line += f"; the highest rate, {_fmt(peak.steps_per_s)}, at batch {_count(peak.batch)}"
-    return [line + "."]
+    counted = [r for r in rows if r.kernels_per_step is not None]
+    if not counted:
+        return [line + "."]
+    kernels = ", ".join(f"{r.kernels_per_step:g} at batch {_count(r.batch)}" for r in counted)
+    return [line + ".", "", f"Kernels a control step (the compiled loop body of MJX's rollout): {kernels}."]
 
 
 def _experiment_lines(result: BenchResult) -> list[str]:

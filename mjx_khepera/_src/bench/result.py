@@ -46,6 +46,9 @@ class Row:
     mode: str | None = None
     variant: str | None = None  # an MJX model-option variant: its name and overrides
     overrides: tuple[str, ...] | None = None
+    # MJX and XLA:CPU: the kernels one control step launches, read from the compiled program (bench.kernels); older
+    # files have none
+    kernels_per_step: float | None = None
     robot_s_per_s: float  # simulated robot time a second
 
     @property

@@ -17,6 +17,7 @@ import numpy as np
 from mujoco import mjx
 
 from mjx_khepera._src import cpu
+from mjx_khepera._src.bench.kernels import loop_body_kernels
 from mjx_khepera._src.bench.outputs import probe_line, row_line
 from mjx_khepera._src.bench.result import ModeProbe, Row
 from mjx_khepera._src.bench.setup import _log, capped_episode, genomes, robot_steps, throughput_worlds, timed, with_sim
@@ -59,8 +60,16 @@ def bench_mjx(
         devices=len(devices),
         platform=devices[0].platform,
         compile_concurrent=concurrent,
+        kernels_per_step=step_kernels(compiled, cfg),
     )
     return row, jax.tree.map(np.asarray, stats)
+
+
+def step_kernels(compiled, cfg: EnvConfig) -> float | None:
+    """The kernels one control step of the compiled evaluator launches (bench.kernels); None where its loop is not
+    found."""
+    by_opcode = loop_body_kernels(compiled.as_text(), cfg.sim.num_control_steps, rollout.noise_block(cfg.sim))
+    return round(sum(by_opcode.values()), 1) if by_opcode else None
 
 
 def bench_cpu(cfg: EnvConfig, batch: int, sim: cpu.CpuSim, max_steps: float) -> tuple[Row, rollout.EpisodeStats]:
