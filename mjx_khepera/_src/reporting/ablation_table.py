@@ -56,7 +56,7 @@ READ_BY_ONE = {"env.sensors.light_": "phototaxis", "env.sensors.rf_range": "rf_l
 OWN_WORLD = ("env.arena.source", "evaluation.start_positions")
 # A run that differs from its base only in how it was computed: its choice is {MODEL_CODE: the code's fingerprint}
 # and/or {XLA_FLAGS: the flags}, where each differs. A summary written before its flags were recorded ran without
-# any: the project's runs set none.
+# any: the project set none until it turned XLA:GPU's autotuning off (kernel_choice).
 MODEL_CODE = "model_code"
 XLA_FLAGS = "xla_flags"
 COMPUTED = (MODEL_CODE, XLA_FLAGS)
