@@ -22,6 +22,11 @@ def _row(choice: dict, mean: float, interval: tuple[float, float]) -> Row:
     return Row(choice, "", "paper", 10, rate, interval, 30, rate, None, {}, {}, [1], 1.0, "cpu")
 
 
+def pair(choice: dict, rates: tuple[float, ...]) -> Row:
+    """A row whose repeats scored `rates` (so a paired difference can be taken)."""
+    return dataclasses.replace(_row(choice, sum(rates) / len(rates), (0.0, 100.0)), run_rates=rates)
+
+
 SPEED, WEDGE, PARENTS = "env.robot.max_wheel_speed", "env.robot.wedge_rule", "optimiser.params.parent_selection"
 LAMP, FALL_OFF = "env.sensors.light_intensity", "env.sensors.light_attenuation"
 ROWS = {
@@ -198,9 +203,6 @@ def test_a_change_of_code_alone_is_kept_only_where_no_behaviour_moved():
     paired interval contains 0), not whether they improved; it needs every behaviour's row, and sets no flag."""
     from mjx_khepera._src.reporting.ablation_table import MODEL_CODE
 
-    def pair(choice: dict, rates: tuple[float, ...]) -> Row:
-        return dataclasses.replace(_row(choice, sum(rates) / len(rates), (0.0, 100.0)), run_rates=rates)
-
     code = {MODEL_CODE: "7aeedae6f6f3"}
     bases = {b: pair({"seed": 0}, (40.0, 50.0, 60.0, 70.0)) for b in ("phototaxis", "rf_localization")}
     same = {b: [bases[b], pair(code, (40.0, 50.0, 60.0, 70.0))] for b in bases}
@@ -264,9 +266,6 @@ def test_a_run_of_the_bases_config_under_other_xla_flags_is_read_as_a_change_of_
 
 def test_a_change_of_xla_flags_is_decided_by_whether_the_results_moved():
     from mjx_khepera._src.reporting.ablation_table import XLA_FLAGS
-
-    def pair(choice: dict, rates: tuple[float, ...]) -> Row:
-        return dataclasses.replace(_row(choice, sum(rates) / len(rates), (0.0, 100.0)), run_rates=rates)
 
     flags = {XLA_FLAGS: "--xla_gpu_autotune_level=0"}
     bases = {b: pair({"seed": 0}, (40.0, 50.0, 60.0, 70.0)) for b in ("phototaxis", "rf_localization")}
