@@ -12,7 +12,7 @@ ROOT = Path(__file__).parents[1]
 LAYERS = (
     ("pde",),
     ("mjx_khepera._src.config", "mjx_khepera._src.files", "mjx_khepera._src.quiet", "mjx_khepera._src.registry",
-     "mjx_khepera._src.provenance", "mjx_khepera._src.compile_cache"),
+     "mjx_khepera._src.provenance", "mjx_khepera._src.compile_cache", "mjx_khepera._src.kernel_choice"),
     ("mjx_khepera._src.sim",),
     ("mjx_khepera._src.tasks",),
     ("mjx_khepera._src.control",),
