@@ -24,15 +24,11 @@ import tempfile
 import time
 
 import jax
-import numpy as np
+from step_program import rollout_inputs, timed_calls  # the sibling script's rollout, so both time the same program
 
-from mjx_khepera._src.bench import setup
 from mjx_khepera._src.bench.kernels import stage, step_loop
 from mjx_khepera._src.config import static_part
-from mjx_khepera._src.episode.model_params import model_params
 from mjx_khepera._src.episode.rollout import _evaluator, noise_block
-from mjx_khepera._src.experiment import load_experiment
-from mjx_khepera._src.sim.arena import make_world, mjx_model
 
 _NAME = re.compile(r"^%?([\w.\-]+) = ")
 
@@ -80,26 +76,13 @@ def _others(events: list[tuple[str, float, float]], body: dict, steps: int) -> l
     return [[op, launches[op], round(ns / 1e3 / steps, 3)] for op, ns in total.most_common(12)]
 
 
-def _timed(compiled, args) -> float:
-    """The median of three runs' wall time, after a first."""
-    times = []
-    for _ in range(4):
-        begin = time.perf_counter()
-        jax.block_until_ready(compiled(*args))
-        times.append(time.perf_counter() - begin)
-    return statistics.median(times[1:])
-
-
 def measure(name: str, batch: int, quick: bool) -> dict:
-    cfg = load_experiment(f"configs/{name}.yaml", ["env.sim.episode_s=0.64"] if quick else []).env
+    cfg, args = rollout_inputs(name, batch, quick)
     steps = cfg.sim.num_control_steps
-    genomes = setup.genomes(jax.random.key(1), batch, cfg)
-    worlds = jax.tree.map(lambda x: np.broadcast_to(x, (batch,) + np.shape(x)), make_world(cfg))
-    args = (jax.random.key(3), mjx_model(cfg), genomes, worlds, model_params(cfg))
     compiled = _evaluator(static_part(cfg), 0, None).lower(*args).compile()
     every, _ = step_loop(compiled.as_text(), steps, noise_block(cfg.sim))
     body = {m.group(1): line for line in every if (m := _NAME.match(line))}
-    wall_s = _timed(compiled, args)
+    wall_s, _ = timed_calls(compiled, args)
     events, traced_wall_s = _profile(compiled, args)
     # XLA names a fusion's kernel after its instruction, with "_" for "."; the annotation, where present, names it.
     by_kernel = {op.replace(".", "_"): op for op in body}

@@ -36,25 +36,36 @@ EPISODES = 1500  # the paper's batch: 10 repeats x 30 members x 5 episodes
 KERNEL_BATCH = 300
 
 
-def measure(name: str, quick: bool) -> tuple[dict, list[np.ndarray]]:
+def rollout_inputs(name: str, batch: int, quick: bool):
+    """(env config, the evaluator's arguments): a paper experiment's rollout of `batch` episodes of its world (0.64 s
+    episodes where quick), random networks as generation 0's."""
     cfg = load_experiment(f"configs/{name}.yaml", ["env.sim.episode_s=0.64"] if quick else []).env
-    kernels = control_step_kernels(cfg, 8 if quick else KERNEL_BATCH)
-    n = 16 if quick else EPISODES
-    genomes = setup.genomes(jax.random.key(1), n, cfg)
-    worlds = jax.tree.map(lambda x: np.broadcast_to(x, (n,) + np.shape(x)), make_world(cfg))
-    args = (jax.random.key(3), mjx_model(cfg), genomes, worlds, model_params(cfg))
-    start = time.perf_counter()
-    lowered = _evaluator(static_part(cfg), 0, None).lower(*args)
-    traced = time.perf_counter()
-    compiled = lowered.compile()
-    built = time.perf_counter()
+    genomes = setup.genomes(jax.random.key(1), batch, cfg)
+    worlds = jax.tree.map(lambda x: np.broadcast_to(x, (batch,) + np.shape(x)), make_world(cfg))
+    return cfg, (jax.random.key(3), mjx_model(cfg), genomes, worlds, model_params(cfg))
+
+
+def timed_calls(compiled, args) -> tuple[float, object]:
+    """(the median wall time of three calls after a first, the stats of the last)."""
     times = []
     for _ in range(4):
         begin = time.perf_counter()
         stats = jax.block_until_ready(compiled(*args)[0])
         times.append(time.perf_counter() - begin)
+    return statistics.median(times[1:]), stats
+
+
+def measure(name: str, quick: bool) -> tuple[dict, list[np.ndarray]]:
+    n = 16 if quick else EPISODES
+    cfg, args = rollout_inputs(name, n, quick)
+    kernels = control_step_kernels(cfg, 8 if quick else KERNEL_BATCH)
+    start = time.perf_counter()
+    lowered = _evaluator(static_part(cfg), 0, None).lower(*args)
+    traced = time.perf_counter()
+    compiled = lowered.compile()
+    built = time.perf_counter()
+    rollout_s, stats = timed_calls(compiled, args)
     leaves = [np.asarray(x) for x in jax.tree.leaves(stats)]
-    rollout_s = statistics.median(times[1:])
     return {
         "episodes": n,
         "control_steps": cfg.sim.num_control_steps,
